@@ -1,0 +1,96 @@
+"""The ``skidsteer`` command. Each subcommand parses its options and calls one library
+function; heavy modules (numpy, scipy, matplotlib) are imported inside the subcommands so
+that ``skidsteer --help`` starts fast.
+
+Errors in the input print one line, ``skidsteer: error: ...``, and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import click
+
+__all__ = ["main", "cli"]
+
+#: name -> "module:attribute" of the click command, loaded when it is run or listed.
+COMMANDS = {
+    "robot": "skidsteer.commands.core:robot",
+    "map": "skidsteer.commands.core:map_cmd",
+    "simulate": "skidsteer.commands.core:simulate_cmd",
+    "verify": "skidsteer.commands.core:verify_cmd",
+    "equivalent": "skidsteer.commands.core:equivalent_cmd",
+}
+
+
+class LazyGroup(click.Group):
+    """A group whose commands live in other modules (which import only click at the top)."""
+
+    def list_commands(self, ctx):
+        return sorted(COMMANDS)
+
+    def get_command(self, ctx, name):
+        target = COMMANDS.get(name)
+        if target is None:
+            return None
+        module, attr = target.split(":")
+        return getattr(importlib.import_module(module), attr)
+
+    def resolve_command(self, ctx, args):
+        name = args[0] if args else ""
+        if name and not name.startswith("-") and name not in COMMANDS:
+            from .errors import suggest
+
+            hint = suggest(name, COMMANDS)
+            raise click.UsageError(f"no such command '{name}'" + (f"; {hint}" if hint else
+                                   "; commands: " + ", ".join(sorted(COMMANDS))))
+        return super().resolve_command(ctx, args)
+
+
+@click.group(cls=LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="skidsteer", prog_name="skidsteer")
+def cli():
+    """Models of skid-steered wheeled robots: differential drive, dynamic model with
+    Coulomb wheel-ground friction, and the quasi-kinematic steady-state map.
+
+    SI units; frames as ROS REP 103 (x forward, y left, yaw counter-clockwise positive).
+    ROBOT options take a preset name (utar, ...) or a path to a robot TOML file
+    (see `skidsteer robot template`).
+    """
+
+
+def _error(message: str) -> int:
+    text = " ".join(str(message).split())
+    click.echo(f"skidsteer: error: {text}", err=True)
+    return 2
+
+
+def main(argv=None) -> int:
+    """Run the command line; return the exit status (0 ok, 1 numerical failure, 2 bad
+    input, 130 interrupted)."""
+    from .errors import SkidsteerError
+
+    try:
+        rv = cli.main(args=argv, prog_name="skidsteer", standalone_mode=False)
+    except click.exceptions.Exit as exc:
+        return exc.exit_code
+    except click.ClickException as exc:
+        return _error(exc.format_message())
+    except (click.Abort, KeyboardInterrupt):
+        click.echo("skidsteer: interrupted", err=True)
+        return 130
+    except SkidsteerError as exc:
+        return _error(str(exc))
+    except OSError as exc:
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        return _error(f"{where}{exc.strerror or exc}")
+    return rv if isinstance(rv, int) else 0
+
+
+def entry() -> None:  # console-script entry point
+    sys.exit(main())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    entry()

@@ -1,0 +1,105 @@
+"""File input and output: TOML reading with clear errors, atomic writes.
+
+Every file skidsteer writes goes through :func:`atomic_write`: the data is written to a
+temporary file in the target's folder, flushed to disk, then renamed over the target, so an
+interrupted run (Ctrl-C, a kill, a full disk) leaves either the old file or the complete new
+one, never half of one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import IO, Any
+
+from .errors import InputError
+
+__all__ = ["read_toml", "atomic_write", "atomic_open", "check_writable"]
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file; a missing, unreadable or malformed file is an :class:`InputError`."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise InputError(str(p), "file not found") from None
+    except IsADirectoryError:
+        raise InputError(str(p), "is a folder, not a file") from None
+    except OSError as exc:
+        raise InputError(str(p), f"cannot be read ({exc.strerror})") from None
+    try:
+        return tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise InputError(str(p), "is not UTF-8 text") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(str(p), f"is not valid TOML: {exc}") from None
+
+
+def check_writable(path: str | Path) -> Path:
+    """Check that ``path`` can be created or replaced; return it as a Path.
+
+    Called before a long computation so that a bad output path fails at once.
+    """
+    p = Path(path)
+    if p.is_dir():
+        raise InputError(str(p), "is a folder; give a file name")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(str(p), f"cannot be written: folder '{parent}' does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise InputError(str(p), "cannot be written: permission denied")
+    return p
+
+
+@contextlib.contextmanager
+def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
+    """Open a temporary file beside ``path``; on success rename it over ``path``.
+
+    On any exception (including KeyboardInterrupt) the temporary file is removed and
+    ``path`` is left as it was.
+    """
+    if mode not in ("w", "wb"):
+        raise InputError("mode", "must be 'w' or 'wb'", mode)
+    p = check_writable(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
+    try:
+        if "b" not in mode:
+            kwargs.setdefault("encoding", "utf-8")
+            kwargs.setdefault("newline", "")
+        with os.fdopen(fd, mode, **kwargs) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        if p.exists():
+            with contextlib.suppress(OSError):
+                os.chmod(tmp, p.stat().st_mode & 0o7777)
+        else:
+            os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, p)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write(path: str | Path, data: str | bytes) -> Path:
+    """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically; return the path."""
+    with atomic_open(path, "wb" if isinstance(data, bytes) else "w") as fh:
+        fh.write(data)
+    return Path(path)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

@@ -1,0 +1,358 @@
+"""Robot parameters (a frozen, validated dataclass) and the chassis they build.
+
+A :class:`Robot` holds the paper's parameters (MODEL.md, "The reference robot"). The physics
+never reads a Robot directly: it reads a :class:`Chassis`, a set of contact points, each with
+a position relative to the centre of gravity, a driven side and a normal load. A four-wheel
+robot gives four points; a six-wheel robot or a track made of many points needs no new
+physics code, only another Chassis.
+
+Units are SI throughout; frames follow ROS REP 103 (x forward, y left, z up).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError, check_finite, suggest
+
+__all__ = ["Robot", "Chassis", "ROBOT_KEYS", "ROBOT_TEMPLATE", "LEFT", "RIGHT"]
+
+#: Side index of a contact point driven by the left motor (input ``v1``).
+LEFT = 0
+#: Side index of a contact point driven by the right motor (input ``v2``).
+RIGHT = 1
+
+
+@dataclass(frozen=True)
+class Chassis:
+    """Contact points of one robot or of a batch ("fleet") of robots.
+
+    All arrays are read-only numpy arrays. The last axis runs over the ``n`` contact points;
+    leading axes, if any, run over a batch of robots and broadcast against a batch of inputs.
+
+    Attributes
+    ----------
+    x, y : ndarray, shape (..., n), m
+        Contact point positions in the body frame relative to the centre of gravity
+        (x forward, y left).
+    side : ndarray of int, shape (n,)
+        ``LEFT`` (0, driven at ``v1``) or ``RIGHT`` (1, driven at ``v2``) for each point.
+    load : ndarray, shape (..., n), N
+        Normal load ``W_i`` on each point.
+    friction : ndarray, shape (..., n), dimensionless
+        Friction coefficient ``mu0`` at each point.
+    slip_stiffness : ndarray, shape (..., n), N s/m
+        Slip stiffness ``C`` at each point.
+    mass : ndarray, shape (...), kg
+        Robot mass ``M``.
+    yaw_inertia : ndarray, shape (...), kg m^2
+        Yaw inertia ``J`` about the centre of gravity.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    side: np.ndarray
+    load: np.ndarray
+    friction: np.ndarray
+    slip_stiffness: np.ndarray
+    mass: np.ndarray
+    yaw_inertia: np.ndarray
+
+    def __post_init__(self) -> None:
+        side = np.asarray(self.side)
+        if side.ndim != 1 or side.size == 0 or not np.all((side == LEFT) | (side == RIGHT)):
+            raise InputError("side", "must be a non-empty 1-D array of 0 (left) and 1 (right)",
+                             side.tolist())
+        n = side.size
+        object.__setattr__(self, "side", _readonly(side.astype(np.intp)))
+        for name in ("x", "y", "load", "friction", "slip_stiffness"):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            if arr.ndim == 0:
+                arr = np.full(n, float(arr))
+            elif arr.shape[-1] != n:
+                raise InputError(name, f"must be a scalar or have last axis of length {n} "
+                                 "(one value per contact point)", arr.shape)
+            _check_array(name, arr, positive=name in ("load", "friction", "slip_stiffness"))
+            object.__setattr__(self, name, _readonly(arr))
+        for name in ("mass", "yaw_inertia"):
+            arr = np.asarray(getattr(self, name), dtype=float)
+            _check_array(name, arr, positive=True)
+            object.__setattr__(self, name, _readonly(arr))
+        try:
+            np.broadcast_shapes(*(getattr(self, k).shape[:-1] for k in
+                                  ("x", "y", "load", "friction", "slip_stiffness")),
+                                self.mass.shape, self.yaw_inertia.shape)
+        except ValueError:
+            raise InputError("chassis", "batch shapes of the arrays do not broadcast",
+                             {k: getattr(self, k).shape for k in ("x", "load", "mass")}) from None
+
+    @property
+    def n_points(self) -> int:
+        """Number of contact points ``n``."""
+        return int(self.side.size)
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        """Shape of the robot batch (``()`` for one robot)."""
+        return np.broadcast_shapes(self.x.shape[:-1], self.y.shape[:-1], self.load.shape[:-1],
+                                   self.friction.shape[:-1], self.slip_stiffness.shape[:-1],
+                                   self.mass.shape, self.yaw_inertia.shape)
+
+    @property
+    def is_left(self) -> np.ndarray:
+        """Boolean mask, shape (n,): True where the point is driven by the left side."""
+        return self.side == LEFT
+
+    def drive_speed(self, v_left, v_right) -> np.ndarray:
+        """Circumferential speed ``v_i`` of each point, shape (..., n), m/s."""
+        vl = np.asarray(v_left, dtype=float)[..., None]
+        vr = np.asarray(v_right, dtype=float)[..., None]
+        return np.where(self.is_left, vl, vr)
+
+    def max_rate(self) -> np.ndarray:
+        """Upper bound of the fastest decay rate of the linear friction regime, 1/s.
+
+        ``sum(C_i)/M + sum(C_i (x_i^2 + y_i^2))/J``: the sum of the translational and the
+        yaw rates (MODEL.md section 2, unsaturated law ``P = C u``). An explicit step must
+        keep ``dt * max_rate`` of order 1 to be stable.
+        """
+        c = self.slip_stiffness
+        return (np.sum(c, axis=-1) / self.mass
+                + np.sum(c * (self.x ** 2 + self.y ** 2), axis=-1) / self.yaw_inertia)
+
+    @staticmethod
+    def stack(chassis: "list[Chassis]") -> "Chassis":
+        """Stack robots with the same contact layout into a fleet, batch shape (len,)."""
+        if not chassis:
+            raise InputError("chassis", "must hold at least one robot", [])
+        side = chassis[0].side
+        for i, c in enumerate(chassis):
+            if c.batch_shape != () or not np.array_equal(c.side, side):
+                raise InputError(f"chassis[{i}]", "must be one robot with the same sides as "
+                                 "chassis[0]", c.side.tolist())
+        kw = {k: np.stack([np.broadcast_to(getattr(c, k), getattr(chassis[0], k).shape)
+                           for c in chassis])
+              for k in ("x", "y", "load", "friction", "slip_stiffness", "mass", "yaw_inertia")}
+        return Chassis(side=side, **kw)
+
+
+def _readonly(arr: np.ndarray) -> np.ndarray:
+    arr = np.array(arr, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+def _check_array(name: str, arr: np.ndarray, *, positive: bool) -> None:
+    if not np.all(np.isfinite(arr)):
+        raise InputError(name, "must be finite", arr.tolist() if arr.size < 8 else "array")
+    if positive and not np.all(arr > 0):
+        raise InputError(name, "must be > 0", arr.tolist() if arr.size < 8 else "array")
+
+
+#: Keys of a robot TOML file, in the order of the template.
+ROBOT_KEYS = ("name", "mass", "yaw_inertia", "track", "wheelbase", "cog_position",
+              "friction", "slip_stiffness", "gravity")
+_REQUIRED = ROBOT_KEYS[:-1]
+
+ROBOT_TEMPLATE = '''\
+# skidsteer robot file. SI units. Frames as ROS REP 103 (x forward, y left, z up).
+# Every key is required except gravity. Values are those of the paper's robot, U.T.A.R.
+name = "U.T.A.R."
+mass = 60.0              # M, kg
+yaw_inertia = 2.0        # J, kg m^2, about the centre of gravity
+track = 0.5              # b, m, wheel centre to wheel centre across the robot
+wheelbase = 0.4          # a, m, front axle to rear axle
+cog_position = 0.54      # p, in (0, 1): the front axle is p*wheelbase ahead of the centre of gravity
+friction = 0.61          # mu0, wheel-ground friction coefficient
+slip_stiffness = 5000.0  # C, N s/m, tyre slip stiffness (regularised Coulomb law, MODEL.md sec. 2)
+gravity = 9.81           # g, m/s^2 (optional)
+'''
+
+
+@dataclass(frozen=True)
+class Robot:
+    """Parameters of a four-wheel skid-steered robot (MODEL.md, "The robot").
+
+    Parameters
+    ----------
+    name : str
+        A label.
+    mass : float, kg
+        Mass ``M`` (> 0).
+    yaw_inertia : float, kg m^2
+        Yaw inertia ``J`` about the centre of gravity (> 0).
+    track : float, m
+        Track ``b``, wheel centre to wheel centre (> 0).
+    wheelbase : float, m
+        Wheelbase ``a`` (> 0).
+    cog_position : float
+        ``p`` in (0, 1): the front axle is ``p*a`` ahead of the centre of gravity,
+        the rear axle ``(1-p)*a`` behind it.
+    friction : float
+        Friction coefficient ``mu0`` (> 0).
+    slip_stiffness : float, N s/m
+        Tyre slip stiffness ``C`` (> 0).
+    gravity : float, m/s^2
+        Gravitational acceleration ``g`` (> 0), default 9.81.
+
+    Examples
+    --------
+    >>> from skidsteer import Robot
+    >>> r = Robot.preset("utar")
+    >>> r.wheel_loads().round(2).tolist()
+    [135.38, 135.38, 158.92, 158.92]
+    """
+
+    name: str
+    mass: float
+    yaw_inertia: float
+    track: float
+    wheelbase: float
+    cog_position: float
+    friction: float
+    slip_stiffness: float
+    gravity: float = 9.81
+    source: str = field(default="", compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise InputError("name", "must be a non-empty string", self.name)
+        for key in ROBOT_KEYS[1:]:
+            object.__setattr__(self, key, check_finite(key, getattr(self, key), positive=True))
+        if not 0.0 < self.cog_position < 1.0:
+            raise InputError("cog_position", "must be strictly between 0 and 1",
+                             self.cog_position)
+
+    # ----- construction -------------------------------------------------------------
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, source: str = "") -> "Robot":
+        """Build a robot from a mapping with exactly the keys of :data:`ROBOT_KEYS`.
+
+        Unknown keys are errors that suggest the nearest valid key; missing keys are
+        errors; values are checked as in the constructor.
+        """
+        if not isinstance(data, dict):
+            raise InputError("robot", "must be a table of keys", type(data).__name__)
+        for key in data:
+            if key not in ROBOT_KEYS:
+                raise InputError(key, "is not a robot key", hint=suggest(key, ROBOT_KEYS)
+                                 or "valid keys: " + ", ".join(ROBOT_KEYS))
+        for key in _REQUIRED:
+            if key not in data:
+                raise InputError(key, "is missing (required robot key)")
+        return cls(**data, source=source)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> "Robot":
+        """Read a robot TOML file (see :data:`ROBOT_TEMPLATE`)."""
+        from .io import read_toml
+
+        data = read_toml(path)
+        try:
+            return cls.from_dict(data, source=str(path))
+        except InputError as exc:
+            raise InputError(f"{path}: {exc.field}", exc.rule, exc.value, hint=exc.hint) from None
+
+    @classmethod
+    def preset(cls, name: str) -> "Robot":
+        """A built-in robot by name (see :func:`skidsteer.presets.preset_names`)."""
+        from .presets import get_preset
+
+        return get_preset(name)
+
+    @classmethod
+    def load(cls, spec: "str | Path | Robot") -> "Robot":
+        """A preset name, a path to a TOML file, or a Robot (returned as it is)."""
+        if isinstance(spec, Robot):
+            return spec
+        from .presets import PRESETS
+
+        text = str(spec)
+        if text.lower() in PRESETS:
+            return cls.preset(text)
+        path = Path(text)
+        if path.suffix.lower() == ".toml" or path.exists():
+            return cls.from_toml(path)
+        raise InputError("robot", "is neither a preset nor a TOML file", text,
+                         hint=suggest(text.lower(), PRESETS) or
+                         "presets: " + ", ".join(sorted(PRESETS)))
+
+    def replace(self, **changes: Any) -> "Robot":
+        """A copy with some parameters changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as a plain dict with the keys of :data:`ROBOT_KEYS`."""
+        return {k: getattr(self, k) for k in ROBOT_KEYS}
+
+    def to_toml(self) -> str:
+        """The robot as TOML text that :meth:`from_toml` reads back."""
+        lines = [f'name = "{_toml_escape(self.name)}"']
+        lines += [f"{k} = {getattr(self, k)!r}" for k in ROBOT_KEYS[1:]]
+        return "\n".join(lines) + "\n"
+
+    # ----- derived quantities -------------------------------------------------------
+    def contact_positions(self) -> np.ndarray:
+        """Contact points relative to the COG, shape (4, 2), m (MODEL.md, "The robot").
+
+        Rows are wheels 1 front-left, 2 front-right, 3 rear-right, 4 rear-left.
+        """
+        a, b, p = self.wheelbase, self.track, self.cog_position
+        return np.array([[p * a, b / 2], [p * a, -b / 2],
+                         [-(1 - p) * a, -b / 2], [-(1 - p) * a, b / 2]])
+
+    def wheel_loads(self) -> np.ndarray:
+        """Normal loads ``W_i`` of wheels 1..4, shape (4,), N (static, no load transfer)."""
+        mg, p = self.mass * self.gravity, self.cog_position
+        front, rear = mg * (1 - p) / 2, mg * p / 2
+        return np.array([front, front, rear, rear])
+
+    def axle_loads(self) -> tuple[float, float]:
+        """Front and rear axle loads, N."""
+        w = self.wheel_loads()
+        return float(w[0] + w[1]), float(w[2] + w[3])
+
+    def chassis(self) -> Chassis:
+        """The four contact points of this robot as a :class:`Chassis`."""
+        pos = self.contact_positions()
+        return Chassis(x=pos[:, 0], y=pos[:, 1], side=np.array([LEFT, RIGHT, RIGHT, LEFT]),
+                       load=self.wheel_loads(), friction=self.friction,
+                       slip_stiffness=self.slip_stiffness, mass=self.mass,
+                       yaw_inertia=self.yaw_inertia)
+
+    def linear_time_constant(self) -> float:
+        """``M/(4C)``, s: the translational time constant of the unsaturated regime."""
+        return self.mass / (4 * self.slip_stiffness)
+
+    def saturation_slip(self) -> np.ndarray:
+        """Slip speed at which each wheel's friction saturates, ``mu0 W_i / C``, m/s."""
+        return self.friction * self.wheel_loads() / self.slip_stiffness
+
+    def describe(self) -> dict[str, Any]:
+        """Parameters and derived quantities, as plain data (for ``robot show``)."""
+        pos = self.contact_positions()
+        loads = self.wheel_loads()
+        front, rear = self.axle_loads()
+        names = ["1 front-left", "2 front-right", "3 rear-right", "4 rear-left"]
+        return {
+            "parameters": self.to_dict(),
+            "wheels": [{"wheel": names[i], "x": float(pos[i, 0]), "y": float(pos[i, 1]),
+                        "side": "left" if i in (0, 3) else "right", "load": float(loads[i]),
+                        "saturation_slip": float(self.saturation_slip()[i])}
+                       for i in range(4)],
+            "front_axle_load": front,
+            "rear_axle_load": rear,
+            "weight": self.mass * self.gravity,
+            "linear_time_constant": self.linear_time_constant(),
+            "max_rate": float(self.chassis().max_rate()),
+        }
+
+
+def _toml_escape(text: str) -> str:
+    return text.replace("\\", "\\\\").replace('"', '\\"')
+
