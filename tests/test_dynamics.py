@@ -1,0 +1,97 @@
+"""Dynamic model (MODEL.md section 2): friction law, forces, equations of motion."""
+
+import numpy as np
+import pytest
+
+import skidsteer as ss
+from skidsteer.dynamics import (body_accelerations, contact_state, derivative, friction_gain,
+                                friction_power, generalized_forces)
+
+
+def test_friction_law_has_no_0_over_0(utar):
+    ch = utar.chassis()
+    with np.errstate(all="raise"):
+        c = contact_state(ch, 0.0, 0.0, 0.0, 0.0, 0.0)
+    # eq. 2.4: P = C u near zero slip, so P/u = C at u = 0 and the forces are zero
+    assert np.all(c.gain == 5000.0)
+    assert np.all(c.F == 0) and np.all(c.S == 0)
+
+
+def test_friction_law_saturates_at_mu_w(utar):
+    ch = utar.chassis()
+    u = np.array([1e-4, 0.0165, 0.5, 10.0])
+    gain = friction_gain(ch, u)
+    # eq. 2.4: P = min(C u, mu0 W): W from MODEL.md loads (front M g (1-p)/2, rear M g p/2)
+    W = np.array([60 * 9.81 * 0.46 / 2] * 2 + [60 * 9.81 * 0.54 / 2] * 2)
+    assert gain * u == pytest.approx(np.minimum(5000 * u, 0.61 * W))
+
+
+def test_forces_oppose_slip_direction(utar):
+    ch = utar.chassis()
+    c = contact_state(ch, 0.1, 0.02, 0.3, 0.2, -0.1)
+    # eq. 2.5: (F, S) = P (s, -v^S)/u: magnitude P, along the slip
+    p = np.hypot(c.F, c.S)
+    assert p == pytest.approx(c.gain * c.speed)
+    assert np.sign(c.F).tolist() == np.sign(c.slip).tolist()
+    assert np.sign(c.S).tolist() == (-np.sign(c.lateral)).tolist()
+
+
+def test_contact_velocities_eq_2_2(utar):
+    ch = utar.chassis()
+    vf, vs, r = 0.3, -0.05, 0.7
+    c = contact_state(ch, vf, vs, r, 0.0, 0.0)
+    a, b, p = 0.4, 0.5, 0.54
+    # eq. 2.2 written out for wheels 1..4; slip s = v_i - v^F_i with v_i = 0
+    vF = np.array([vf - b / 2 * r, vf + b / 2 * r, vf + b / 2 * r, vf - b / 2 * r])
+    vS = np.array([vs + p * a * r, vs + p * a * r, vs - (1 - p) * a * r, vs - (1 - p) * a * r])
+    assert c.slip == pytest.approx(-vF)
+    assert c.lateral == pytest.approx(vS)
+
+
+def test_yaw_moment_matches_model_formula(utar):
+    ch = utar.chassis()
+    args = (0.1, 0.03, -0.4, 0.3, -0.2)
+    c = contact_state(ch, *args)
+    F, S = c.F, c.S
+    a, b, p = 0.4, 0.5, 0.54
+    # MODEL.md: J phi'' = (-F1 + F2 + F3 - F4) b/2 + (S1 + S2) p a - (S3 + S4)(1-p) a
+    expected = (-F[0] + F[1] + F[2] - F[3]) * b / 2 + (S[0] + S[1]) * p * a \
+        - (S[2] + S[3]) * (1 - p) * a
+    assert generalized_forces(ch, *args)[2] == pytest.approx(expected)
+
+
+def test_friction_power_never_positive(utar):
+    rng = np.random.default_rng(1)
+    ch = utar.chassis()
+    x = rng.uniform(-2, 2, size=(5, 10000))
+    assert np.all(friction_power(ch, *x) <= 1e-12)
+
+
+def test_world_and_body_forms_agree(utar):
+    # eq. 2.6 (world) rotated into the body frame equals eq. 2.7
+    ch = utar.chassis()
+    phi, vf, vs, r = 0.7, 0.2, -0.03, 0.4
+    xd, yd = vf * np.cos(phi) - vs * np.sin(phi), vf * np.sin(phi) + vs * np.cos(phi)
+    d = derivative(0.0, np.array([0, 0, phi, xd, yd, r]), ch, ss.as_inputs((0.3, 0.1)))
+    af, as_, ar = body_accelerations(ch, vf, vs, r, 0.3, 0.1)
+    # d/dt of body velocity = R^T a_world - r * (perp)
+    c, s = np.cos(phi), np.sin(phi)
+    assert c * d[3] + s * d[4] == pytest.approx(af - r * vs)
+    assert -s * d[3] + c * d[4] == pytest.approx(as_ + r * vf)
+    assert d[5] == pytest.approx(ar)
+
+
+def test_derivative_is_vectorized_for_solve_ivp(utar):
+    ch = utar.chassis()
+    inp = ss.as_inputs((0.2, 0.1))
+    states = np.random.default_rng(0).normal(size=(6, 7))
+    col = np.stack([derivative(0.0, states[:, k], ch, inp) for k in range(7)], axis=1)
+    assert derivative(0.0, states, ch, inp) == pytest.approx(col)
+
+
+def test_fleet_chassis_broadcasts(utar):
+    heavy = utar.replace(mass=120.0)
+    fleet = ss.Chassis.stack([utar.chassis(), heavy.chassis()])
+    a = body_accelerations(fleet, 0.0, 0.0, 0.0, 0.3, 0.3)
+    single = [body_accelerations(r.chassis(), 0.0, 0.0, 0.0, 0.3, 0.3) for r in (utar, heavy)]
+    assert a[0] == pytest.approx([single[0][0], single[1][0]])
