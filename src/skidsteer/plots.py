@@ -38,7 +38,7 @@ def plot_trajectories(trajectories: dict, path, *, title: str = "",
     first = next(iter(trajectories.values()))
     a0.plot(first.x[0], first.y[0], "o", color="C2", label="start")
     if not several:
-        a0.plot(first.x[-1], first.y[-1], "s", color="C3", label=f"end (t = {first.t[-1]:g} s)")
+        a0.plot(first.x[-1], first.y[-1], "s", color="C3", label=f"end (t = {first.t[-1]:.1f} s)")
     a0.set_aspect("equal", adjustable="datalim")
     a0.set_xlabel("x [m]")
     a0.set_ylabel("y [m]")
