@@ -322,7 +322,8 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
     settle_band : float
         Settling time is the last time the twist was farther from its final value than
         ``settle_band`` times the final value's magnitude (``|V|`` for V_F and V_S, ``|r|``
-        for the yaw rate), with a floor of 1e-4 m/s and 1e-4 rad/s.
+        for the yaw rate), the magnitude taken at least 5e-3 m/s or rad/s so that a
+        quantity that settles at zero has a finite band.
     dt : float, s, optional
         RK4 step for ``"batch"``; default :func:`~skidsteer.simulate.default_step`.
     """
@@ -364,9 +365,9 @@ def _accel_norm(chassis, q, v1, v2):
 
 
 def _band(q):
-    speed = np.hypot(q[0], q[1])
-    return np.stack([np.maximum(speed, 1e-2 / 2), np.maximum(speed, 1e-2 / 2),
-                     np.maximum(np.abs(q[2]), 1e-2 / 2)])
+    """Magnitudes the settling band is relative to: |V|, |V|, |r|, at least 5e-3."""
+    speed = np.maximum(np.hypot(q[0], q[1]), 5e-3)
+    return np.stack([speed, speed, np.maximum(np.abs(q[2]), 5e-3)])
 
 
 def _settle_batch(chassis, v1, v2, tol, t_max, band, dt):
@@ -388,7 +389,7 @@ def _settle_batch(chassis, v1, v2, tol, t_max, band, dt):
             k4 = _rhs(chassis, s + h * k3, v1, v2)
             s = s + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
             if final is not None:
-                dev = np.abs(s[3:] - final) > band * _band(final) + 1e-4 * (band == 0)
+                dev = np.abs(s[3:] - final) > band * _band(final)
                 out = dev.any(axis=0)
                 last_out = np.where(out, k * h, last_out)
                 if k * h >= t_stop:
