@@ -77,14 +77,18 @@ class Trajectory:
                              self.x.shape)
         return {k: getattr(self, k) for k in _COLUMNS}
 
-    def to_csv(self, path) -> None:
-        """Write ``t,x,y,yaw,V_F,V_S,yaw_rate`` (SI units) atomically to ``path``."""
-        from .io import atomic_write
-
+    def to_csv_text(self) -> str:
+        """CSV text with the columns ``t,x,y,yaw,V_F,V_S,yaw_rate`` (SI units)."""
         cols = self.columns()
         lines = [",".join(_COLUMNS)]
         lines += [",".join(f"{v:.10g}" for v in row) for row in zip(*cols.values())]
-        atomic_write(path, "\n".join(lines) + "\n")
+        return "\n".join(lines) + "\n"
+
+    def to_csv(self, path) -> None:
+        """Write :meth:`to_csv_text` atomically to ``path``."""
+        from .io import atomic_write
+
+        atomic_write(path, self.to_csv_text())
 
 
 def as_chassis(robot) -> Chassis:

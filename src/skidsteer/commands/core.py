@@ -155,18 +155,7 @@ def simulate_cmd(robot, v1, v2, duration, model, dt, output, plot):
     check_output(output)
     check_output(plot)
     tr = simulate_model(load_robot(robot), (v1, v2), duration, model=model, sample_dt=dt)
-    if output is None:
-        from io import StringIO
-
-        buf = StringIO()
-        cols = tr.columns()
-        buf.write(",".join(cols) + "\n")
-        for row in zip(*cols.values()):
-            buf.write(",".join(f"{v:.10g}" for v in row) + "\n")
-        click.echo(buf.getvalue(), nl=False)
-    else:
-        tr.to_csv(output)
-        click.echo(f"wrote {output}", err=True)
+    emit(tr.to_csv_text(), output)
     if plot is not None:
         from ..plots import plot_trajectories
 
