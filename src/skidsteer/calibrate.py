@@ -552,6 +552,15 @@ def fit_linear(windows: SteadyWindows, *, robust: bool = True) -> FitResult:
 _DYN_FREE = ("track", "wheelbase", "cog_position", "friction", "slip_stiffness")
 _DYN_UNITS = {"track": "m", "wheelbase": "m", "cog_position": "1", "friction": "1",
               "slip_stiffness": "N s/m"}
+#: Parameters fitted by default.
+_DYN_DEFAULT_FREE = ("wheelbase", "cog_position", "friction", "slip_stiffness")
+#: Why a candidate left out of ``free`` is held.
+_DYN_HELD = {
+    "track": "held at the robot's measured track (a default, not a finding): track and "
+             "wheelbase both set the yaw resistance and trade off against each other; a fit "
+             "of both can drift to a near-ideal drive of track b_eq with a short wheelbase. "
+             "Free it with free=(...)",
+}
 #: Why the remaining Robot parameters are not fitted (they are kept at the robot's values).
 _DYN_NOT_IDENTIFIABLE = {
     "yaw_inertia": "does not enter the steady state (eq. 3.1 has no phi'')",
@@ -592,8 +601,8 @@ def _dyn_bounds(robot: Robot, names):
             lo.append(math.log(v / 5))
             hi.append(math.log(v * 5))
         elif k == "friction":
-            lo.append(math.log(0.02))
-            hi.append(math.log(5.0))
+            lo.append(math.log(0.05))
+            hi.append(math.log(2.0))
         else:
             lo.append(math.log(v * 1e-3))
             hi.append(math.log(v * 1e3))
@@ -643,11 +652,14 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     The steady state (eq. 3.1) depends on the geometry (track ``b``, wheelbase ``a``, COG
     position ``p``), on ``mu0`` (through the centripetal terms ``M phi' V`` against the
     friction ``mu0 M g``) and on ``C/M`` (the saturation slip ``mu0 W / C``); not on ``J``,
-    and not on ``M`` apart from ``C/M``. The fit starts with ``free`` (default: track,
-    wheelbase, cog_position, friction, slip_stiffness) in log (logit for ``p``)
-    coordinates; the parameter with the largest relative standard error above
-    ``rel_se_limit`` is declared not identifiable from this data, fixed at the robot's value,
-    and the fit repeated, until every free parameter is determined.
+    and not on ``M`` apart from ``C/M``. The fit starts with ``free`` (default: wheelbase,
+    cog_position, friction, slip_stiffness; the track is held at the measured one, see
+    ``_DYN_HELD``) in log (logit for ``p``) coordinates, robustly. Then, repeatedly: the
+    parameter with the largest relative standard error above ``rel_se_limit`` is declared
+    not identifiable from this data and held at the robot's value; else a parameter that
+    ran to a bound of the search is held there (the data bound it from one side only); and
+    the fit is repeated, until every free parameter is determined. (A last free parameter
+    is never dropped; its uncertainty tells how well it is determined.)
 
     Parameters
     ----------
@@ -664,7 +676,7 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     """
     rob = Robot.load(robot)
     w = _check_windows(windows, 6)
-    names = list(_DYN_FREE if free is None else free)
+    names = list(_DYN_DEFAULT_FREE if free is None else free)
     for k in names:
         if k not in _DYN_FREE:
             raise InputError("free", "is not a dynamic-model parameter the steady state can "
@@ -672,6 +684,9 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     if not names:
         raise InputError("free", "must name at least one parameter", names)
     reasons = dict(_DYN_NOT_IDENTIFIABLE)
+    for k in _DYN_FREE:
+        if k not in names:
+            reasons[k] = _DYN_HELD.get(k, "held at the robot's value (not in free)")
     start = _DynamicModel(rob, w, names)
     theta0 = start.to_theta([getattr(rob, k) for k in names])
     p0, ok0 = start.solve(theta0[None])
@@ -679,18 +694,20 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
         bad = int(np.count_nonzero(~ok0))
         raise SkidsteerError(f"dynamic fit: the steady state of the starting robot did not "
                              f"converge at {bad} of {ok0.size} windows")
-    # sensitivities of all candidates at the start, in log coordinates and robust sigmas
+    # sensitivities of the candidates at the start, in log coordinates and robust sigmas
     r0 = start.resid(theta0[None])[0]
     sig0 = _mad_sigma(r0, np.full(3, 1e-9))
     h = 1e-4
-    jac0 = (start.resid(theta0 + np.diag(np.full(len(names), h)))
-            - start.resid(theta0 - np.diag(np.full(len(names), h)))) / (2 * h)
+    steps = np.diag(np.full(len(names), h))
+    jac0 = (start.resid(theta0 + steps) - start.resid(theta0 - steps)) / (2 * h)
     J0 = (np.moveaxis(jac0, 0, -1) / sig0[:, None, None]).reshape(-1, len(names))
-    sv = np.linalg.svd(J0, compute_uv=False)
+    _, sv, vt = np.linalg.svd(J0, full_matrices=False)
+    weakest = {k: float(v) for k, v in zip(names, vt[-1])}
     first_rel: dict[str, float] = {}
     history = []
+    base = rob
     while True:
-        model = _DynamicModel(rob, w, names)
+        model = _DynamicModel(base, w, names)
         th0 = model.to_theta([getattr(rob, k) for k in names])
         lo, hi = _dyn_bounds(rob, names)
 
@@ -708,36 +725,51 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
         rel = np.where(np.isfinite(rel), rel, np.inf)
         if not first_rel:
             first_rel = {k: float(v) for k, v in zip(names, rel)}
-        history.append({"free": list(names), "relative_se": rel.tolist()})
-        worst = int(np.argmax(rel))
-        if rel[worst] <= rel_se_limit or len(names) == 1:
+        at_bound = (fit.x <= lo + 1e-6) | (fit.x >= hi - 1e-6)
+        history.append({"free": list(names), "values": vals.tolist(),
+                        "relative_se": rel.tolist(), "at_bound": at_bound.tolist()})
+        if len(names) == 1 and not at_bound[0]:
             break
-        reasons[names[worst]] = (f"relative standard error {rel[worst]:.3g} > "
-                                 f"{rel_se_limit:g} with {', '.join(names)} free: the data "
-                                 "cannot tell it from the other parameters")
-        names.pop(worst)
+        worst = int(np.argmax(rel))
+        if rel[worst] > rel_se_limit and len(names) > 1:
+            reasons[names[worst]] = (f"relative standard error {rel[worst]:.3g} > "
+                                     f"{rel_se_limit:g} with {', '.join(names)} free: the "
+                                     "data cannot tell it from the other parameters; held "
+                                     "at the robot's value")
+            names.pop(worst)
+            continue
+        if at_bound.any() and len(names) > 1:
+            i = int(np.argmax(at_bound))
+            side = "upper" if fit.x[i] >= hi[i] - 1e-6 else "lower"
+            reasons[names[i]] = (f"ran to the {side} bound {vals[i]:.4g} of the search: the "
+                                 f"data bound it only from one side; held there")
+            base = base.replace(**{names[i]: float(vals[i])})
+            names.pop(i)
+            continue
+        break
     # uncertainties in natural units (delta method through the transform)
     g = model.dnat(vals)
     cov_nat = fit.cov * np.outer(g, g)
     fixed_fit = RobustFit(vals, model.from_theta(fit.x_ls)[0], cov_nat, fit.sigma, fit.z,
                           fit.weight, fit.outlier, fit.jac, fit.success, fit.message, fit.nfev)
     identifiable = {k: k in names for k in list(_DYN_FREE) + list(_DYN_NOT_IDENTIFIABLE)}
-    fixed = {k: float(getattr(rob, k)) for k in identifiable if not identifiable[k]}
+    fixed = {k: float(getattr(base, k)) for k in identifiable if not identifiable[k]}
     units = {k: _DYN_UNITS[k] for k in names}
     units.update({k: _DYN_UNITS.get(k, {"mass": "kg", "yaw_inertia": "kg m^2",
                                         "gravity": "m/s^2"}.get(k, "")) for k in fixed})
     final_rel = rel.tolist()
     info = {"identifiable": identifiable,
             "reasons": {k: v for k, v in reasons.items() if not identifiable.get(k, False)},
-            "candidates": list(_DYN_FREE if free is None else free),
+            "candidates": list(_DYN_DEFAULT_FREE if free is None else free),
             "singular_values": sv.tolist(),
+            "weakest_direction": weakest,
             "relative_se_first_fit": first_rel,
             "relative_se": dict(zip(names, final_rel)),
             "history": history,
             "failed_evaluations": model.failed_evaluations,
             "failed_points": model.failed_points}
     res = _result("dynamic", fixed_fit, names, units, w, fixed=fixed, robust=robust,
-                  info=info, robot=rob)
+                  info=info, robot=base)
     if res.prediction.n_failed:
         return dataclasses.replace(res, success=False,
                                    message=f"steady state did not converge at "
