@@ -823,11 +823,26 @@ class CalibrationReport:
         rows.update({k: f.rmse for k, f in self.fits.items()})
         return rows
 
+    def predicted_b_eq(self) -> float | None:
+        """Effective track the dynamic model predicts from the robot's dimensions, m.
+
+        The least-squares ``b_eq`` of eq. 3.2 over the predicted yaw rates at the measured
+        side speeds, so it compares directly with the ``equivalent`` fit. None without a
+        robot.
+        """
+        p = self.prediction
+        if p is None or not p.converged.any():
+            return None
+        ok = p.converged
+        d = (self.windows.v_right - self.windows.v_left)[ok]
+        k = float(d @ p.yaw_rate[ok] / (d @ d))
+        return 1.0 / k if k > 0 else None
+
     def _head(self) -> dict:
         return {"robot": None if self.robot is None else self.robot.to_dict(),
                 "data": {"source": self.windows.source, "n_windows": len(self.windows),
                          "n_total": self.n_total},
-                "track": self.track}
+                "track": self.track, "predicted_b_eq": self.predicted_b_eq()}
 
     def to_dict(self, model: str | None = None) -> dict:
         """The JSON document of one fit (``model``), or of all fits (``model=None``)."""
@@ -881,7 +896,7 @@ class CalibrationReport:
                     lines.append(f"  {name:<16} {val:>12.5g} +- {f.uncertainty[name]:<10.3g}"
                                  f" {unit}")
                 else:
-                    lines.append(f"  {name:<16} {val:>12.5g}    (given)    {unit}")
+                    lines.append(f"  {name:<16} {val:>12.5g}    (held)     {unit}")
             if k == "dynamic":
                 for name, why in f.info.get("reasons", {}).items():
                     lines.append(f"  not fitted: {name}: {why}")
