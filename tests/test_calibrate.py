@@ -305,3 +305,62 @@ def test_cli_exit_codes(run_cli, tmp_path):
 def test_report_type():
     rep = calibrate(icr_windows(9), models=("equivalent",))
     assert isinstance(rep, CalibrationReport) and rep.ideal is None and rep.success
+
+
+def _failing_solver(monkeypatch, bad_v1):
+    """Make the steady-state solver report 'not converged' (NaN and flagged, as it does)
+    at inputs with v1 == bad_v1."""
+    import dataclasses
+
+    import skidsteer.steady as steady
+
+    real = steady.solve_steady_state
+
+    def solve(robot, v1, v2, **kw):
+        st = real(robot, v1, v2, **kw)
+        bad = np.broadcast_to(np.asarray(v1) == bad_v1, st.converged.shape)
+        nan = lambda a: np.where(bad, np.nan, a)  # noqa: E731
+        return dataclasses.replace(st, V_F=nan(st.V_F), V_S=nan(st.V_S),
+                                   yaw_rate=nan(st.yaw_rate), converged=st.converged & ~bad)
+
+    monkeypatch.setattr(steady, "solve_steady_state", solve)
+
+
+def test_dynamic_fit_reports_windows_that_did_not_converge(dyn_windows, utar, monkeypatch):
+    _, w = dyn_windows
+    _failing_solver(monkeypatch, w.v_left[0])
+    f = fit_dynamic(w, utar, free=("wheelbase", "cog_position"))
+    assert not f.success and "did not converge at 1 windows at the start" in f.message
+    assert f.info["not_converged_at_start"] == 1
+    assert not f.prediction.converged[0] and f.prediction.converged[1:].all()
+    assert np.isnan(f.prediction.yaw_rate[0])
+    assert f.rmse["n"] == len(w) - 1 and np.isfinite(f.rmse["yaw_rate"])
+
+
+def test_cli_numerical_failure_exits_1(run_cli, monkeypatch):
+    w = load_steady_csv("husky_deflated_tile")
+    _failing_solver(monkeypatch, w.v_left[0])
+    status, text, err = run_cli("calibrate", "husky_deflated_tile", "--model", "equivalent")
+    assert status == 1 and "skidsteer: warning: prediction" in err
+    assert "399" in text   # the prediction's RMSE is over the 399 windows that converged
+
+
+def test_cli_free_option(run_cli, dyn_windows, tmp_path):
+    _, w = dyn_windows
+    csv = tmp_path / "d.csv"
+    rows = ["v_left,v_right,v_x,v_y,yaw_rate"] + [
+        ",".join(f"{x:.12g}" for x in r) for r in zip(w.v_left, w.v_right, w.v_x, w.v_y,
+                                                      w.yaw_rate)]
+    csv.write_text("\n".join(rows) + "\n")
+    status, text, err = run_cli("calibrate", csv, "--robot", "utar", "--model", "dynamic",
+                                "--free", "wheelbase, cog_position,friction", "--format", "json")
+    assert status == 0, err
+    d = json.loads(text)
+    assert set(d["uncertainty"]) == {"wheelbase", "cog_position", "friction"}
+    assert d["fixed"]["slip_stiffness"] == 5000.0
+    # truth of dyn_windows: wheelbase 0.5 m, p = 0.6, mu0 = 0.45
+    for k, true in (("wheelbase", 0.5), ("cog_position", 0.6), ("friction", 0.45)):
+        assert abs(d["parameters"][k] - true) < 3 * d["uncertainty"][k], k
+    status, _, err = run_cli("calibrate", csv, "--robot", "utar", "--model", "dynamic",
+                             "--free", "mass")
+    assert status == 2 and "free" in err

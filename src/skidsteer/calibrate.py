@@ -55,7 +55,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .errors import InputError, SkidsteerError, check_finite
+from .errors import InputError, check_finite
 from .logs import DATASETS, SteadyWindows
 from .robot import Robot
 
@@ -272,14 +272,21 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
     dpsi = (1 - u * u) / (1 + u * u) ** 2              # psi'(z)
     m = psi.size
     mean_d = float(np.mean(dpsi))
-    if mean_d <= 0:
-        raise SkidsteerError("robust fit: mean psi' <= 0, the fit is dominated by outliers")
-    k = 1 + (p / m) * float(np.var(dpsi)) / mean_d ** 2
-    cov = k * k * (np.sum(psi * psi) / max(m - p, 1)) / mean_d ** 2 * _pinv(J.T @ J)
     weight = (1 / (1 + (z / CAUCHY_SCALE) ** 2)).min(axis=0)
     ok = bool(ls.success and hub.success and cau.success)
+    message = f"robust (Huber then Cauchy): {cau.message}"
+    if mean_d > 0:
+        k = 1 + (p / m) * float(np.var(dpsi)) / mean_d ** 2
+        cov = k * k * (np.sum(psi * psi) / max(m - p, 1)) / mean_d ** 2 * _pinv(J.T @ J)
+    else:
+        # most residuals lie beyond the Cauchy scale: the M-estimate's covariance formula
+        # does not apply; report unknown (infinite) uncertainty and fail the fit
+        cov = np.diag(np.full(p, np.inf))
+        ok = False
+        message = ("robust fit: mean psi' <= 0 (the residuals are dominated by outliers); "
+                   "uncertainty unknown")
     return RobustFit(x, x_ls, cov, sigma, z, weight, np.any(np.abs(z) > OUTLIER_Z, axis=0), J,
-                     ok, f"robust (Huber then Cauchy): {cau.message}", nfev)
+                     ok, message, nfev)
 
 
 def _pinv(a: np.ndarray) -> np.ndarray:
@@ -687,13 +694,18 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     for k in _DYN_FREE:
         if k not in names:
             reasons[k] = _DYN_HELD.get(k, "held at the robot's value (not in free)")
+    w_all = w
     start = _DynamicModel(rob, w, names)
     theta0 = start.to_theta([getattr(rob, k) for k in names])
-    p0, ok0 = start.solve(theta0[None])
-    if not ok0.all():
-        bad = int(np.count_nonzero(~ok0))
-        raise SkidsteerError(f"dynamic fit: the steady state of the starting robot did not "
-                             f"converge at {bad} of {ok0.size} windows")
+    _, ok0 = start.solve(theta0[None])
+    n_start_failed = int(np.count_nonzero(~ok0[0]))
+    if n_start_failed:
+        # windows whose steady state fails at the start are left out of the fit (reported)
+        w = w.subset(ok0[0])
+        if len(w) < 6:
+            raise InputError("windows", "have too few windows where the steady state of the "
+                             "starting robot converges", len(w))
+        start = _DynamicModel(rob, w, names)
     # sensitivities of the candidates at the start, in log coordinates and robust sigmas
     r0 = start.resid(theta0[None])[0]
     sig0 = _mad_sigma(r0, np.full(3, 1e-9))
@@ -767,13 +779,15 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
             "relative_se": dict(zip(names, final_rel)),
             "history": history,
             "failed_evaluations": model.failed_evaluations,
-            "failed_points": model.failed_points}
-    res = _result("dynamic", fixed_fit, names, units, w, fixed=fixed, robust=robust,
+            "failed_points": model.failed_points,
+            "not_converged_at_start": n_start_failed}
+    res = _result("dynamic", fixed_fit, names, units, w_all, fixed=fixed, robust=robust,
                   info=info, robot=base)
-    if res.prediction.n_failed:
-        return dataclasses.replace(res, success=False,
-                                   message=f"steady state did not converge at "
-                                           f"{res.prediction.n_failed} windows at the fit")
+    if res.prediction.n_failed or n_start_failed:
+        return dataclasses.replace(
+            res, success=False,
+            message=f"steady state did not converge at {n_start_failed} windows at the start "
+                    f"(left out of the fit) and at {res.prediction.n_failed} at the fit")
     return res
 
 
@@ -904,7 +918,7 @@ class CalibrationReport:
 
 
 def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float | None = None,
-              robust: bool = True) -> CalibrationReport:
+              robust: bool = True, free=None) -> CalibrationReport:
     """Baselines and fits of ``models`` on the moving windows.
 
     Parameters
@@ -916,6 +930,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     track : float, m, optional: the track of the ideal differential drive and of ``chi``;
         default the robot's track
     robust : bool, False for plain least squares
+    free : parameter names the dynamic fit may free (see :func:`fit_dynamic`), optional
     """
     rob = None if robot is None else Robot.load(robot)
     for m in models:
@@ -941,7 +956,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
         elif m == "linear":
             fits[m] = fit_linear(w, robust=robust)
         else:
-            fits[m] = fit_dynamic(w, rob, robust=robust)
+            fits[m] = fit_dynamic(w, rob, robust=robust, free=free)
     return CalibrationReport(w, len(windows), rob, b,
                              None if b is None else ideal_drive(w, b),
                              None if rob is None else predict(rob, w), fits)

@@ -37,6 +37,9 @@ def _load(data: str, wheel_radius):
                    "robot's track.")
 @click.option("--model", "model", type=click.Choice(MODEL_CHOICES), default="all",
               show_default=True, help="Model to fit.")
+@click.option("--free", "free", default=None, metavar="NAMES",
+              help="Comma-separated parameters the dynamic fit may free (track, wheelbase, "
+                   "cog_position, friction, slip_stiffness). Default: all but track.")
 @click.option("--least-squares", "plain", is_flag=True, default=False,
               help="Plain least squares instead of the robust fit.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
@@ -45,7 +48,7 @@ def _load(data: str, wheel_radius):
               help="Write predicted-against-measured scatter plots.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True, help="Report on standard output.")
-def calibrate(data, robot, wheel_radius, track, model, plain, output, plot, fmt):
+def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot, fmt):
     """Fit the equivalent differential drive, ICR, linear and dynamic models to DATA.
 
     DATA is a log file or a shipped data set (warthog_asphalt, husky_deflated_tile).
@@ -81,7 +84,8 @@ def calibrate(data, robot, wheel_radius, track, model, plain, output, plot, fmt)
             warn("no --robot: no prediction from dimensions and no dynamic fit")
     else:
         models = (model,)
-    report = run(windows, rob, models=models, track=track, robust=not plain)
+    names = None if free is None else [k.strip() for k in free.split(",") if k.strip()]
+    report = run(windows, rob, models=models, track=track, robust=not plain, free=names)
     one = None if model == "all" else model
     if fmt == "json":
         click.echo(json.dumps(report.to_dict(one), indent=2))
