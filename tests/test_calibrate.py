@@ -195,15 +195,31 @@ def test_warthog_reference_numbers(warthog):
     assert rob.parameters["b_eq"] == pytest.approx(1.745, rel=0.02)
 
 
+def geometry_robot(name):
+    """The robot of a shipped data set from its vendor geometry and mass (DATASETS), with
+    U.T.A.R.'s mu0 and C/M: the fallback of dataset_robot when there is no preset."""
+    _, _, _, track, wheelbase, mass = DATASETS[name]
+    return Robot(name=name, mass=mass, yaw_inertia=mass * (track ** 2 + wheelbase ** 2) / 12,
+                 track=track, wheelbase=wheelbase, cog_position=0.5, friction=0.61,
+                 slip_stiffness=5000.0 * mass / 60.0)
+
+
+def test_dataset_robot_has_the_data_sets_dimensions():
+    for name in DATASETS:
+        rob = dataset_robot(name)
+        assert rob.track == pytest.approx(DATASETS[name][3], rel=0.06)
+        assert rob.mass == pytest.approx(DATASETS[name][5], rel=0.2)
+
+
 def test_calibrate_report_on_husky():
-    rep = calibrate(load_steady_csv("husky_deflated_tile"), dataset_robot("husky_deflated_tile"),
+    rep = calibrate(load_steady_csv("husky_deflated_tile"), geometry_robot("husky_deflated_tile"),
                     models=("equivalent", "icr", "linear"))
     rm = rep.rmse()
     assert list(rm) == ["ideal_diff_drive", "prediction", "equivalent", "icr", "linear"]
     # each fit beats the ideal drive on yaw rate by a factor > 4 (0.28 -> 0.05 rad/s)
     for k in ("equivalent", "icr", "linear"):
         assert rm[k]["yaw_rate"] < rm["ideal_diff_drive"]["yaw_rate"] / 4
-    # the prediction from dimensions lies between (0.08 rad/s)
+    # the prediction from dimensions lies between (0.08 rad/s, doc/calibration.md)
     assert rm["equivalent"]["yaw_rate"] < rm["prediction"]["yaw_rate"] < \
         rm["ideal_diff_drive"]["yaw_rate"]
     assert rep.fits["equivalent"].parameters["b_eq"] == pytest.approx(0.89, abs=0.02)
@@ -272,7 +288,7 @@ def test_cli_text_and_files(run_cli, tmp_path):
     d = json.loads(out.read_text())
     assert d["model"] == "equivalent"
     assert d["parameters"]["b_eq"] == pytest.approx(0.89, abs=0.02)
-    assert d["robot"]["track"] == pytest.approx(0.571)
+    assert d["robot"]["track"] == d["track"] == d["parameters"]["track"]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
