@@ -380,3 +380,18 @@ def test_cli_free_option(run_cli, dyn_windows, tmp_path):
     status, _, err = run_cli("calibrate", csv, "--robot", "utar", "--model", "dynamic",
                              "--free", "mass")
     assert status == 2 and "free" in err
+
+
+def test_collinear_inputs_give_infinite_uncertainty():
+    # driving straight only (v_left = v_right): the two columns of A cannot be separated,
+    # so their uncertainty is infinite, not small; their sum is still determined
+    rng = np.random.default_rng(11)
+    v = rng.uniform(-1, 1, 50)
+    w = SteadyWindows(v, v.copy(), 0.97 * v + rng.normal(0, 0.01, 50),
+                      rng.normal(0, 0.01, 50), rng.normal(0, 0.01, 50))
+    f = fit_linear(w)
+    assert all(np.isinf(f.uncertainty[k]) for k in ("vx_left", "vx_right"))
+    assert f.parameters["vx_left"] + f.parameters["vx_right"] == pytest.approx(0.97, abs=0.01)
+    assert f.to_dict()["uncertainty"]["vx_left"] is None      # JSON: null, never Infinity
+    with pytest.raises(InputError, match="no turning"):
+        fit_equivalent(w)

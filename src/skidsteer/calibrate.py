@@ -224,7 +224,7 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
         (np.asarray(bounds[0], float), np.asarray(bounds[1], float))
     r0 = resid(x0[None])[0]
     n_ch, n = r0.shape
-    # a floor for the scale: 1e-9 of the typical size of each measured channel
+    # a floor for the robust scale: 1e-9 of the largest start residual of each channel
     floor = np.maximum(1e-12, 1e-9 * np.max(np.abs(r0), axis=-1))
 
     def raw_jac(x):
@@ -290,17 +290,18 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
 
 
 def _pinv(a: np.ndarray) -> np.ndarray:
-    """Pseudo-inverse; a singular direction gives an infinite variance, not a small one."""
+    """Inverse of a symmetric information matrix ``J^T J``.
+
+    Directions with (numerically) zero information give an infinite variance to every
+    parameter that takes part in them, not a small one; the rest is the pseudo-inverse.
+    """
     w, v = np.linalg.eigh(0.5 * (a + a.T))
     big = w.max() if w.size else 0.0
-    inv = np.where(w > 1e-12 * big, 1.0 / np.where(w > 0, w, 1.0), np.inf)
-    with np.errstate(invalid="ignore"):
-        out = (v * inv) @ v.T
-    # an infinite variance spreads NaN through the off-diagonal products: keep inf on the
-    # diagonal so that the parameter reads as not identifiable
-    diag = np.where(np.isfinite(np.diag(out)), np.diag(out), np.inf)
-    out = np.where(np.isfinite(out), out, 0.0)
-    np.fill_diagonal(out, diag)
+    good = w > 1e-12 * big if big > 0 else np.zeros(w.shape, dtype=bool)
+    out = (v[:, good] / w[good]) @ v[:, good].T
+    involved = np.any(np.abs(v[:, ~good]) > 1e-8, axis=1)
+    out[involved, :] = np.where(np.eye(len(w), dtype=bool)[involved], np.inf, 0.0)
+    out[:, involved] = np.where(np.eye(len(w), dtype=bool)[:, involved], np.inf, 0.0)
     return out
 
 
