@@ -890,6 +890,10 @@ class CalibrationReport:
             r = self.robot
             lines.append(f"robot: {r.name}: track {r.track:g} m, wheelbase {r.wheelbase:g} m, "
                          f"mass {r.mass:g} kg")
+            pb = self.predicted_b_eq()
+            if pb is not None:
+                lines.append(f"b_eq predicted from the dimensions: {pb:.4f} m "
+                             f"(chi {pb / r.track:.4f} for track {r.track:g} m)")
         lines.append("")
         lines.append("RMSE over the moving windows")
         lines.append(f"  {'model':<34} {'v_x [m/s]':>10} {'v_y [m/s]':>10} "
