@@ -13,8 +13,8 @@ with ``g_l``, ``g_r`` the radius multipliers and ``S`` the effective separation.
 that is linear in the side speeds, ``v_x = a v_l + c v_r`` and ``yaw_rate = d v_l + e v_r``,
 maps onto it as ``g_l = 2a``, ``g_r = 2c``, ``S = 2 (a + c) / (e - d)``: exact for the
 equivalent differential drive (``S = forward_gain * b_eq``) and for a symmetric ICR model
-(``S = y_icr_left - y_icr_right``); for an asymmetric one, straight driving and spin in place
-are exact. The prediction from the robot's dimensions uses ``g_l = g_r = 1`` (on flat ground
+(``S = y_icr_left - y_icr_right``); otherwise ``v_x`` is exact at all side speeds and the yaw
+rate at spin in place (``v_y`` is dropped: the controller has none). The prediction from the robot's dimensions uses ``g_l = g_r = 1`` (on flat ground
 the dynamic model drives straight without slip) and ``S = b_eq`` at spin in place
 (:func:`skidsteer.equivalent.equivalent_drive`, eq. 3.2). See doc/export.md.
 """
@@ -165,10 +165,11 @@ def _fit_robot(doc: dict) -> Robot | None:
         raise InputError(f"{doc['_where']}: robot.{exc.field}", exc.rule, exc.value) from None
 
 
-def _linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, float, list]:
-    """(a, c, d, e, f, g) of v_x = a vl + c vr, yaw = d vl + e vr, v_y = f vl + g vr."""
+def _linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, float, float]:
+    """(a, c, d, e, f, g, S) of v_x = a vl + c vr, yaw = d vl + e vr, v_y = f vl + g vr, with
+    the effective separation ``S = 2 (a + c) / (e - d)`` (m; computed exactly where the
+    model has it as a parameter)."""
     model = doc.get("model")
-    notes = []
     if model == "icr":
         yl = _param(doc, "y_icr_left")
         yr = _param(doc, "y_icr_right")
@@ -177,12 +178,13 @@ def _linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, 
         if not den > 0:
             raise InputError(f"{doc['_where']}", "has y_icr_left <= y_icr_right: not a "
                              "turning robot", [yl, yr])
-        return -yr / den, yl / den, -1 / den, 1 / den, x / den, -x / den, notes
+        return -yr / den, yl / den, -1 / den, 1 / den, x / den, -x / den, den
     if model == "linear":
         names = ("vx_left", "vx_right", "yaw_left", "yaw_right", "vy_left", "vy_right")
         a, c, d, e = (_param(doc, n) for n in names[:4])
         f, g = (_param(doc, n, required=False) or 0.0 for n in names[4:])
-        return a, c, d, e, f, g, notes
+        sep = 2 * (a + c) / (e - d) if e - d > 0 else float("nan")
+        return a, c, d, e, f, g, sep
     # equivalent, or a minimal document with b_eq or chi (+ track)
     gain = _param(doc, "forward_gain", required=False, positive=True) or 1.0
     b_eq = _param(doc, "b_eq", required=False, positive=True)
@@ -193,7 +195,7 @@ def _linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, 
             raise InputError(f"{doc['_where']}", "needs parameters.b_eq, or parameters.chi "
                              "with a track")
         b_eq = chi * track
-    return gain / 2, gain / 2, -1 / b_eq, 1 / b_eq, 0.0, 0.0, notes
+    return gain / 2, gain / 2, -1 / b_eq, 1 / b_eq, 0.0, 0.0, gain * b_eq
 
 
 def _preset_of(spec, rob: Robot | None) -> str | None:
@@ -245,19 +247,19 @@ def drive_mapping(robot=None, fit=None, *, model: str | None = None,
         return DriveMapping(fitted.track, e.chi, 1.0, 1.0, e.b_eq,
                             f"dynamic fit {doc['_where']}: its robot's b_eq = {e.b_eq:.4f} m "
                             f"at spin in place", rob.name, preset)
-    a, c, d, e_, f, g, notes = _linear_coefficients(doc)
+    a, c, d, e_, f, g, sep = _linear_coefficients(doc)
+    notes = []
     gl, gr = 2 * a, 2 * c
     if not (e_ - d > 0 and gl > 0 and gr > 0):
         raise InputError(doc["_where"], "does not describe a differential drive (it needs "
                          "yaw_rate rising with v_right - v_left and v_x rising with each side)",
                          {"g_left": gl, "g_right": gr, "d_yaw": e_ - d})
-    sep = (gl + gr) / (e_ - d)
     if abs(f) + abs(g) > 0:
         notes.append(f"diff_drive_controller has no lateral velocity: v_y = {f:.4g} v_left "
                      f"{g:+.4g} v_right of the fit is dropped")
     if abs(gl - gr) > 1e-6 * max(gl, gr):
-        notes.append(f"the sides differ (g_left {gl:.4f}, g_right {gr:.4f}): straight driving "
-                     "and spin in place are exact, other turns approximate")
+        notes.append(f"the sides differ (g_left {gl:.4f}, g_right {gr:.4f}): v_x is exact, "
+                     "the yaw rate exact at spin in place and approximate otherwise")
     track = _fit_track(doc)
     if track is None:
         notes.append("the fit has no track: wheel_separation is the effective separation")

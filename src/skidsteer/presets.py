@@ -9,7 +9,10 @@ paper's measured ``mu0 = 0.61`` and scales the paper's slip stiffness with the r
 weight, ``C = (5000 N s/m / (60 kg g)) M g = 83.33 M`` N s/m, so that ``C / (M g)`` is that of
 U.T.A.R. With ``C`` proportional to ``M g`` the steady state (and so ``b_eq`` and ``chi``)
 does not depend on the mass at all: it depends on the geometry ``a/b``, ``p`` and on ``mu0``.
-Calibrate on your own logs (``skidsteer calibrate``) to replace these assumptions.
+At spin in place every wheel slides at full friction and the centre of gravity barely moves,
+so ``chi`` there is set by the geometry alone: ``mu0`` from 0.3 to 1.0, or a ten times stiffer
+``C``, changes it by less than 0.001 (tests/test_presets.py); away from spin in place ``mu0``
+matters. Calibrate on your own logs (``skidsteer calibrate``) to replace these assumptions.
 """
 
 from __future__ import annotations

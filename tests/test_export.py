@@ -1,0 +1,241 @@
+"""Export to ROS 2: diff_drive_controller YAML (parsed back) and the ICR JSON."""
+
+import json
+
+import numpy as np
+import pytest
+
+yaml = pytest.importorskip("yaml")
+
+from skidsteer.equivalent import equivalent_drive  # noqa: E402
+from skidsteer.errors import InputError  # noqa: E402
+from skidsteer.export import (drive_mapping, icr_model, ros2_control_params,  # noqa: E402
+                              ros2_control_yaml, to_yaml)
+
+
+def _controller(doc, name="diff_drive_controller"):
+    assert list(doc[name]) == ["ros__parameters"]
+    return doc[name]["ros__parameters"]
+
+
+def test_cli_husky_yaml_every_value(tmp_path, run_cli):
+    out = tmp_path / "husky.yaml"
+    status, _, err = run_cli("export", "ros2-control", "--robot", "husky", "-o", out)
+    assert status == 0 and f"wrote {out}" in err
+    doc = yaml.safe_load(out.read_text())
+    assert list(doc) == ["diff_drive_controller"]
+    p = _controller(doc)
+    e = equivalent_drive("husky")                        # chi at spin in place (eq. 3.2)
+    assert p == {
+        "left_wheel_names": ["front_left_wheel_joint", "rear_left_wheel_joint"],
+        "right_wheel_names": ["front_right_wheel_joint", "rear_right_wheel_joint"],
+        "wheel_separation": 0.5708,                       # husky.urdf.xacro track
+        "wheel_radius": 0.1651,                           # husky.urdf.xacro wheel_radius
+        "wheel_separation_multiplier": e.chi,
+        "left_wheel_radius_multiplier": 1.0,
+        "right_wheel_radius_multiplier": 1.0,
+        "publish_rate": 50.0,
+        "odom_frame_id": "odom",
+        "base_frame_id": "base_link",
+        "open_loop": False,
+        "enable_odom_tf": True,
+    }
+    assert isinstance(p["wheel_separation_multiplier"], float)
+    # the physics' prediction for the Husky, recorded from equivalent_drive("husky"); the
+    # vendor ships 1.875 (husky_control/config/control.yaml)
+    assert p["wheel_separation_multiplier"] == pytest.approx(1.8046, abs=1e-4)
+    text = out.read_text()
+    assert "# controller type: diff_drive_controller/DiffDriveController" in text
+    assert "b_eq = 1.0300 m" in text
+
+
+def test_options_names_radius_manager(run_cli, tmp_path):
+    out = tmp_path / "c.yaml"
+    status, _, _ = run_cli("export", "ros2-control", "--robot", "utar", "--wheel-radius", "0.12",
+                           "--left-wheels", "wl", "--right-wheels", "wr1,wr2",
+                           "--controller-name", "base_controller", "--publish-rate", "20",
+                           "--base-frame", "base_footprint", "--odom-frame", "odom2",
+                           "--with-manager", "-o", out)
+    assert status == 0
+    doc = yaml.safe_load(out.read_text())
+    assert doc["controller_manager"] == {"ros__parameters": {
+        "update_rate": 50, "base_controller": {"type": "diff_drive_controller/DiffDriveController"}}}
+    p = _controller(doc, "base_controller")
+    assert p["left_wheel_names"] == ["wl"] and p["right_wheel_names"] == ["wr1", "wr2"]
+    assert p["wheel_radius"] == 0.12 and p["wheel_separation"] == 0.5      # U.T.A.R. track
+    assert p["publish_rate"] == 20.0
+    assert (p["base_frame_id"], p["odom_frame_id"]) == ("base_footprint", "odom2")
+    assert p["wheel_separation_multiplier"] == equivalent_drive("utar").chi
+
+
+@pytest.mark.parametrize("preset, radius, left0", [
+    ("jackal", 0.098, "front_left_wheel_joint"),            # jackal.urdf.xacro
+    ("warthog", 0.3, "front_left_wheel_joint"),             # w200.urdf.xacro
+    ("pioneer3at", 0.1075, "p3at_front_left_wheel_joint"),  # pioneer3at.urdf.xacro
+])
+def test_every_preset_exports(preset, radius, left0):
+    from skidsteer.presets import get_preset
+
+    p = _controller(ros2_control_params(preset))
+    assert p["wheel_radius"] == radius and p["left_wheel_names"][0] == left0
+    assert p["wheel_separation"] == get_preset(preset).track
+    assert p["wheel_separation_multiplier"] == equivalent_drive(preset).chi
+
+
+def _equivalent_fit(tmp_path, **params):
+    doc = {"model": "equivalent", "parameters": params}
+    path = tmp_path / "fit.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def test_equivalent_fit_maps_exactly(tmp_path, run_cli):
+    # fit: v_x = g (vl + vr)/2, yaw = (vr - vl)/b_eq. Controller: v_x = (gl vl + gr vr)/2,
+    # yaw = (gr vr - gl vl)/(chi b) -> gl = gr = g, chi = g b_eq / b (export.py docstring)
+    fit = _equivalent_fit(tmp_path, b_eq=1.76, forward_gain=1.02, track=1.136)
+    out = tmp_path / "w.yaml"
+    status, _, _ = run_cli("export", "ros2-control", "--fit", fit, "--wheel-radius", "0.3",
+                           "-o", out)
+    assert status == 0
+    p = _controller(yaml.safe_load(out.read_text()))
+    assert p["wheel_separation"] == 1.136
+    assert p["wheel_separation_multiplier"] == pytest.approx(1.02 * 1.76 / 1.136, rel=1e-15)
+    assert p["left_wheel_radius_multiplier"] == p["right_wheel_radius_multiplier"] == 1.02
+    # the controller's odometry reproduces the fitted model at any side speeds
+    rng = np.random.default_rng(0)
+    vl, vr = rng.uniform(-1, 1, (2, 50))
+    gl, gr = p["left_wheel_radius_multiplier"], p["right_wheel_radius_multiplier"]
+    sep = p["wheel_separation"] * p["wheel_separation_multiplier"]
+    np.testing.assert_allclose((gl * vl + gr * vr) / 2, 1.02 * (vl + vr) / 2, rtol=1e-14)
+    np.testing.assert_allclose((gr * vr - gl * vl) / sep, (vr - vl) / 1.76, rtol=1e-14)
+
+
+def test_minimal_fits_chi_or_b_eq_without_track(tmp_path):
+    m = drive_mapping(fit={"parameters": {"chi": 1.5, "track": 0.4}})
+    assert (m.wheel_separation, m.separation_multiplier) == (0.4, pytest.approx(1.5))
+    m = drive_mapping(fit={"parameters": {"b_eq": 0.9}})
+    assert (m.wheel_separation, m.separation_multiplier) == (0.9, 1.0)
+    assert any("no track" in n for n in m.notes)
+    with pytest.raises(InputError, match="needs parameters.b_eq"):
+        drive_mapping(fit={"parameters": {"chi": 1.5}})
+
+
+def test_icr_and_linear_fits(tmp_path):
+    # icr: v_x = (yl vr - yr vl)/(yl - yr), yaw = (vr - vl)/(yl - yr)
+    # -> gl = -2 yr/(yl - yr), gr = 2 yl/(yl - yr), S = yl - yr
+    icr = {"model": "icr", "parameters": {"y_icr_left": 0.9, "y_icr_right": -0.8,
+                                          "x_icr": 0.05, "track": 1.0}}
+    m = drive_mapping(fit=icr)
+    assert m.left_radius_multiplier == pytest.approx(1.6 / 1.7)
+    assert m.right_radius_multiplier == pytest.approx(1.8 / 1.7)
+    assert m.effective_separation == pytest.approx(1.7) and m.separation_multiplier == \
+        pytest.approx(1.7)
+    assert any("no lateral velocity" in n for n in m.notes)
+    # linear: v_x = a vl + c vr, yaw = d vl + e vr -> gl = 2a, gr = 2c, S = 2(a + c)/(e - d)
+    lin = {"model": "linear", "parameters": {"vx_left": 0.51, "vx_right": 0.49, "vy_left": 0.0,
+                                             "vy_right": 0.0, "yaw_left": -0.6,
+                                             "yaw_right": 0.5}, "track": 1.2}
+    m = drive_mapping(fit=lin)
+    assert (m.left_radius_multiplier, m.right_radius_multiplier) == \
+        (pytest.approx(1.02), pytest.approx(0.98))
+    assert m.effective_separation == pytest.approx(2.0 / 1.1)
+    assert m.wheel_separation == 1.2
+    # v_x is exact at any side speeds, the yaw rate at spin in place (vl, vr) = (-1, 1)
+    for vl, vr in ((1.0, 1.0), (-1.0, 1.0), (0.3, -0.7)):
+        assert (m.left_radius_multiplier * vl + m.right_radius_multiplier * vr) / 2 == \
+            pytest.approx(0.51 * vl + 0.49 * vr)
+    assert (m.right_radius_multiplier + m.left_radius_multiplier) / m.effective_separation == \
+        pytest.approx(0.6 + 0.5)
+    bad = {"model": "linear", "parameters": {**lin["parameters"], "yaw_right": -0.7}}
+    with pytest.raises(InputError, match="does not describe a differential drive"):
+        drive_mapping(fit=bad)
+
+
+def test_multi_fit_document_and_dynamic_fit(tmp_path, run_cli):
+    from skidsteer.presets import get_preset
+
+    husky = get_preset("husky")
+    doc = {"model": "all", "robot": husky.to_dict(), "track": husky.track, "fits": {
+        "equivalent": {"model": "equivalent", "parameters": {"b_eq": 1.1, "forward_gain": 1.0}},
+        "icr": {"model": "icr", "parameters": {"y_icr_left": 0.6, "y_icr_right": -0.6,
+                                               "x_icr": 0.0}},
+        "dynamic": {"model": "dynamic", "parameters": {"friction": 0.5}}}}
+    path = tmp_path / "all.json"
+    path.write_text(json.dumps(doc))
+    p = _controller(ros2_control_params(fit=path))          # the equivalent fit first
+    assert p["wheel_separation_multiplier"] == pytest.approx(1.1 / husky.track)
+    assert p["wheel_radius"] == 0.1651          # the fit's robot is the Husky preset
+    p = _controller(ros2_control_params(fit=path, model="icr"))
+    assert p["wheel_separation_multiplier"] == pytest.approx(1.2 / husky.track)
+    p = _controller(ros2_control_params(fit=path, model="dynamic"))
+    assert p["wheel_separation_multiplier"] == equivalent_drive(husky.replace(friction=0.5)).chi
+    status, _, err = run_cli("export", "ros2-control", "--fit", path, "--model", "linear")
+    assert status == 2 and "linear" in err and "fits: equivalent, icr, dynamic" in err
+    j = icr_model(fit=path)                                  # the icr fit first
+    assert j["parameters"]["y_icr_left"] == 0.6 and j["parameters"]["b_icr"] == 1.2
+    assert j["parameters"]["alpha_left"] == pytest.approx(husky.track / 2 / 0.6)
+
+
+def test_icr_json_from_physics(tmp_path, run_cli):
+    out = tmp_path / "icr.json"
+    status, _, _ = run_cli("export", "icr", "--robot", "husky", "-o", out)
+    assert status == 0
+    j = json.loads(out.read_text())
+    e = equivalent_drive("husky")
+    par = j["parameters"]
+    # y_l - y_r = (v2 - v1)/phi' = b_eq at the same spin in place (module equivalent)
+    assert par["b_icr"] == pytest.approx(e.b_eq, rel=1e-12)
+    assert (par["y_icr_left"], par["y_icr_right"]) == (pytest.approx(e.icr_left),
+                                                       pytest.approx(e.icr_right))
+    assert par["alpha_left"] == pytest.approx(0.5708 / 2 / par["y_icr_left"])
+    assert j["units"]["x_icr"] == "m" and "v_y" in j["equations"]
+    lo, hi = j["range_over_map"]["y_icr_left"]
+    assert lo <= par["y_icr_left"] <= hi
+    # equivalent fit evaluated at spin in place: ICRs at +-b_eq/2, x 0
+    k = icr_model(fit={"parameters": {"b_eq": 1.5, "forward_gain": 1.1}})["parameters"]
+    assert (k["y_icr_left"], k["y_icr_right"], k["x_icr"]) == (pytest.approx(0.75),
+                                                               pytest.approx(-0.75), 0.0)
+
+
+def test_cli_errors(tmp_path, run_cli):
+    for args, msg in [
+        (("--robot", "husky", "--fit", "f.json"), "mutually exclusive"),
+        ((), "give --robot ROBOT or --fit FIT.json"),
+        (("--robot", "utar"), "wheel_radius: is needed: preset 'utar' has no wheel radius"),
+        (("--robot", "huskyy"), "did you mean 'husky'"),
+        (("--fit", tmp_path / "none.json", "--wheel-radius", "0.1"), "file not found"),
+        (("--robot", "husky", "-o", tmp_path / "no" / "x.yaml"), "does not exist"),
+        (("--robot", "husky", "--wheel-radius", "-1"), "wheel_radius: must be > 0"),
+        (("--robot", "husky", "--left-wheels", "a", "--right-wheels", "a"), "shares joints"),
+    ]:
+        status, out, err = run_cli("export", "ros2-control", *args)
+        assert status == 2 and msg in err and out == "", (args, err)
+    (tmp_path / "bad.json").write_text("{not json")
+    status, _, err = run_cli("export", "icr", "--fit", tmp_path / "bad.json")
+    assert status == 2 and "is not a readable JSON file" in err
+    (tmp_path / "nop.json").write_text('{"model": "equivalent"}')
+    status, _, err = run_cli("export", "icr", "--fit", tmp_path / "nop.json")
+    assert status == 2 and "no 'parameters' object" in err
+
+
+def test_yaml_writer_types_parse_back():
+    doc = {"a": {"ros__parameters": {"small": 1e-05, "big": 1e20, "int": 3, "neg": -0.5,
+                                     "flag": False, "name": 'say "hi": yes', "xs": [1.0, 2.5],
+                                     "names": ["a b", "c"]}}}
+    text = to_yaml(doc, ["a comment"])
+    assert text.startswith("# a comment\n")
+    back = yaml.safe_load(text)
+    assert back == doc
+    assert isinstance(back["a"]["ros__parameters"]["small"], float)    # not the string '1e-05'
+    with pytest.raises(InputError, match="non-finite"):
+        to_yaml({"x": float("nan")})
+
+
+def test_yaml_text_has_sources_and_notes():
+    text = ros2_control_yaml(fit={"model": "icr", "parameters": {
+        "y_icr_left": 0.9, "y_icr_right": -0.8, "x_icr": 0.05}}, wheel_radius=0.2)
+    assert "# note: diff_drive_controller has no lateral velocity" in text
+    assert "# effective separation wheel_separation * wheel_separation_multiplier = 1.7000 m" \
+        in text
+    with pytest.raises(InputError, match="exactly one"):
+        ros2_control_params()
