@@ -232,7 +232,7 @@ def read_bag(path, *, wheel_radius: float | None, left_joints=None, right_joints
                        "ground-truth (nav_msgs/Odometry or geometry_msgs/PoseStamped)", "")
         gtype = gconns[0].msgtype
         if odom_source == "twist" and gtype != ODOMETRY:
-            raise InputError("odom_source", f"'twist' needs a nav_msgs/Odometry topic",
+            raise InputError("odom_source", "'twist' needs a nav_msgs/Odometry topic",
                              f"{gconns[0].topic} ({gtype})")
         joints = _JointLog()
         gt = _PoseLog()
