@@ -22,6 +22,7 @@ COMMANDS = {
     "verify": "skidsteer.commands.core:verify_cmd",
     "equivalent": "skidsteer.commands.core:equivalent_cmd",
     "calibrate": "skidsteer.commands.calibrate:calibrate",
+    "export": "skidsteer.commands.export:export",
 }
 
 
@@ -70,7 +71,7 @@ def _error(message: str) -> int:
 def main(argv=None) -> int:
     """Run the command line; return the exit status (0 ok, 1 numerical failure, 2 bad
     input, 130 interrupted)."""
-    from .errors import SkidsteerError
+    from .errors import SkidsteerError, SolverError
 
     try:
         rv = cli.main(args=argv, prog_name="skidsteer", standalone_mode=False)
@@ -81,6 +82,9 @@ def main(argv=None) -> int:
     except (click.Abort, KeyboardInterrupt):
         click.echo("skidsteer: interrupted", err=True)
         return 130
+    except SolverError as exc:   # a numerical failure, not bad input
+        click.echo(f"skidsteer: solver failed: {' '.join(str(exc).split())}", err=True)
+        return 1
     except SkidsteerError as exc:
         return _error(str(exc))
     except OSError as exc:

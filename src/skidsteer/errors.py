@@ -11,11 +11,15 @@ import difflib
 import math
 from collections.abc import Iterable
 
-__all__ = ["SkidsteerError", "InputError", "check_finite", "suggest"]
+__all__ = ["SkidsteerError", "InputError", "SolverError", "check_finite", "suggest"]
 
 
 class SkidsteerError(Exception):
     """Base class of all errors skidsteer raises on purpose."""
+
+
+class SolverError(SkidsteerError):
+    """A numerical solver did not converge (the CLI reports it and exits with status 1)."""
 
 
 class InputError(SkidsteerError, ValueError):

@@ -17,15 +17,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .dynamics import body_accelerations, contact_state
-from .errors import InputError, SkidsteerError, check_finite
+from .errors import InputError, SolverError, check_finite
 from .robot import Chassis
 
 __all__ = ["SteadyState", "SolverError", "solve_steady_state", "steady_state_by_simulation",
            "steady_residual", "steady_jacobian", "initial_guess"]
-
-
-class SolverError(SkidsteerError):
-    """A solver did not converge at some points (raised only by ``SteadyState.check``)."""
 
 
 @dataclass(frozen=True)
