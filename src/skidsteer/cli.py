@@ -21,6 +21,7 @@ COMMANDS = {
     "simulate": "skidsteer.commands.core:simulate_cmd",
     "verify": "skidsteer.commands.core:verify_cmd",
     "equivalent": "skidsteer.commands.core:equivalent_cmd",
+    "report": "skidsteer.commands.report:report_cmd",
 }
 
 
