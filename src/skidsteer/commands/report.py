@@ -22,11 +22,12 @@ def report_cmd(robot, out_dir, grid, quiet):
 
     show = not quiet and sys.stderr.isatty()
     if show:
+        from rich.console import Console
         from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
         with Progress(TextColumn("[bold]report[/bold] {task.description:<24}"), BarColumn(),
                       TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
-                      transient=True) as bar:
+                      console=Console(stderr=True), transient=True) as bar:
             task = bar.add_task("starting", total=len(REPORT_STEPS))
             result = build_report(robot, out_dir, grid=grid,
                                   progress=lambda name: bar.update(task, advance=1,

@@ -1,0 +1,436 @@
+"""The verification report (``skidsteer report``, issue 3): contents, files, a real browser."""
+
+import base64
+import html.parser
+import json
+import os
+import select
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+class _Page(html.parser.HTMLParser):
+    """Collects image sources, links, scripts and text of an HTML page."""
+
+    def __init__(self):
+        super().__init__()
+        self.images, self.hrefs, self.scripts, self.text, self.tags = [], [], 0, [], []
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        self.tags.append(tag)
+        if tag == "img":
+            self.images.append(a.get("src"))
+        if tag in ("a", "link"):
+            self.hrefs.append(a.get("href"))
+        if tag == "script":
+            self.scripts += 1
+
+    def handle_data(self, data):
+        self.text.append(data)
+
+
+def _parse(path):
+    p = _Page()
+    p.feed(Path(path).read_text(encoding="utf-8"))
+    return p
+
+
+def _colours(img) -> int:
+    """Number of distinct RGB colours of an image array (floats in 0..1)."""
+    rgb = np.round(img[..., :3] * 255).astype(np.int64)
+    return int(np.unique(rgb[..., 0] * 65536 + rgb[..., 1] * 256 + rgb[..., 2]).size)
+
+
+@pytest.fixture(scope="session")
+def utar_report(tmp_path_factory):
+    """The preset's report at grid 21, built once even across pytest-xdist workers (they
+    share the parent of their base temporary folders; a file lock serialises the build)."""
+    import fcntl
+    from types import SimpleNamespace
+
+    from skidsteer.report import build_report
+
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent
+    out = root / "utar-report"
+    done = root / "utar-report.json"
+    with open(root / "utar-report.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            steps = []
+            result = build_report("utar", out, grid=21, progress=steps.append)
+            done.write_text(json.dumps({**result.to_dict(), "steps": steps}))
+    d = json.loads(done.read_text())
+    result = SimpleNamespace(path=Path(d["path"]), figures=[Path(f) for f in d["figures"]],
+                             numbers=d["numbers"], success=d["success"], message=d["message"])
+    return result, d["steps"]
+
+
+# ----- the report for the preset ----------------------------------------------------------
+def test_report_is_written_with_every_step(utar_report):
+    from skidsteer.report import REPORT_STEPS
+
+    result, steps = utar_report
+    assert result.success, result.message
+    assert result.path.name == "report.html" and result.path.is_file()
+    assert tuple(steps) == REPORT_STEPS
+
+
+def test_every_image_exists_beside_the_page_and_nothing_is_fetched(utar_report):
+    result, _ = utar_report
+    page = _parse(result.path)
+    assert len(page.images) == 7                # robot, Fig. 8, Fig. 9, map, b_eq, 2 manoeuvre
+    for src in page.images:
+        assert "/" not in src and src.endswith(".png"), src      # relative, beside the page
+        assert (result.path.parent / src).is_file(), src
+    assert sorted(page.images) == sorted(Path(f).name for f in result.figures)
+    text = result.path.read_text(encoding="utf-8")
+    assert page.scripts == 0
+    assert "http://" not in text and "https://" not in text       # no external URLs
+    assert all(h.startswith("#") or not h.startswith(("http", "//")) for h in page.hrefs)
+    assert "@import" not in text and "url(" not in text           # no fonts or CSS fetched
+
+
+def test_every_figure_is_a_non_blank_png(utar_report):
+    import matplotlib.image as mpimg
+
+    result, _ = utar_report
+    for f in result.figures:
+        img = mpimg.imread(f)
+        assert img.ndim == 3 and img.shape[0] > 300 and img.shape[1] > 500, f
+        assert img[..., :3].std() > 0.05, f     # not a single colour
+        # a figure uses many colours: at least 20 distinct RGB values
+        assert _colours(img) > 20
+
+
+def test_paper_numbers_in_the_report(utar_report):
+    result, _ = utar_report
+    n = result.numbers
+    e1, e2 = n["experiments"]
+    # MODEL.md, "What the paper reports": simulated |yaw rate| 0.30 and 0.14 rad/s, COG speed
+    # 0.007 and 0.06 m/s, radius 0.025 and 0.4 m. Our model reproduces them within 10 %
+    # (exp. 2 yaw rate: 0.1487 against the paper's 0.14, which it prints to two digits).
+    assert e1["yaw_rate"] == pytest.approx(0.30, rel=0.02)
+    assert e1["speed"] == pytest.approx(0.007, rel=0.10)
+    assert e1["radius"] == pytest.approx(0.025, rel=0.05)
+    assert e2["yaw_rate"] == pytest.approx(0.14, rel=0.07)
+    assert e2["speed"] == pytest.approx(0.06, rel=0.02)
+    assert e2["radius"] == pytest.approx(0.4, rel=0.02)
+    # MODEL.md section 3 and the paper's Table 1 corner: f3(-0.5, 0.5) = 1.24 rad/s, so
+    # b_eq = (v2 - v1)/f3 = 1.0/1.24 = 0.806 m at spin in place (eq. 3.2), not 1.24 m.
+    assert n["b_eq_spin_0.5"] == pytest.approx(1.0 / 1.24, rel=0.005)
+    assert n["chi_spin_0.5"] == pytest.approx(n["b_eq_spin_0.5"] / 0.5)
+    text = result.path.read_text(encoding="utf-8")
+    assert "1.24" in text and "Fig. 8" in text and "Fig. 9" in text
+
+
+def test_table1_layout_in_html(utar_report):
+    """The f3 table has the paper's layout: rows v1 from +0.5 down, columns v2 from -0.5 up;
+    its corner (v1 = -0.5, v2 = +0.5) is the paper's 1.24 rad/s (Table 1)."""
+    result, _ = utar_report
+    text = result.path.read_text(encoding="utf-8")
+    start = text.index("yaw_rate [rad/s]: rows v1")
+    table = text[start:text.index("</table>", start)]
+    rows = table.split("<tr>")[2:]               # after the caption row and the header row
+    assert len(rows) == 11
+    first_cells = [r.split("</th>")[0].split(">")[-1] for r in rows]
+    assert first_cells[0] == "+0.5" and first_cells[-1] == "-0.5"
+    last_row_values = [c.split(">")[-1] for c in rows[-1].split("</td>")[:-1]]
+    assert last_row_values[-1] == "1.24"          # f3(v1=-0.5, v2=+0.5), the paper's corner
+    assert last_row_values[0] == "0.00"           # f3(-0.5, -0.5): straight, no yaw
+
+
+def test_manoeuvre_spec_and_verdict(utar_report):
+    from skidsteer.report import MANOEUVRE, MANOEUVRE_DURATION
+
+    result, _ = utar_report
+    assert MANOEUVRE_DURATION >= 60.0
+    kinds = set()
+    for _, v1, v2, _label in MANOEUVRE:
+        assert abs(v1) <= 0.5 and abs(v2) <= 0.5
+        # every speed is a node of the paper's grid (step 0.1 m/s), so the map is exact there
+        assert abs(v1 * 10 - round(v1 * 10)) < 1e-9 and abs(v2 * 10 - round(v2 * 10)) < 1e-9
+        if v1 == v2 > 0:
+            kinds.add("forward")
+        elif v1 == v2 < 0:
+            kinds.add("reverse")
+        elif v1 == -v2 != 0:
+            kinds.add("spin ccw" if v2 > 0 else "spin cw")
+        elif v1 * v2 >= 0 and v1 != v2:
+            kinds.add("turn left" if v2 > v1 else "turn right")
+    assert {"forward", "reverse", "spin ccw", "spin cw", "turn left", "turn right"} <= kinds
+    m = result.numbers["manoeuvre"]
+    qk = m["quasi-kinematic model (sec. 3)"]
+    dd = m["ideal differential drive (sec. 1)"]
+    # the quasi-kinematic model tracks the dynamic model far better than eq. 1.1
+    assert qk["final_position_error"] < 0.05 * dd["final_position_error"]
+    assert qk["max_abs_heading_error"] < 0.1 < dd["max_abs_heading_error"]
+    text = result.path.read_text(encoding="utf-8")
+    assert "paper&#x27;s claim" in text or "paper's claim" in text
+    assert f"{qk['final_position_error']:.3f} m" in text
+
+
+def test_compare_models_first_segment_closed_form(utar):
+    """Segment 1 is straight at 0.4 m/s for 10 s: the differential drive reaches x = 4 m
+    exactly (eq. 1.1, 1.2); the dynamic model lags it by the distance lost while it
+    accelerates, which the quasi-kinematic model (jumping to the steady twist) also skips."""
+    from skidsteer.qkmap import SteadyStateMap
+    from skidsteer.report import compare_models
+
+    c = compare_models(utar, SteadyStateMap.build(utar), duration=10.0)
+    assert c.success
+    dd = c.trajectories["ideal differential drive (sec. 1)"]
+    assert dd.x[-1] == pytest.approx(4.0, abs=1e-9) and abs(dd.y[-1]) < 1e-12
+    dyn = c.trajectories[c.reference]
+    lag = 4.0 - dyn.x[-1]
+    assert 0 < lag < 0.4 * 1.0                   # less than a second's worth of travel
+    err = c.errors["quasi-kinematic model (sec. 3)"]
+    assert err["position"][0] == 0.0 and err["heading"][0] == 0.0
+    assert err["position"][-1] == pytest.approx(lag, rel=1e-3)
+
+
+def test_b_eq_grid_masks_the_diagonal(utar):
+    from skidsteer.equivalent import equivalent_drive
+    from skidsteer.qkmap import SteadyStateMap
+    from skidsteer.report import b_eq_grid
+
+    m = SteadyStateMap.build(utar, [-0.5, 0.0, 0.5], [-0.5, 0.0, 0.5])
+    beq, undefined = b_eq_grid(m)
+    assert undefined.tolist() == np.eye(3, dtype=bool).tolist()
+    assert np.all(np.isnan(beq[undefined])) and np.all(np.isfinite(beq[~undefined]))
+    # eq. 3.2 at spin in place, v1 = -0.5, v2 = +0.5, equals equivalent_drive's b_eq
+    assert beq[0, 2] == pytest.approx(equivalent_drive(utar, spin_speed=0.5).b_eq, rel=1e-9)
+
+
+# ----- a TOML robot, through the command line ---------------------------------------------
+def test_report_for_a_toml_robot_through_the_cli(tmp_path):
+    from skidsteer import Robot
+
+    rob = Robot.preset("utar").replace(name='<b>Big & "wide"</b>', mass=90.0, track=0.62,
+                                       wheelbase=0.55, cog_position=0.45)
+    toml = tmp_path / "big.toml"
+    toml.write_text(rob.to_toml(), encoding="utf-8")
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "skidsteer", "report", "--robot", str(toml),
+                           "--out", str(out), "--grid", "11"],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == str(out / "report.html")
+    assert "\x1b[" not in proc.stderr and "report" not in proc.stderr  # no bar off a terminal
+    text = (out / "report.html").read_text(encoding="utf-8")
+    assert "&lt;b&gt;Big &amp; &quot;wide&quot;&lt;/b&gt;" in text   # the name, escaped
+    assert "<b>Big" not in text
+    page = _parse(out / "report.html")
+    for src in page.images:
+        assert (out / src).is_file(), src
+    # its own contact points (MODEL.md "The robot"): wheel 1 at (p a, b/2) = (0.2475, 0.31)
+    assert "+0.2475" in text and "+0.3100" in text
+    # and its own loads: front wheels M g (1 - p)/2 = 90 * 9.81 * 0.55 / 2 = 242.80 N
+    assert "242.80" in text
+
+
+def test_quiet_and_bad_grid(run_cli, tmp_path):
+    status, out, err = run_cli("report", "--out", tmp_path / "q", "--grid", "5", "--quiet")
+    assert status == 0 and out == "" and err == ""
+    assert (tmp_path / "q" / "report.html").is_file()
+    status, out, err = run_cli("report", "--out", tmp_path / "r", "--grid", "2")
+    assert status == 2
+    assert err.startswith("skidsteer: error: grid: must be a whole number >= 3")
+    f = tmp_path / "file"
+    f.write_text("x")
+    status, out, err = run_cli("report", "--out", f)
+    assert status == 2 and "skidsteer: error:" in err
+
+
+def test_progress_bar_on_a_terminal(tmp_path):
+    """On a terminal (a pseudo-terminal here) the command draws a rich progress bar."""
+    pty = pytest.importorskip("pty")
+    master, slave = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "skidsteer", "report", "--out",
+                             str(tmp_path / "t"), "--grid", "5"], stdout=subprocess.PIPE,
+                            stderr=slave, cwd=tmp_path, env={**os.environ, "TERM": "xterm",
+                                                               "COLUMNS": "100"})
+    os.close(slave)
+    chunks = []
+    while True:
+        r, _, _ = select.select([master], [], [], 120)
+        if not r:
+            break
+        try:
+            data = os.read(master, 65536)
+        except OSError:          # the child closed the terminal
+            break
+        if not data:
+            break
+        chunks.append(data)
+    out, _ = proc.communicate(timeout=120)
+    os.close(master)
+    assert proc.returncode == 0
+    drawn = b"".join(chunks).decode("utf-8", "replace")
+    assert "report" in drawn and "/10" in drawn    # "report <step> ... k/10"
+    assert out.decode().strip().endswith("report.html")
+
+
+# ----- a real headless browser ------------------------------------------------------------
+class _Chromium:
+    """Headless Chromium driven over the DevTools protocol on a pipe (fds 3 and 4), with the
+    standard library only: messages are JSON separated by NUL bytes."""
+
+    def __init__(self, exe, width, height):
+        self.cmd_r, self.cmd_w = os.pipe()
+        self.res_r, self.res_w = os.pipe()
+        self.profile = tempfile.mkdtemp(prefix="skidsteer-chromium-")
+        cr, rw = self.cmd_r, self.res_w
+
+        def child():
+            a, b = os.dup(cr), os.dup(rw)        # above 4, so dup2 never aliases
+            os.dup2(a, 3)
+            os.dup2(b, 4)
+
+        self.proc = subprocess.Popen(
+            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--remote-debugging-pipe",
+             "--no-first-run", "--no-default-browser-check", "--disable-extensions",
+             f"--user-data-dir={self.profile}", f"--window-size={width},{height}",
+             "about:blank"],
+            close_fds=False, preexec_fn=child, stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        os.close(cr)
+        os.close(rw)
+        self.buf, self.next_id, self.events = b"", 0, []
+
+    def _read(self, deadline):
+        while b"\0" not in self.buf:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise TimeoutError("chromium did not answer")
+            if select.select([self.res_r], [], [], left)[0]:
+                chunk = os.read(self.res_r, 1 << 20)
+                if not chunk:
+                    raise EOFError("chromium closed the DevTools pipe")
+                self.buf += chunk
+        msg, self.buf = self.buf.split(b"\0", 1)
+        return json.loads(msg)
+
+    def send(self, method, params=None, session=None, timeout=60):
+        self.next_id += 1
+        msg = {"id": self.next_id, "method": method, "params": params or {}}
+        if session:
+            msg["sessionId"] = session
+        os.write(self.cmd_w, json.dumps(msg).encode() + b"\0")
+        deadline = time.monotonic() + timeout
+        while True:
+            m = self._read(deadline)
+            if m.get("id") == self.next_id:
+                if "error" in m:
+                    raise RuntimeError(f"{method}: {m['error']}")
+                return m.get("result", {})
+            self.events.append(m)
+
+    def wait_event(self, method, timeout=60):
+        if any(e.get("method") == method for e in self.events):
+            return
+        deadline = time.monotonic() + timeout
+        while True:
+            m = self._read(deadline)
+            self.events.append(m)
+            if m.get("method") == method:
+                return
+
+    def close(self):
+        try:
+            self.send("Browser.close", timeout=10)
+        except (OSError, EOFError, TimeoutError, RuntimeError):
+            pass
+        try:
+            self.proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        os.close(self.cmd_w)
+        os.close(self.res_r)
+        shutil.rmtree(self.profile, ignore_errors=True)
+
+
+def _open_in_browser(exe, url, width=1200, height=3000):
+    """Load ``url``; return (console errors, [(src, complete, naturalWidth)], screenshot)."""
+    b = _Chromium(exe, width, height)
+    try:
+        target = b.send("Target.createTarget", {"url": "about:blank"})["targetId"]
+        sid = b.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+        for m in ("Page.enable", "Runtime.enable", "Log.enable"):
+            b.send(m, session=sid)
+        b.send("Emulation.setDeviceMetricsOverride", {"width": width, "height": height,
+               "deviceScaleFactor": 1, "mobile": False}, session=sid)
+        b.send("Page.navigate", {"url": url}, session=sid)
+        b.wait_event("Page.loadEventFired")
+        js = ("JSON.stringify(Array.from(document.images).map("
+              "i => [i.getAttribute('src'), i.complete, i.naturalWidth]))")
+        images = json.loads(b.send("Runtime.evaluate", {"expression": js, "returnByValue": True},
+                                   session=sid)["result"]["value"])
+        shot = base64.b64decode(b.send("Page.captureScreenshot", {"format": "png"},
+                                       session=sid)["data"])
+        errors = []
+        for e in b.events:
+            m, p = e.get("method"), e.get("params", {})
+            if m == "Runtime.exceptionThrown":
+                errors.append(str(p.get("exceptionDetails", {}).get("text")))
+            elif m == "Runtime.consoleAPICalled" and p.get("type") in ("error", "assert"):
+                errors.append(str(p.get("args")))
+            elif m == "Log.entryAdded" and p.get("entry", {}).get("level") == "error":
+                errors.append(f"{p['entry'].get('text', '')} {p['entry'].get('url', '')}")
+        return errors, images, shot
+    finally:
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    exe = shutil.which("chromium")
+    if exe is None:
+        if os.environ.get("CI"):
+            pytest.fail("CI is set but Debian's 'chromium' is not installed; the browser test "
+                        "must run in CI (apt-get install chromium)")
+        pytest.skip("chromium is not installed (apt-get install chromium); runs in CI")
+    return exe
+
+
+def test_browser_check_catches_errors(chromium, tmp_path):
+    """Control: the browser check does see a missing image, console.error and an exception."""
+    page = tmp_path / "bad.html"
+    page.write_text('<html><body><p>x</p><img src="missing.png">'
+                    '<script>console.error("boom"); notDefined();</script></body></html>')
+    errors, images, _ = _open_in_browser(chromium, page.as_uri(), 400, 300)
+    assert images == [["missing.png", True, 0]]
+    text = " ".join(errors)
+    assert "ERR_FILE_NOT_FOUND" in text and "boom" in text and "Uncaught" in text
+
+
+def test_report_opens_in_a_real_browser(chromium, utar_report, tmp_path):
+    import matplotlib.image as mpimg
+
+    result, _ = utar_report
+    errors, images, shot = _open_in_browser(chromium, result.path.resolve().as_uri())
+    assert errors == []
+    assert len(images) == 7
+    for src, complete, width in images:
+        assert complete and width > 0, src            # every image loaded and decoded
+    png = tmp_path / "screenshot.png"
+    png.write_bytes(shot)
+    img = mpimg.imread(png)
+    assert img.shape[:2] == (3000, 1200)
+    rgb = img[..., :3]
+    assert rgb.std() > 0.05                            # not blank
+    assert _colours(img) > 100
+    # the header band is dark blue, the body white: the page was laid out with its CSS
+    assert rgb[20, 600].mean() < 0.5 and rgb[-5, 5].mean() > 0.9
