@@ -131,6 +131,13 @@ def test_paper_numbers_in_the_report(utar_report):
     # b_eq = (v2 - v1)/f3 = 1.0/1.24 = 0.806 m at spin in place (eq. 3.2), not 1.24 m.
     assert n["b_eq_spin_0.5"] == pytest.approx(1.0 / 1.24, rel=0.005)
     assert n["chi_spin_0.5"] == pytest.approx(n["b_eq_spin_0.5"] / 0.5)
+    # Linear friction (P = C u, eq. 2.4, all slips below mu0 W/C): eq. 3.1 at spin in place
+    # without the centripetal terms (order M r^2/C, ~1e-9 here) gives sum S = 0, so
+    # V_S = -r mean(x_i), and the yaw moment balance
+    # C b (v2 - v1) = C r (b^2 + sum x_i^2 - (sum x_i)^2/4) = C r (b^2 + a^2), so
+    # b_eq = b + a^2/b = 0.5 + 0.16/0.5 = 0.82 m, whatever p (closed form).
+    assert n["b_eq_linear_friction"] == pytest.approx(0.82)
+    assert n["b_eq_spin_smallest"]["b_eq"] == pytest.approx(0.82, rel=1e-6)
     text = result.path.read_text(encoding="utf-8")
     assert "1.24" in text and "Fig. 8" in text and "Fig. 9" in text
 

@@ -297,6 +297,9 @@ def build_report(robot="utar", out_dir="report", *, grid: int = 101,
     step("manoeuvre figures")
 
     numbers = _numbers(rob, ver, eq, fine, beq, undefined, cmp)
+    spin_s, spin_b = cuts["spin in place: v1 = -s, v2 = +s"]
+    numbers["b_eq_spin_smallest"] = {"spin_speed": float(spin_s[0]), "b_eq": float(spin_b[0])}
+    numbers["b_eq_linear_friction"] = rob.track + rob.wheelbase ** 2 / rob.track
     page = _render_html(rob, ver, eq, paper_map, fine, beq, undefined, cmp, numbers, figs,
                         problems)
     atomic_write(html_path, page)
@@ -391,9 +394,10 @@ class _Raw:
     html: str
 
 
-def _figure(path, alt, caption) -> str:
+def _figure(path, alt, caption, cls="") -> str:
     name = _e(Path(path).name)
-    return (f'<figure><a href="{name}"><img src="{name}" alt="{_e(alt)}"></a>'
+    klass = f' class="{cls}"' if cls else ""
+    return (f'<figure{klass}><a href="{name}"><img src="{name}" alt="{_e(alt)}"></a>'
             f"<figcaption>{_e(caption)}</figcaption></figure>")
 
 
@@ -475,6 +479,7 @@ table.t1 tbody th { background: #eef2f7; }
 td.nc { background: #f3d3d3; color: var(--bad); }
 .tables { display: flex; flex-wrap: wrap; gap: 22px; }
 figure { margin: 18px 0; }
+figure.narrow { max-width: 860px; }
 figure img { max-width: 100%; border: 1px solid var(--line); border-radius: 6px; }
 figcaption { color: var(--muted); font-size: 14px; margin-top: 6px; }
 .two { display: grid; grid-template-columns: 1fr 1fr; gap: 24px; align-items: start; }
@@ -526,28 +531,39 @@ def _agree(model, paper):
     return None if r is None else abs(r) <= AGREEMENT
 
 
+def _is_paper_robot(rob) -> bool:
+    """True if the robot has the parameters of the paper's U.T.A.R. (any name)."""
+    a, b = rob.to_dict(), Robot.preset("utar").to_dict()
+    return all(a[k] == b[k] for k in a if k != "name")
+
+
 def _glance(rob, ver, qk, dd, cmp) -> str:
     cards = []
     for e in ver.experiments:
         sim = e.paper["simulated"]
         ok = all(_agree(getattr(e, k), sim[k]) is not False for k in ("speed", "yaw_rate",
                                                                         "radius"))
+        label = "reproduces the paper" if ok else "differs from the paper"
+        if not _is_paper_robot(rob):
+            ok, label = None, "not the paper's robot: " + ("agrees anyway" if ok else
+                                                            "differs, as expected")
         cards.append(
             f'<div class="card"><h4>Experiment {e.id}: v1 = {e.v1:+.2f}, v2 = {e.v2:+.2f} '
             f'm/s</h4><div class="big">{e.yaw_rate:.3f} rad/s</div>'
             f"<p>|yaw rate| (paper: {sim['yaw_rate']:g} simulated, "
             f"{_f(e.paper['measured']['yaw_rate'], 2)} measured); COG speed {e.speed:.4f} m/s, "
             f"radius {e.radius:.3f} m, settles in {e.settling_time:.2f} s</p>"
-            f"<p>{_badge(ok, 'reproduces the paper' if ok else 'differs from the paper')}"
-            "</p></div>")
+            f"<p>{_badge(ok, label)}</p></div>")
     from .verify import PAPER_B_EQ
 
+    beq_badge = (_badge(False, f"paper value {PAPER_B_EQ} m not confirmed")
+                 if _is_paper_robot(rob) else _badge(None, "not the paper's robot"))
     cards.append(
         f'<div class="card"><h4>Equivalent track (spin in place)</h4>'
         f'<div class="big">b_eq = {ver.b_eq:.3f} m</div><p>chi = b_eq/b = {ver.chi:.2f}. '
         f"The paper states {PAPER_B_EQ} m; that is f3/(v2 - v1) = "
         f"{ver.yaw_per_side_speed:.3f} 1/m instead.</p>"
-        f"<p>{_badge(False, f'paper value {PAPER_B_EQ} m not confirmed')}</p></div>")
+        f"<p>{beq_badge}</p></div>")
     if qk is not None:
         good = _qk_good(qk, dd)
         cards.append(
@@ -575,23 +591,23 @@ def _section_robot(rob, figs) -> str:
         '<h2 id="robot">1. The robot</h2>'
         f"<p>{_e(rob.name)}: a rigid chassis on four wheels, the two wheels of each side "
         f"chained together; it steers only by skidding.{src}</p>"
-        '<div class="two"><div>'
-        + _table(("parameter", "symbol", "value", "unit"), prow)
-        + _table(("wheel", "side", "x [m]", "y [m]", "load W [N]", "saturation slip [mm/s]"),
-                 wrows)
-        + f"<p>Front axle load {d['front_axle_load']:.2f} N, rear axle load "
-        f"{d['rear_axle_load']:.2f} N (weight {d['weight']:.2f} N, static, no load "
-        f"transfer). Linear time constant M/(4C) = {d['linear_time_constant'] * 1e3:.2f} ms; "
-        f"fastest rate of the unsaturated friction law {d['max_rate']:.0f} 1/s.</p>"
-        "</div><div>"
         + _figure(figs["robot"], "top view of the chassis",
                   "Top view in the body frame (x forward, y left, origin at the COG). The "
                   "contact points are those of MODEL.md, “The robot”: wheel 1 at "
                   "(p a, b/2), 2 at (p a, −b/2), 3 at (−(1−p) a, −b/2), 4 at (−(1−p) a, "
                   "b/2). Left wheels 1 and 4 turn at v1, right wheels 2 and 3 at v2. "
                   "The saturation slip mu0 W/C is the slip speed above which a wheel's "
-                  "friction force no longer grows (eq. 2.4).")
-        + "</div></div>")
+                  "friction force no longer grows (eq. 2.4).", cls="narrow")
+        + '<div class="tables"><div>'
+        + _table(("parameter", "symbol", "value", "unit"), prow)
+        + "</div><div>"
+        + _table(("wheel", "side", "x [m]", "y [m]", "load W [N]", "saturation slip [mm/s]"),
+                 wrows)
+        + "</div></div>"
+        + f"<p>Front axle load {d['front_axle_load']:.2f} N, rear axle load "
+        f"{d['rear_axle_load']:.2f} N (weight {d['weight']:.2f} N, static, no load "
+        f"transfer). Linear time constant M/(4C) = {d['linear_time_constant'] * 1e3:.2f} ms; "
+        f"fastest rate of the unsaturated friction law {d['max_rate']:.0f} 1/s.</p>")
 
 
 def _section_paper(rob, ver, figs) -> str:
@@ -628,7 +644,7 @@ def _section_paper(rob, ver, figs) -> str:
         "significant digits.</p>"
         + (f"<p><b>Robot other than the paper's.</b> The paper's numbers are for U.T.A.R.; "
            f"for {_e(rob.name)} the comparison shows how far this robot is from it.</p>"
-           if rob.to_dict() != Robot.preset("utar").to_dict() else "")
+           if not _is_paper_robot(rob) else "")
         + _table(("exp.", "quantity", "model", "paper simulated", "paper measured",
                   "model vs paper sim.", ""), rows)
         + _figure(figs["fig8"], "experiment 1", _caption_exp1(rob, e1))
@@ -646,6 +662,12 @@ def _caption_exp1(rob, e) -> str:
     r = float(e.trajectory.yaw_rate[-1])
     icr = instantaneous_centres(e.V_F, e.V_S, r, e.v1, e.v2)
     mid = 0.5 * rob.wheelbase * (2 * rob.cog_position - 1)   # midpoint between the axles
+    if e.speed < 1e-6:
+        return (f"Like the paper's Fig. 8: experiment 1, v1 = {e.v1:+.2f}, v2 = {e.v2:+.2f} "
+                "m/s, spin in place. Left: the COG path in the world plane (eq. 1.2 "
+                f"integrated): the COG stays where it is (speed {e.speed:.2g} m/s), the robot "
+                "turns about the COG itself. Right: V_F, V_S and the yaw rate against time "
+                "from rest; the dotted line marks the 2 % settling time.")
     return (f"Like the paper's Fig. 8: experiment 1, v1 = {e.v1:+.2f}, v2 = {e.v2:+.2f} m/s, "
             "spin in place. Left: the COG path in the world plane (eq. 1.2 integrated). The "
             f"robot turns about its instantaneous centre of rotation x = -V_S/yaw rate = "
@@ -722,7 +744,14 @@ def _section_map(rob, ver, eq, paper_map, fine, beq, undefined, nums, figs) -> s
         f"0.5 m/s (chi = {eq.chi:.3f} and {ver.chi:.3f}); over the whole fine map b_eq runs "
         f"from {nums['b_eq_min']:.4f} to {nums['b_eq_max']:.4f} m (median "
         f"{nums['b_eq_median']:.4f} m), so a single chi describes this robot's turning to "
-        f"within {_spread(nums):.1f} %. At spin in place the side ICRs lie at "
+        f"within {_spread(nums):.1f} %. The curves show two regimes. At small |v2 − v1| "
+        "every wheel slips less than its saturation slip mu0 W/C, the friction law is "
+        "linear (P = C u, eq. 2.4), and eq. 3.1 gives, for any p and up to centripetal "
+        "terms of order M yaw rate²/C, "
+        f"b_eq = b + a²/b = {nums['b_eq_linear_friction']:.4f} m (the model gives "
+        f"{nums['b_eq_spin_smallest']['b_eq']:.4f} m at spin speed "
+        f"{nums['b_eq_spin_smallest']['spin_speed']:g} m/s); once the wheels saturate, b_eq "
+        f"drops to about {eq.b_eq:.4f} m. At spin in place the side ICRs lie at "
         f"y = {eq.icr_left:+.3f} m and {eq.icr_right:+.3f} m (Mandow et al. 2007), against "
         f"±{rob.track / 2:g} m for an ideal differential drive. chi is what ROS "
         "<code>diff_drive_controller</code> calls <code>wheel_separation_multiplier</code>."

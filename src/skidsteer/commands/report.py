@@ -28,10 +28,14 @@ def report_cmd(robot, out_dir, grid, quiet):
         with Progress(TextColumn("[bold]report[/bold] {task.description:<24}"), BarColumn(),
                       TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
                       console=Console(stderr=True), transient=True) as bar:
-            task = bar.add_task("starting", total=len(REPORT_STEPS))
-            result = build_report(robot, out_dir, grid=grid,
-                                  progress=lambda name: bar.update(task, advance=1,
-                                                                   description=name))
+            task = bar.add_task(REPORT_STEPS[0], total=len(REPORT_STEPS))
+
+            def advance(done):     # show the step now running, not the one just done
+                k = REPORT_STEPS.index(done) + 1
+                bar.update(task, completed=k, description=REPORT_STEPS[k]
+                           if k < len(REPORT_STEPS) else "done")
+
+            result = build_report(robot, out_dir, grid=grid, progress=advance)
     else:
         result = build_report(robot, out_dir, grid=grid)
     if not quiet:
