@@ -306,7 +306,8 @@ class _Chromium:
             os.dup2(b, 4)
 
         self.proc = subprocess.Popen(
-            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--remote-debugging-pipe",
+            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+             "--remote-debugging-pipe",
              "--no-first-run", "--no-default-browser-check", "--disable-extensions",
              f"--user-data-dir={self.profile}", f"--window-size={width},{height}",
              "about:blank"],
@@ -405,7 +406,7 @@ def _open_in_browser(exe, url, width=1200, height=3000):
 def chromium():
     exe = shutil.which("chromium")
     if exe is None:
-        if os.environ.get("CI"):
+        if os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no"):
             pytest.fail("CI is set but Debian's 'chromium' is not installed; the browser test "
                         "must run in CI (apt-get install chromium)")
         pytest.skip("chromium is not installed (apt-get install chromium); runs in CI")
