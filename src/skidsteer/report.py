@@ -311,7 +311,7 @@ def build_report(robot="utar", out_dir="report", *, grid: int = 101,
 
 def _b_eq_cuts(rob) -> dict:
     """b_eq (eq. 3.2), m, along three lines through the map, each a function of a speed
-    ``s`` in 0.02..0.5 m/s: spin in place (v1 = -s, v2 = s), a forward turn (v1 = 0.5,
+    ``s`` in 0.005..0.5 m/s: spin in place (v1 = -s, v2 = s), a forward turn (v1 = 0.5,
     v2 = 0.5 - s) and one side stopped (v1 = s, v2 = 0)."""
     from .steady import solve_steady_state
 
@@ -496,7 +496,6 @@ def _render_html(rob, ver, eq, paper_map, fine, beq, undefined, cmp, nums, figs,
                  problems) -> str:
     from . import __version__
 
-    e1, e2 = ver.experiments
     summ = cmp.summary()
     qk = summ.get(_QK)
     dd = summ[_DD]
@@ -637,7 +636,9 @@ def _section_paper(rob, ver, figs) -> str:
         "with the dynamic model (body-frame velocities eq. 2.1, contact-point velocities "
         "eq. 2.2, slips eq. 2.3, the regularised Coulomb law eq. 2.4 and 2.5, equations of "
         "motion eq. 2.6) by an adaptive stiff integrator; the steady state is solved "
-        "directly from eq. 3.1 and agrees with the end of the simulation. The COG moves on "
+        "directly from eq. 3.1 and agrees with the end of the simulation (largest "
+        f"difference {max(e.steady_gap for e in ver.experiments):.1e} m/s or rad/s). "
+        "The COG moves on "
         "a circle of radius V/|yaw rate| at steady state. The paper's signs of the yaw rate "
         "are inconsistent, so magnitudes are compared; “agrees” means within "
         f"{AGREEMENT:.0%} of the paper's simulated value, which it prints to one or two "
