@@ -23,6 +23,7 @@ COMMANDS = {
     "equivalent": "skidsteer.commands.core:equivalent_cmd",
     "calibrate": "skidsteer.commands.calibrate:calibrate",
     "export": "skidsteer.commands.export:export",
+    "report": "skidsteer.commands.report:report_cmd",
 }
 
 
