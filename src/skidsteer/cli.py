@@ -21,6 +21,8 @@ COMMANDS = {
     "simulate": "skidsteer.commands.core:simulate_cmd",
     "verify": "skidsteer.commands.core:verify_cmd",
     "equivalent": "skidsteer.commands.core:equivalent_cmd",
+    "track": "skidsteer.commands.track:track",
+    "deadreckon": "skidsteer.commands.track:deadreckon",
 }
 
 

@@ -21,7 +21,7 @@ from .errors import InputError, SkidsteerError, check_finite
 from .robot import Chassis
 
 __all__ = ["SteadyState", "SolverError", "solve_steady_state", "steady_state_by_simulation",
-           "steady_residual", "steady_jacobian", "initial_guess"]
+           "steady_residual", "steady_jacobian", "contact_partials", "initial_guess"]
 
 
 class SolverError(SkidsteerError):
@@ -100,6 +100,30 @@ def steady_residual(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
             (chassis.x * c.S - chassis.y * c.F).sum(-1))
 
 
+def contact_partials(chassis: Chassis, c):
+    """Per-point partial derivatives of the contact forces with respect to the slips.
+
+    Parameters
+    ----------
+    chassis : Chassis
+    c : ContactState from :func:`~skidsteer.dynamics.contact_state`
+
+    Returns
+    -------
+    (dF/ds, dF/dv^S, dS/ds, dS/dv^S) : arrays of shape (..., n), N s/m
+        With ``k = P/u`` and ``g = (dk/du)/u`` (0 unsaturated, ``-k/u^2`` saturated,
+        eq. 2.4): ``dF/ds = k + g s^2``, ``dF/dv^S = g s v^S``, ``dS/ds = -g s v^S``,
+        ``dS/dv^S = -(k + g (v^S)^2)`` (eq. 2.5). The slip ``s_i = v_i - (V_F - y_i r)``
+        (eqs. 2.2, 2.3) has ``ds_i/dv_i = 1``, which is what the inverse model uses.
+    """
+    muw = chassis.friction * chassis.load
+    sat = c.speed * chassis.slip_stiffness > muw
+    u = np.where(sat, c.speed, 1.0)
+    g = np.where(sat, -c.gain / (u * u), 0.0)
+    s, l, k = c.slip, c.lateral, c.gain
+    return k + g * s * s, g * s * l, -g * s * l, -(k + g * l * l)
+
+
 def steady_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     """Residuals and their exact Jacobian with respect to ``(V_F, V_S, yaw_rate)``.
 
@@ -111,13 +135,7 @@ def steady_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     """
     c = contact_state(chassis, V_F, V_S, yaw_rate, v1, v2)
     x, y = chassis.x, chassis.y
-    muw = chassis.friction * chassis.load
-    sat = c.speed * chassis.slip_stiffness > muw
-    u = np.where(sat, c.speed, 1.0)
-    g = np.where(sat, -c.gain / (u * u), 0.0)
-    s, l, k = c.slip, c.lateral, c.gain
-    fs, fl = k + g * s * s, g * s * l          # dF/ds, dF/dv^S
-    ss_, sl = -g * s * l, -(k + g * l * l)     # dS/ds, dS/dv^S
+    fs, fl, ss_, sl = contact_partials(chassis, c)
     # derivatives of F and S with respect to (V_F, V_S, r)
     dF = (-fs, fl, fs * y + fl * x)
     dS = (-ss_, sl, ss_ * y + sl * x)

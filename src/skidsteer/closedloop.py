@@ -1,0 +1,275 @@
+"""Closed-loop simulation: a controller drives the dynamic model at a fixed control rate.
+
+Every ``1 / control_rate`` seconds the controller callback ``controller(t, measurement)``
+receives a :class:`Measurement` (the true state of the dynamic model, or, if an odometry
+model is given, the odometry estimate from the measured side speeds) and returns the
+commanded side speeds ``(v1, v2)`` in m/s. Between two control instants the command is
+held and the plant, the dynamic model of MODEL.md section 2, is integrated with
+fixed-step RK4 in the body frame (:func:`~skidsteer.simulate.rk4_step`).
+
+Actuators, both optional:
+
+- wheel-speed limit: commands beyond ``+-wheel_speed_limit`` are clipped to it, and every
+  clipped control step is recorded in ``saturated`` (never hidden);
+- motor lag: each side's actual speed follows ``tau dv/dt = v_cmd - v``, integrated exactly
+  (``v(t) = v_cmd + (v0 - v_cmd) exp(-t/tau)``); the plant sees, over each RK4 step, the
+  exact mean of the actual speed over that step.
+
+Measured side speeds are encoder averages: the exact mean of the actual side speed over the
+last control period (distance turned / period). The odometry estimate integrates these with
+the chosen kinematic model (:class:`~skidsteer.odometry.Odometer`, exact arcs).
+
+The simulation is deterministic: the same arguments give bit-identical results.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import InputError, check_finite
+
+__all__ = ["Measurement", "ClosedLoopResult", "simulate_closed_loop", "motor_response"]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the controller sees at time ``t`` (s).
+
+    Attributes
+    ----------
+    t : s
+    x, y : m, COG position (world frame);  yaw : rad (not wrapped)
+    V_F, V_S : m/s, body-frame velocity of the COG;  yaw_rate : rad/s
+        With odometry feedback: the model's twist at the measured side speeds.
+    v1, v2 : m/s, measured side speeds (encoder averages over the last control period;
+        the initial actual speeds at ``t = 0``)
+    source : ``"true"`` (state of the dynamic model) or ``"odometry"``
+    """
+
+    t: float
+    x: float
+    y: float
+    yaw: float
+    V_F: float
+    V_S: float
+    yaw_rate: float
+    v1: float
+    v2: float
+    source: str
+
+
+@dataclass(frozen=True)
+class ClosedLoopResult:
+    """A closed-loop run sampled at the ``K + 1`` control instants (and the end).
+
+    Attributes
+    ----------
+    t : ndarray (K+1,), s
+    x, y, yaw : ndarray (K+1,), m, m, rad, true pose of the COG (dynamic model)
+    V_F, V_S, yaw_rate : ndarray (K+1,), m/s, m/s, rad/s, true body twist
+    est_x, est_y, est_yaw : ndarray (K+1,) or None, odometry estimate (None without an
+        odometry model)
+    v1_cmd, v2_cmd : ndarray (K,), m/s, speeds the controller asked for at ``t[k]``
+    v1_applied, v2_applied : ndarray (K,), m/s, after the wheel-speed limit
+    v1, v2 : ndarray (K+1,), m/s, actual side speeds (motor output) at ``t``
+    v1_measured, v2_measured : ndarray (K,), m/s, encoder averages over each period
+    saturated : ndarray (K,) of bool, the limit clipped the command of that period
+    feedback : ``"true"`` or ``"odometry"``
+    success : bool; message : str (the state became non-finite, or "ok")
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    yaw: np.ndarray
+    V_F: np.ndarray
+    V_S: np.ndarray
+    yaw_rate: np.ndarray
+    est_x: np.ndarray | None
+    est_y: np.ndarray | None
+    est_yaw: np.ndarray | None
+    v1_cmd: np.ndarray
+    v2_cmd: np.ndarray
+    v1_applied: np.ndarray
+    v2_applied: np.ndarray
+    v1: np.ndarray
+    v2: np.ndarray
+    v1_measured: np.ndarray
+    v2_measured: np.ndarray
+    saturated: np.ndarray
+    feedback: str
+    success: bool = True
+    message: str = "ok"
+    info: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def n_saturated(self) -> int:
+        """Number of control periods whose command the wheel-speed limit clipped."""
+        return int(np.count_nonzero(self.saturated))
+
+    @property
+    def distance(self) -> float:
+        """Length of the true COG path, m."""
+        return float(np.sum(np.hypot(np.diff(self.x), np.diff(self.y))))
+
+    @property
+    def odometry_error(self) -> np.ndarray | None:
+        """``|estimate - truth|`` of the COG position at ``t``, m (None without odometry)."""
+        if self.est_x is None:
+            return None
+        return np.hypot(self.est_x - self.x, self.est_y - self.y)
+
+
+def motor_response(v0, v_cmd, tau, t):
+    """First-order motor: speed ``v0 -> v_cmd`` (m/s) after ``t`` s with time constant
+    ``tau`` (s): ``v_cmd + (v0 - v_cmd) exp(-t/tau)``; also returns the exact mean speed
+    over ``[0, t]`` (m/s). ``tau = 0`` (no lag) gives ``(v_cmd, v_cmd)``."""
+    if tau <= 0:
+        return v_cmd, v_cmd
+    e = math.exp(-t / tau)
+    mean = v_cmd + (v0 - v_cmd) * (tau / t) * (1.0 - e) if t > 0 else v0
+    return v_cmd + (v0 - v_cmd) * e, mean
+
+
+def _pair(name, value):
+    try:
+        a, b = value
+        a, b = float(a), float(b)
+    except (TypeError, ValueError):
+        raise InputError(name, "must be a pair of numbers (v1, v2) in m/s", value) from None
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise InputError(name, "must be finite", (a, b))
+    return a, b
+
+
+def simulate_closed_loop(robot, controller, duration: float, *, control_rate: float = 50.0,
+                         state0=None, wheel_speed_limit: float | None = None,
+                         motor_time_constant: float | None = None, odometry_model=None,
+                         pose0_estimate=None, wheel_speeds0=(0.0, 0.0),
+                         dt: float | None = None) -> ClosedLoopResult:
+    """Run a controller in closed loop with the dynamic model as the plant.
+
+    Parameters
+    ----------
+    robot : Robot, preset name, TOML path or Chassis (one robot)
+    controller : callable ``controller(t, measurement) -> (v1_cmd, v2_cmd)``
+        Called at ``t = 0, 1/control_rate, ...`` (s) with a :class:`Measurement`; returns
+        side speeds in m/s. A non-finite command raises :class:`InputError`.
+    duration : float, s
+    control_rate : float, Hz
+    state0 : array_like (6,), optional
+        Initial body-frame state ``[x, y, yaw, V_F, V_S, yaw_rate]`` (m, m, rad, m/s, m/s,
+        rad/s); default at rest at the origin.
+    wheel_speed_limit : float, m/s, optional
+        Commands are clipped to ``[-limit, limit]``; clipped periods are in ``saturated``.
+    motor_time_constant : float, s, optional
+        First-order lag ``tau`` of each side's motor; default none (actual = command).
+    odometry_model : DiffDrive or SteadyStateMap, optional
+        If given, the controller receives the odometry estimate (source ``"odometry"``)
+        instead of the true state; the estimate is recorded in ``est_*``.
+    pose0_estimate : (x, y, yaw), optional
+        Initial odometry pose; default the true initial pose.
+    wheel_speeds0 : (v1, v2), m/s
+        Actual side speeds at ``t = 0`` (matters with a motor lag).
+    dt : float, s, optional
+        Largest RK4 step; default :func:`~skidsteer.simulate.default_step`. Each control
+        period is split into equal steps no longer than ``dt``.
+
+    Returns
+    -------
+    ClosedLoopResult
+    """
+    from .odometry import Odometer, _twist_of
+    from .simulate import _initial_state, as_chassis, default_step, rk4_step
+
+    chassis = as_chassis(robot)
+    if chassis.batch_shape != ():
+        raise InputError("robot", "simulate_closed_loop takes one robot", chassis.batch_shape)
+    if not callable(controller):
+        raise InputError("controller", "must be callable as controller(t, measurement)",
+                         type(controller).__name__)
+    duration = check_finite("duration", duration, positive=True)
+    control_rate = check_finite("control_rate", control_rate, positive=True)
+    limit = (None if wheel_speed_limit is None else
+             check_finite("wheel_speed_limit", wheel_speed_limit, positive=True))
+    tau = (0.0 if motor_time_constant is None else
+           check_finite("motor_time_constant", motor_time_constant, nonnegative=True))
+    h_max = default_step(chassis) if dt is None else check_finite("dt", dt, positive=True)
+    s = _initial_state(state0, ())
+    v_act = list(_pair("wheel_speeds0", wheel_speeds0))
+    period = 1.0 / control_rate
+    n_ctrl = max(1, int(math.ceil(duration / period - 1e-9)))
+    t = np.minimum(np.arange(n_ctrl + 1) * period, duration)
+    odo = None
+    if odometry_model is not None:
+        p0 = tuple(s[:3]) if pose0_estimate is None else pose0_estimate
+        odo = Odometer(odometry_model, p0)
+    K = n_ctrl
+    states = np.full((K + 1, 6), np.nan)
+    est = np.full((K + 1, 3), np.nan) if odo is not None else None
+    cmd = np.full((K, 2), np.nan)
+    app = np.full((K, 2), np.nan)
+    act = np.full((K + 1, 2), np.nan)
+    meas = np.full((K, 2), np.nan)
+    sat = np.zeros(K, dtype=bool)
+    states[0] = s
+    act[0] = v_act
+    if est is not None:
+        est[0] = odo.pose
+    measured = tuple(v_act)
+    ok, msg, k_done = True, "ok", K
+    for k in range(K):
+        tk = float(t[k])
+        if odo is None:
+            m = Measurement(tk, *(float(v) for v in s), measured[0], measured[1], "true")
+        else:
+            tw = _twist_of(odometry_model, measured[0], measured[1], "clip")
+            m = Measurement(tk, *odo.pose, *(float(v) for v in tw), measured[0], measured[1],
+                            "odometry")
+        c1, c2 = _pair("controller", controller(tk, m))
+        cmd[k] = c1, c2
+        if limit is not None:
+            a1, a2 = min(max(c1, -limit), limit), min(max(c2, -limit), limit)
+            sat[k] = (a1 != c1) or (a2 != c2)
+        else:
+            a1, a2 = c1, c2
+        app[k] = a1, a2
+        T = float(t[k + 1] - t[k])
+        n = max(1, int(math.ceil(T / h_max - 1e-9)))
+        h = T / n
+        u = (a1, a2)
+        enc = [0.0, 0.0]
+        for _ in range(n):
+            vbar = [0.0, 0.0]
+            for side in (0, 1):
+                v_act[side], vbar[side] = motor_response(v_act[side], u[side], tau, h)
+                enc[side] += vbar[side] * h
+            s = rk4_step(chassis, s, vbar[0], vbar[1], h)
+        measured = (enc[0] / T, enc[1] / T)
+        meas[k] = measured
+        states[k + 1] = s
+        act[k + 1] = v_act
+        if odo is not None:
+            est[k + 1] = odo.update(measured[0], measured[1], T)
+        if not np.all(np.isfinite(s)):
+            ok, msg, k_done = False, f"state became non-finite at t={t[k + 1]:.6g} s " \
+                                     "(step dt too large?)", k + 1
+            break
+    sl = slice(0, k_done + 1)
+    S = states[sl]
+    return ClosedLoopResult(
+        t=t[sl], x=S[:, 0], y=S[:, 1], yaw=S[:, 2], V_F=S[:, 3], V_S=S[:, 4],
+        yaw_rate=S[:, 5],
+        est_x=None if est is None else est[sl, 0], est_y=None if est is None else est[sl, 1],
+        est_yaw=None if est is None else est[sl, 2],
+        v1_cmd=cmd[:k_done, 0], v2_cmd=cmd[:k_done, 1], v1_applied=app[:k_done, 0],
+        v2_applied=app[:k_done, 1], v1=act[sl, 0], v2=act[sl, 1],
+        v1_measured=meas[:k_done, 0], v2_measured=meas[:k_done, 1], saturated=sat[:k_done],
+        feedback="true" if odo is None else "odometry", success=ok, message=msg,
+        info={"control_rate": control_rate, "dt_max": h_max, "motor_time_constant": tau,
+              "wheel_speed_limit": limit,
+              "odometry_model": None if odometry_model is None
+              else type(odometry_model).__name__})
