@@ -38,6 +38,24 @@ def test_closed_loop_is_deterministic(utar):
     assert a.t.size == 51 and a.v1_cmd.size == 50
 
 
+def test_batch_of_loops_equals_single_loops(utar):
+    from skidsteer.closedloop import simulate_closed_loops
+
+    def turn(t, m):
+        return 0.2, 0.4 - 0.1 * m.yaw
+
+    kw = dict(control_rate=20.0, motor_time_constant=0.03, wheel_speed_limit=0.35)
+    runs = simulate_closed_loops(utar, [heading_hold, turn], 1.0,
+                                 odometry_models=[DiffDrive(0.5), None], **kw)
+    one = simulate_closed_loop(utar, heading_hold, 1.0, odometry_model=DiffDrive(0.5), **kw)
+    two = simulate_closed_loop(utar, turn, 1.0, **kw)
+    for a, b in ((runs[0], one), (runs[1], two)):
+        np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a.yaw, b.yaw, rtol=0, atol=1e-12)
+        assert np.array_equal(a.saturated, b.saturated)
+    assert runs[1].est_x is None and runs[0].est_x is not None
+
+
 def test_constant_command_equals_open_loop_simulation(utar):
     # without lag or limit, a constant controller is the open-loop plant: the same RK4
     # steps as simulate_batch (steps of 0.02 s / ceil(0.02 / dt))

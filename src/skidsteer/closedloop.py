@@ -31,7 +31,7 @@ import numpy as np
 
 from .errors import InputError, check_finite
 
-__all__ = ["Measurement", "ClosedLoopResult", "simulate_closed_loop", "motor_response"]
+__all__ = ["Measurement", "ClosedLoopResult", "simulate_closed_loop", "simulate_closed_loops"]
 
 
 @dataclass(frozen=True)
@@ -123,17 +123,6 @@ class ClosedLoopResult:
         return np.hypot(self.est_x - self.x, self.est_y - self.y)
 
 
-def motor_response(v0, v_cmd, tau, t):
-    """First-order motor: speed ``v0 -> v_cmd`` (m/s) after ``t`` s with time constant
-    ``tau`` (s): ``v_cmd + (v0 - v_cmd) exp(-t/tau)``; also returns the exact mean speed
-    over ``[0, t]`` (m/s). ``tau = 0`` (no lag) gives ``(v_cmd, v_cmd)``."""
-    if tau <= 0:
-        return v_cmd, v_cmd
-    e = math.exp(-t / tau)
-    mean = v_cmd + (v0 - v_cmd) * (tau / t) * (1.0 - e) if t > 0 else v0
-    return v_cmd + (v0 - v_cmd) * e, mean
-
-
 def _pair(name, value):
     try:
         a, b = value
@@ -182,15 +171,44 @@ def simulate_closed_loop(robot, controller, duration: float, *, control_rate: fl
     -------
     ClosedLoopResult
     """
+    return simulate_closed_loops(robot, [controller], duration, control_rate=control_rate,
+                                 state0=state0, wheel_speed_limit=wheel_speed_limit,
+                                 motor_time_constant=motor_time_constant,
+                                 odometry_models=[odometry_model],
+                                 pose0_estimate=pose0_estimate, wheel_speeds0=wheel_speeds0,
+                                 dt=dt)[0]
+
+
+def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: float = 50.0,
+                          state0=None, wheel_speed_limit: float | None = None,
+                          motor_time_constant: float | None = None, odometry_models=None,
+                          pose0_estimate=None, wheel_speeds0=(0.0, 0.0),
+                          dt: float | None = None) -> list[ClosedLoopResult]:
+    """Several independent closed loops on the same robot, integrated side by side.
+
+    The same as calling :func:`simulate_closed_loop` once per controller (same arguments,
+    ``odometry_models[i]`` for ``controllers[i]``; None for true-state feedback), but the
+    plants are integrated as one vectorised batch, which is several times faster than
+    one after the other. Returns one :class:`ClosedLoopResult` per controller.
+    """
     from .odometry import Odometer, _twist_of
     from .simulate import _initial_state, as_chassis, default_step, rk4_step
 
     chassis = as_chassis(robot)
     if chassis.batch_shape != ():
-        raise InputError("robot", "simulate_closed_loop takes one robot", chassis.batch_shape)
-    if not callable(controller):
-        raise InputError("controller", "must be callable as controller(t, measurement)",
-                         type(controller).__name__)
+        raise InputError("robot", "closed loops take one robot", chassis.batch_shape)
+    controllers = list(controllers)
+    B = len(controllers)
+    if B == 0:
+        raise InputError("controllers", "must hold at least one controller", controllers)
+    for c in controllers:
+        if not callable(c):
+            raise InputError("controller", "must be callable as controller(t, measurement)",
+                             type(c).__name__)
+    models = [None] * B if odometry_models is None else list(odometry_models)
+    if len(models) != B:
+        raise InputError("odometry_models", f"must have one entry per controller ({B})",
+                         len(models))
     duration = check_finite("duration", duration, positive=True)
     control_rate = check_finite("control_rate", control_rate, positive=True)
     limit = (None if wheel_speed_limit is None else
@@ -198,78 +216,96 @@ def simulate_closed_loop(robot, controller, duration: float, *, control_rate: fl
     tau = (0.0 if motor_time_constant is None else
            check_finite("motor_time_constant", motor_time_constant, nonnegative=True))
     h_max = default_step(chassis) if dt is None else check_finite("dt", dt, positive=True)
-    s = _initial_state(state0, ())
-    v_act = list(_pair("wheel_speeds0", wheel_speeds0))
+    s1 = _initial_state(state0, ())
+    s = np.repeat(s1[:, None], B, axis=1)                       # (6, B)
+    v_act = np.repeat(np.array(_pair("wheel_speeds0", wheel_speeds0))[:, None], B, axis=1)
     period = 1.0 / control_rate
-    n_ctrl = max(1, int(math.ceil(duration / period - 1e-9)))
-    t = np.minimum(np.arange(n_ctrl + 1) * period, duration)
-    odo = None
-    if odometry_model is not None:
-        p0 = tuple(s[:3]) if pose0_estimate is None else pose0_estimate
-        odo = Odometer(odometry_model, p0)
-    K = n_ctrl
-    states = np.full((K + 1, 6), np.nan)
-    est = np.full((K + 1, 3), np.nan) if odo is not None else None
-    cmd = np.full((K, 2), np.nan)
-    app = np.full((K, 2), np.nan)
-    act = np.full((K + 1, 2), np.nan)
-    meas = np.full((K, 2), np.nan)
-    sat = np.zeros(K, dtype=bool)
+    K = max(1, int(math.ceil(duration / period - 1e-9)))
+    t = np.minimum(np.arange(K + 1) * period, duration)
+    p0 = tuple(s1[:3]) if pose0_estimate is None else pose0_estimate
+    odos = [None if m is None else Odometer(m, p0) for m in models]
+    states = np.full((K + 1, 6, B), np.nan)
+    est = np.full((K + 1, 3, B), np.nan)
+    cmd = np.full((K, 2, B), np.nan)
+    app = np.full((K, 2, B), np.nan)
+    act = np.full((K + 1, 2, B), np.nan)
+    meas = np.full((K, 2, B), np.nan)
+    sat = np.zeros((K, B), dtype=bool)
     states[0] = s
     act[0] = v_act
-    if est is not None:
-        est[0] = odo.pose
-    measured = tuple(v_act)
-    ok, msg, k_done = True, "ok", K
+    for b, odo in enumerate(odos):
+        if odo is not None:
+            est[0, :, b] = odo.pose
+    measured = v_act.copy()
+    alive = np.ones(B, dtype=bool)
+    k_done = np.full(B, K)
+    u = np.zeros((2, B))
     for k in range(K):
         tk = float(t[k])
-        if odo is None:
-            m = Measurement(tk, *(float(v) for v in s), measured[0], measured[1], "true")
-        else:
-            tw = _twist_of(odometry_model, measured[0], measured[1], "clip")
-            m = Measurement(tk, *odo.pose, *(float(v) for v in tw), measured[0], measured[1],
-                            "odometry")
-        c1, c2 = _pair("controller", controller(tk, m))
-        cmd[k] = c1, c2
-        if limit is not None:
-            a1, a2 = min(max(c1, -limit), limit), min(max(c2, -limit), limit)
-            sat[k] = (a1 != c1) or (a2 != c2)
-        else:
-            a1, a2 = c1, c2
-        app[k] = a1, a2
+        for b in range(B):
+            if not alive[b]:
+                continue
+            m1, m2 = float(measured[0, b]), float(measured[1, b])
+            if odos[b] is None:
+                m = Measurement(tk, *(float(v) for v in s[:, b]), m1, m2, "true")
+            else:
+                tw = _twist_of(models[b], m1, m2, "clip")
+                m = Measurement(tk, *odos[b].pose, *(float(v) for v in tw), m1, m2,
+                                "odometry")
+            c1, c2 = _pair("controller", controllers[b](tk, m))
+            cmd[k, :, b] = c1, c2
+            if limit is not None:
+                a1, a2 = min(max(c1, -limit), limit), min(max(c2, -limit), limit)
+                sat[k, b] = (a1 != c1) or (a2 != c2)
+            else:
+                a1, a2 = c1, c2
+            app[k, :, b] = a1, a2
+            u[:, b] = a1, a2
         T = float(t[k + 1] - t[k])
         n = max(1, int(math.ceil(T / h_max - 1e-9)))
         h = T / n
-        u = (a1, a2)
-        enc = [0.0, 0.0]
+        if tau > 0:
+            e = math.exp(-h / tau)
+            g = (tau / h) * (1.0 - e)
+        enc = np.zeros((2, B))
         for _ in range(n):
-            vbar = [0.0, 0.0]
-            for side in (0, 1):
-                v_act[side], vbar[side] = motor_response(v_act[side], u[side], tau, h)
-                enc[side] += vbar[side] * h
+            if tau > 0:     # exact first-order response and its mean over the step
+                vbar = u + (v_act - u) * g
+                v_act = u + (v_act - u) * e
+            else:
+                vbar = v_act = u.copy()
+            enc += vbar * h
             s = rk4_step(chassis, s, vbar[0], vbar[1], h)
-        measured = (enc[0] / T, enc[1] / T)
+        measured = enc / T
         meas[k] = measured
         states[k + 1] = s
         act[k + 1] = v_act
-        if odo is not None:
-            est[k + 1] = odo.update(measured[0], measured[1], T)
-        if not np.all(np.isfinite(s)):
-            ok, msg, k_done = False, f"state became non-finite at t={t[k + 1]:.6g} s " \
-                                     "(step dt too large?)", k + 1
+        for b, odo in enumerate(odos):
+            if odo is not None and alive[b]:
+                est[k + 1, :, b] = odo.update(float(measured[0, b]), float(measured[1, b]), T)
+        bad = alive & ~np.all(np.isfinite(s), axis=0)
+        k_done[bad] = k + 1
+        alive &= ~bad
+        if not alive.any():
             break
-    sl = slice(0, k_done + 1)
-    S = states[sl]
-    return ClosedLoopResult(
-        t=t[sl], x=S[:, 0], y=S[:, 1], yaw=S[:, 2], V_F=S[:, 3], V_S=S[:, 4],
-        yaw_rate=S[:, 5],
-        est_x=None if est is None else est[sl, 0], est_y=None if est is None else est[sl, 1],
-        est_yaw=None if est is None else est[sl, 2],
-        v1_cmd=cmd[:k_done, 0], v2_cmd=cmd[:k_done, 1], v1_applied=app[:k_done, 0],
-        v2_applied=app[:k_done, 1], v1=act[sl, 0], v2=act[sl, 1],
-        v1_measured=meas[:k_done, 0], v2_measured=meas[:k_done, 1], saturated=sat[:k_done],
-        feedback="true" if odo is None else "odometry", success=ok, message=msg,
-        info={"control_rate": control_rate, "dt_max": h_max, "motor_time_constant": tau,
-              "wheel_speed_limit": limit,
-              "odometry_model": None if odometry_model is None
-              else type(odometry_model).__name__})
+    out = []
+    for b in range(B):
+        kd = int(k_done[b])
+        ok = kd == K and bool(np.all(np.isfinite(states[K, :, b])))
+        msg = "ok" if ok else (f"state became non-finite at t={t[kd]:.6g} s "
+                               "(step dt too large?)")
+        S = states[:kd + 1, :, b]
+        E = est[:kd + 1, :, b] if odos[b] is not None else None
+        out.append(ClosedLoopResult(
+            t=t[:kd + 1].copy(), x=S[:, 0], y=S[:, 1], yaw=S[:, 2], V_F=S[:, 3], V_S=S[:, 4],
+            yaw_rate=S[:, 5],
+            est_x=None if E is None else E[:, 0], est_y=None if E is None else E[:, 1],
+            est_yaw=None if E is None else E[:, 2],
+            v1_cmd=cmd[:kd, 0, b], v2_cmd=cmd[:kd, 1, b], v1_applied=app[:kd, 0, b],
+            v2_applied=app[:kd, 1, b], v1=act[:kd + 1, 0, b], v2=act[:kd + 1, 1, b],
+            v1_measured=meas[:kd, 0, b], v2_measured=meas[:kd, 1, b], saturated=sat[:kd, b],
+            feedback="true" if odos[b] is None else "odometry", success=ok, message=msg,
+            info={"control_rate": control_rate, "dt_max": h_max, "motor_time_constant": tau,
+                  "wheel_speed_limit": limit,
+                  "odometry_model": None if models[b] is None else type(models[b]).__name__}))
+    return out

@@ -409,7 +409,7 @@ class TrackingReport:
             lines.append(f"{k:<12} {r.rms_cross_track:>8.4f} "
                          f"{r.max_cross_track:>8.4f} {r.final_position_error:>8.4f} "
                          f"{r.final_heading_error:>+8.4f} {r.odometry_drift:>8.4f} "
-                         f"{r.drift_per_metre:>8.4f} {r.n_scaled:>6d} "
+                         f"{r.drift_per_metre:>8.5f} {r.n_scaled:>6d} "
                          f"{'yes' if r.reached_end else 'no':>4}")
         lines.append("")
         lines += [f"{k}: {r.label}" for k, r in self.results.items()]
@@ -420,7 +420,7 @@ class TrackingReport:
         return "\n".join(lines)
 
 
-def _inverse_for(way, model, robot_track):
+def _inverse_for(way, model):
     from .inverse import map_inverse
 
     if way in ("diff", "multiplier"):
@@ -468,7 +468,7 @@ def track_path(robot="utar", path="circle", *, speed: float = 0.3, lookahead: fl
     -------
     TrackingReport
     """
-    from .closedloop import simulate_closed_loop
+    from .closedloop import simulate_closed_loops
     from .odometry import Odometer, odometry_models, wrap_angle
     from .robot import Robot
 
@@ -497,22 +497,19 @@ def track_path(robot="utar", path="circle", *, speed: float = 0.3, lookahead: fl
     x0, y0, yaw0 = ref.start_pose
     state0 = [x0, y0, yaw0, 0.0, 0.0, 0.0]
     ex, ey, eyaw = ref.end_pose
+    ctrls = [PurePursuit(ref, _inverse_for(w, models[w]), speed=speed, lookahead=lookahead,
+                         wheel_speed_limit=wheel_speed_limit, fallback_track=rob.track)
+             for w in ways]
+    runs = simulate_closed_loops(
+        rob, ctrls, duration, control_rate=control_rate, state0=state0,
+        wheel_speed_limit=wheel_speed_limit, motor_time_constant=motor_time_constant,
+        odometry_models=[models[w] for w in ways] if feedback == "odometry" else None, dt=dt)
     results = {}
-    for w in ways:
+    for w, ctrl, run in zip(ways, ctrls, runs):
         model = models[w]
-        ctrl = PurePursuit(ref, _inverse_for(w, model, rob.track), speed=speed,
-                           lookahead=lookahead, wheel_speed_limit=wheel_speed_limit,
-                           fallback_track=rob.track)
         if feedback == "odometry":
-            run = simulate_closed_loop(rob, ctrl, duration, control_rate=control_rate,
-                                       state0=state0, wheel_speed_limit=wheel_speed_limit,
-                                       motor_time_constant=motor_time_constant,
-                                       odometry_model=model, dt=dt)
             ox, oy = run.est_x, run.est_y
         else:
-            run = simulate_closed_loop(rob, ctrl, duration, control_rate=control_rate,
-                                       state0=state0, wheel_speed_limit=wheel_speed_limit,
-                                       motor_time_constant=motor_time_constant, dt=dt)
             # the way's odometry from the same measured speeds, for the drift figure
             odo = Odometer(model, (x0, y0, yaw0))
             est = [odo.pose] + [odo.update(a, b, T) for a, b, T in
