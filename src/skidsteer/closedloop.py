@@ -33,6 +33,9 @@ from .errors import InputError, check_finite
 
 __all__ = ["Measurement", "ClosedLoopResult", "simulate_closed_loop", "simulate_closed_loops"]
 
+#: Largest number of control steps of one run (the result arrays are allocated up front).
+_MAX_CONTROL_STEPS = 2_000_000
+
 
 @dataclass(frozen=True)
 class Measurement:
@@ -220,6 +223,9 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
     s = np.repeat(s1[:, None], B, axis=1)                       # (6, B)
     v_act = np.repeat(np.array(_pair("wheel_speeds0", wheel_speeds0))[:, None], B, axis=1)
     period = 1.0 / control_rate
+    if duration / period > _MAX_CONTROL_STEPS:
+        raise InputError("duration", f"gives more than {_MAX_CONTROL_STEPS} control steps at "
+                         f"{control_rate:g} Hz", duration)
     K = max(1, int(math.ceil(duration / period - 1e-9)))
     t = np.minimum(np.arange(K + 1) * period, duration)
     p0 = tuple(s1[:3]) if pose0_estimate is None else pose0_estimate

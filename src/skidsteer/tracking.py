@@ -10,13 +10,16 @@ reference path. Each control step it
    end: on the straight continuation of the last segment);
 3. steers on the circle through the robot and that point: curvature
    ``kappa = 2 y_L / (x_L^2 + y_L^2)`` with ``(x_L, y_L)`` the lookahead point in the body
-   frame; forward speed ``V = speed`` (slowing as ``sqrt(2 a remaining)`` before the end,
-   ``a = decel``), yaw rate ``V kappa`` (limited to ``yaw_rate_max``, slowing ``V`` to keep
+   frame; forward speed ``V = speed``, slowing before the end to
+   ``max(min_speed, sqrt(2 decel remaining))`` (``remaining``: path length left beyond the
+   nearest point), yaw rate ``V kappa`` (limited to ``yaw_rate_max``, slowing ``V`` to keep
    the curvature);
 4. converts the twist ``(V, V kappa)`` to side speeds with an inverse model, and, if one
    side would exceed ``wheel_speed_limit``, scales both down by the same factor (the
    curvature is kept, the speed drops; counted in ``n_scaled``);
-5. stops (``v1 = v2 = 0``) once within ``stop_tolerance`` of the end of the path.
+5. stops (``v1 = v2 = 0``, for good) once the nearest point is within ``stop_tolerance``
+   of the end of the path (the robot is at the end or has passed it), or the robot is
+   within ``stop_tolerance`` of the end point during the last ``lookahead`` metres.
 
 The three ways differ only in the kinematic model used for the inverse in step 4 and for
 the odometry that gives the robot its position estimate:
@@ -236,6 +239,7 @@ class PurePursuit:
     yaw_rate_max : float, rad/s
     decel : float, m/s^2, deceleration before the end
     stop_tolerance : float, m
+    min_speed : float, m/s, the slowest speed while approaching the end
 
     Calling it as ``controller(t, measurement)`` returns ``(v1, v2)``. Counters:
     ``n_scaled`` (commands scaled down to the wheel-speed limit), ``n_fallback`` (requests
@@ -246,7 +250,7 @@ class PurePursuit:
     def __init__(self, path: ReferencePath, inverse, *, speed: float = 0.3,
                  lookahead: float = 0.5, wheel_speed_limit: float | None = None,
                  yaw_rate_max: float = 1.5, decel: float = 0.2, stop_tolerance: float = 0.03,
-                 fallback_track: float = 1.0):
+                 min_speed: float = 0.05, fallback_track: float = 1.0):
         self.path = path
         self.inverse = inverse
         self.speed = check_finite("speed", speed, positive=True)
@@ -256,6 +260,7 @@ class PurePursuit:
         self.yaw_rate_max = check_finite("yaw_rate_max", yaw_rate_max, positive=True)
         self.decel = check_finite("decel", decel, positive=True)
         self.stop_tolerance = check_finite("stop_tolerance", stop_tolerance, positive=True)
+        self.min_speed = min(check_finite("min_speed", min_speed, positive=True), self.speed)
         self.fallback_track = check_finite("fallback_track", fallback_track, positive=True)
         self.s_progress = 0.0
         self.n_scaled = 0
@@ -273,15 +278,15 @@ class PurePursuit:
         self.s_progress = max(self.s_progress, s)
         remaining = path.length - self.s_progress
         ex, ey, _ = path.end_pose
-        if remaining <= L and math.hypot(x - ex, y - ey) <= self.stop_tolerance:
+        if remaining <= self.stop_tolerance or (
+                remaining <= L and math.hypot(x - ex, y - ey) <= self.stop_tolerance):
             return None
         target = path.point_at(self.s_progress + L)
         dx, dy = target[0] - x, target[1] - y
         c, sn = math.cos(yaw), math.sin(yaw)
         xl, yl = c * dx + sn * dy, -sn * dx + c * dy
         kappa = 2.0 * yl / max(xl * xl + yl * yl, 1e-12)
-        to_end = max(remaining, math.hypot(x - ex, y - ey))
-        V = min(self.speed, math.sqrt(2.0 * self.decel * to_end))
+        V = min(self.speed, max(self.min_speed, math.sqrt(2.0 * self.decel * remaining)))
         r = V * kappa
         if abs(r) > self.yaw_rate_max:
             r = math.copysign(self.yaw_rate_max, r)
