@@ -82,6 +82,8 @@ class ClosedLoopResult:
     saturated : ndarray (K,) of bool, the limit clipped the command of that period
     feedback : ``"true"`` or ``"odometry"``
     success : bool; message : str (the state became non-finite, or "ok")
+    info : dict; ``odometry_outside_map`` counts the odometry updates whose measured speeds
+        lay outside a SteadyStateMap's grid (the map held its edge value there)
     """
 
     t: np.ndarray
@@ -313,5 +315,6 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
             feedback="true" if odos[b] is None else "odometry", success=ok, message=msg,
             info={"control_rate": control_rate, "dt_max": h_max, "motor_time_constant": tau,
                   "wheel_speed_limit": limit,
-                  "odometry_model": None if models[b] is None else type(models[b]).__name__}))
+                  "odometry_model": None if models[b] is None else type(models[b]).__name__,
+                  "odometry_outside_map": 0 if odos[b] is None else odos[b].n_outside}))
     return out

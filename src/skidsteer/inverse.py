@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .dynamics import contact_state
 from .errors import InputError, check_finite
 from .steady import (_scaled, _scales, _solve3, contact_partials, solve_steady_state,
                      steady_jacobian)
@@ -120,8 +121,6 @@ def _inverse_system(chassis, V_F, r, q):
     """Residuals of eq. 3.1 and their Jacobian with respect to ``q = (v1, v2, V_S)``."""
     v1, v2, vs = q[..., 0], q[..., 1], q[..., 2]
     R, Jq = steady_jacobian(chassis, V_F, vs, r, v1, v2)
-    from .dynamics import contact_state
-
     c = contact_state(chassis, V_F, vs, r, v1, v2)
     fs, _fl, ss_, _sl = contact_partials(chassis, c)
     x, y = chassis.x, chassis.y

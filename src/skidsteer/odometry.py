@@ -160,15 +160,26 @@ class Odometer:
 
     ``update(v1, v2, dt)`` moves the pose along the exact arc of the model's twist at the
     measured side speeds (m/s) held for ``dt`` (s), the same step :func:`odometry` takes.
+    ``n_outside`` counts the updates whose speeds were outside a map's grid (held at the
+    edge with ``bounds="clip"``), so that clipping is never silent.
     """
 
     def __init__(self, model, pose0=(0.0, 0.0, 0.0), *, bounds: str = "clip"):
+        from .qkmap import SteadyStateMap
+
         self.model = model
         self.bounds = bounds
         self.pose = _pose0(pose0)
+        self.n_outside = 0
+        self._box = ((model.v1[0], model.v1[-1], model.v2[0], model.v2[-1])
+                     if isinstance(model, SteadyStateMap) else None)
 
     def update(self, v1, v2, dt):
         """Advance the estimate; return the new pose ``(x, y, yaw)`` (m, m, rad)."""
+        if self._box is not None:
+            lo1, hi1, lo2, hi2 = self._box
+            if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):
+                self.n_outside += 1
         tw = _twist_of(self.model, v1, v2, self.bounds)
         self.pose = tuple(float(p) for p in integrate_twist(self.pose, tw, dt))
         return self.pose
@@ -319,7 +330,7 @@ def dead_reckoning(robot="utar", *, duration: float = 60.0, seed: int = 0,
     t = truth.t
     est, perr, herr = {}, {}, {}
     for name, model in models.items():
-        od = odometry(model, t, truth.v1, truth.v2, bounds="clip")
+        od = odometry(model, t, truth.v1, truth.v2)
         est[name] = od
         perr[name] = np.hypot(od.x - truth.x, od.y - truth.y)
         herr[name] = wrap_angle(od.yaw - truth.yaw)

@@ -333,6 +333,7 @@ class TrackingResult:
     drift_per_metre : dimensionless, ``odometry_drift / distance``
     n_scaled, n_fallback, n_saturated : int, controller scalings, inverse fallbacks, plant
         saturations
+    n_outside_map : int, odometry updates outside the map's grid (map held at its edge)
     reached_end : bool, the controller stopped at the end of the path (within the run)
     """
 
@@ -350,12 +351,13 @@ class TrackingResult:
     n_scaled: int
     n_fallback: int
     n_saturated: int
+    n_outside_map: int
     reached_end: bool
 
     def to_dict(self) -> dict:
         keys = ("way", "label", "rms_cross_track", "max_cross_track", "final_position_error",
                 "final_heading_error", "distance", "odometry_drift", "drift_per_metre",
-                "n_scaled", "n_fallback", "n_saturated", "reached_end")
+                "n_scaled", "n_fallback", "n_saturated", "n_outside_map", "reached_end")
         return {k: getattr(self, k) for k in keys}
 
 
@@ -416,6 +418,11 @@ class TrackingReport:
                          f"{r.final_heading_error:>+8.4f} {r.odometry_drift:>8.4f} "
                          f"{r.drift_per_metre:>8.5f} {r.n_scaled:>6d} "
                          f"{'yes' if r.reached_end else 'no':>4}")
+        for k, r in self.results.items():
+            if r.n_fallback or r.n_outside_map or r.n_saturated:
+                lines.append(f"note: {k}: {r.n_fallback} inverse fallbacks, {r.n_outside_map} "
+                             f"odometry updates outside the map, {r.n_saturated} saturated "
+                             "periods")
         lines.append("")
         lines += [f"{k}: {r.label}" for k, r in self.results.items()]
         lines += ["xte: cross-track error of the true path; end pos/yaw: true final pose",
@@ -512,6 +519,7 @@ def track_path(robot="utar", path="circle", *, speed: float = 0.3, lookahead: fl
     results = {}
     for w, ctrl, run in zip(ways, ctrls, runs):
         model = models[w]
+        n_out = int(run.info.get("odometry_outside_map", 0))
         if feedback == "odometry":
             ox, oy = run.est_x, run.est_y
         else:
@@ -520,6 +528,7 @@ def track_path(robot="utar", path="circle", *, speed: float = 0.3, lookahead: fl
             est = [odo.pose] + [odo.update(a, b, T) for a, b, T in
                                 zip(run.v1_measured, run.v2_measured, np.diff(run.t))]
             ox, oy = np.array([e[0] for e in est]), np.array([e[1] for e in est])
+            n_out = odo.n_outside
         xte = cross_track_error(ref, run.x, run.y)
         dist = run.distance
         drift = float(math.hypot(ox[-1] - run.x[-1], oy[-1] - run.y[-1]))
@@ -532,6 +541,7 @@ def track_path(robot="utar", path="circle", *, speed: float = 0.3, lookahead: fl
             distance=dist, odometry_drift=drift,
             drift_per_metre=drift / dist if dist > 0 else float("nan"),
             n_scaled=ctrl.n_scaled, n_fallback=ctrl.n_fallback, n_saturated=run.n_saturated,
+            n_outside_map=n_out,
             reached_end=ctrl.stopped_at is not None)
     settings = {"control_rate": control_rate, "wheel_speed_limit": wheel_speed_limit,
                 "motor_time_constant": motor_time_constant, "duration": duration,
