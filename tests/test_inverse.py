@@ -91,6 +91,25 @@ def test_map_inverse_round_trip(fine_map, grid):
     np.testing.assert_allclose(f2, inv.V_S[ok], rtol=0, atol=1e-12)
 
 
+def test_map_method_and_saturation(fine_map):
+    inv = fine_map.inverse([0.0, 0.2], [0.0, 1.5], v_max=0.3, saturate=True)
+    assert inv.method == "map"
+    assert inv.v1[0] == 0.0 and inv.v2[0] == 0.0 and inv.iterations[0] == 0   # at rest
+    assert inv.saturated.tolist() == [False, True] and inv.feasible.tolist() == [True, False]
+    assert max(abs(inv.v1[1]), abs(inv.v2[1])) == pytest.approx(0.3, rel=1e-12)
+    # V_S of a saturated point is the map's at the scaled-down speeds
+    assert inv.V_S[1] == pytest.approx(float(fine_map.twist(inv.v1[1], inv.v2[1])[1]),
+                                       abs=1e-15)
+
+
+def test_no_steady_state_is_reported(utar):
+    # 5 m/s at 3 rad/s needs a centripetal force M r V_F = 900 N, more than friction can
+    # give (mu0 M g = 359 N, eq. 2.4): eq. 3.1 has no solution
+    inv = inverse_steady_state(utar, [5.0, 0.1], [3.0, 0.2])
+    assert inv.converged.tolist() == [False, True]
+    assert np.isnan(inv.v1[0]) and "no steady state" in inv.message
+
+
 def test_map_inverse_close_to_direct_inverse(utar, fine_map, grid):
     # the two inverses differ by the map's interpolation error only; with a 0.05 m/s grid
     # it is below 1e-3 m/s (measured 1.3e-4 m/s on this grid)

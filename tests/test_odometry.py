@@ -69,6 +69,16 @@ def test_pose0_and_odometer_agree_with_odometry():
     assert (x, y, yaw) == pytest.approx((od.x[-1], od.y[-1], od.yaw[-1]), abs=1e-12)
 
 
+def test_odometer_counts_speeds_outside_the_map(utar):
+    m = SteadyStateMap.build(utar, [-0.2, 0.0, 0.2], [-0.2, 0.0, 0.2])
+    odo = Odometer(m)
+    odo.update(0.1, 0.2, 0.1)
+    odo.update(0.3, 0.2, 0.1)            # held at the edge v1 = 0.2, and counted
+    assert odo.n_outside == 1
+    with pytest.raises(InputError, match="v1"):
+        odometry(m, [0, 1], [0.3, 0.3], [0.0, 0.0])        # the batch form refuses
+
+
 def test_bad_input():
     with pytest.raises(InputError, match="t:"):
         odometry(DiffDrive(0.5), [0, 1, 1], [0, 0, 0], [0, 0, 0])

@@ -266,7 +266,8 @@ def _finish(chassis, a, r, v1, v2, vs, ok, res, its, v_max, saturate, method,
         n_out = int(np.count_nonzero(ok & ~within))
         if n_nc:
             why.append(f"{n_nc} not solved" + (" (outside the map)" if outside is not None
-                                                and np.any(outside) else ""))
+                                                and np.any(outside) else
+                                                " (no steady state with this twist found)"))
         if n_out:
             why.append(f"{n_out} need a side speed beyond v_max = {v_max:g} m/s"
                        + (" (scaled down: saturate=True)" if saturate else ""))

@@ -243,6 +243,13 @@ class SteadyStateMap:
         """Same as :meth:`twist`."""
         return self.twist(v1, v2, **kw)
 
+    def inverse(self, V_F, yaw_rate, **kw):
+        """Side speeds at which the interpolant gives ``V_F`` (m/s) and ``yaw_rate``
+        (rad/s): :func:`skidsteer.inverse.map_inverse` (same keywords)."""
+        from .inverse import map_inverse
+
+        return map_inverse(self, V_F, yaw_rate, **kw)
+
     def simulate(self, inputs, duration: float, *, dt: float = 0.01, pose0=(0, 0, 0),
                  bounds: str = "error"):
         """Use the map as a kinematic model: exact-arc pose integration (section 3)."""
