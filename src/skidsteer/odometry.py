@@ -228,6 +228,9 @@ class DeadReckoningResult:
     distance : ndarray (T,), m, distance travelled by the true COG
     commands : Schedule of the side speeds applied
     seed : int
+
+    ``success`` and ``message`` are those of the dynamic simulation; if it failed, the
+    dicts are empty.
     """
 
     t: np.ndarray
@@ -238,6 +241,15 @@ class DeadReckoningResult:
     distance: np.ndarray
     commands: object
     seed: int
+
+    @property
+    def success(self) -> bool:
+        """True if the dynamic simulation stayed finite."""
+        return bool(self.truth.success)
+
+    @property
+    def message(self) -> str:
+        return self.truth.message
 
     def at(self, times=(10.0, 30.0, 60.0)) -> list[dict]:
         """Errors at given times (s): rows ``{"model", "t", "position_error",
@@ -314,15 +326,12 @@ def dead_reckoning(robot="utar", *, duration: float = 60.0, seed: int = 0,
     """
     from .robot import Robot
     from .simulate import simulate_batch
-    from .steady import SolverError
 
     rob = Robot.load(robot)
     duration = check_finite("duration", duration, positive=True)
     sample_dt = check_finite("sample_dt", sample_dt, positive=True)
     cmds = random_commands(duration, seed=seed, v_max=v_max)
     truth = simulate_batch(rob, cmds, duration, sample_dt=sample_dt, dt=dt)
-    if not truth.success:
-        raise SolverError(truth.message)
     if models is None:
         models = odometry_models(rob, v_max=max(0.5, v_max))
     # a breakpoint that falls between samples adds a sample: keep the odometry on the same
@@ -330,6 +339,8 @@ def dead_reckoning(robot="utar", *, duration: float = 60.0, seed: int = 0,
     t = truth.t
     est, perr, herr = {}, {}, {}
     for name, model in models.items():
+        if not truth.success:       # nothing to compare with: report, do not integrate NaN
+            break
         od = odometry(model, t, truth.v1, truth.v2)
         est[name] = od
         perr[name] = np.hypot(od.x - truth.x, od.y - truth.y)

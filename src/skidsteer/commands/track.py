@@ -93,6 +93,9 @@ def deadreckon(robot, duration, seed, v_max, fmt):
     from ..odometry import dead_reckoning
 
     dr = dead_reckoning(load_robot(robot), duration=duration, seed=seed, v_max=v_max)
+    if not dr.success:
+        warn(f"the dynamic simulation failed: {dr.message}")
+        return 1
     marks = [m for m in (10.0, 30.0, 60.0) if m < duration] + [duration]
     rows = dr.at(sorted(set(marks)))
     drift = dr.drift_per_metre()
