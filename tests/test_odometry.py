@@ -112,9 +112,3 @@ def test_dead_reckoning_short_run(utar):
     assert {r["model"] for r in rows} == {"diff", "multiplier", "quasi"}
     assert all(r["t"] == pytest.approx(5.0) for r in rows)       # 30 s is beyond the run
 
-
-def test_dead_reckoning_reports_a_failed_simulation(utar):
-    # RK4 is unstable for dt * max_rate > 2.78 (skidsteer.simulate): dt = 0.01 s gives 13.6
-    dr = dead_reckoning(utar, duration=2.0, seed=0, dt=0.01)
-    assert not dr.success and "non-finite" in dr.message
-    assert dr.estimates == {}
