@@ -132,13 +132,14 @@ class ReferencePath:
         return float(np.clip(self.s[lo + k] + f[k] * math.sqrt(L2[k]), s_lo, s_hi))
 
 
-def cross_track_error(path: ReferencePath, x, y, *, chunk: int = 2000) -> np.ndarray:
+def cross_track_error(path: ReferencePath, x, y) -> np.ndarray:
     """Distance (m) of each point ``(x, y)`` (arrays (K,), m) to the whole reference
     polyline: the cross-track error."""
     P = np.stack([np.asarray(x, float), np.asarray(y, float)], axis=-1)
     a, b = path.points[:-1], path.points[1:]
     d = b - a
     L2 = np.einsum("ij,ij->i", d, d)
+    chunk = max(1, 2_000_000 // a.shape[0])     # points per block: about 16 MB per array
     out = np.empty(P.shape[0])
     for i in range(0, P.shape[0], chunk):
         q = P[i:i + chunk, None, :]
