@@ -24,6 +24,8 @@ COMMANDS = {
     "calibrate": "skidsteer.commands.calibrate:calibrate",
     "export": "skidsteer.commands.export:export",
     "report": "skidsteer.commands.report:report_cmd",
+    "track": "skidsteer.commands.track:track",
+    "deadreckon": "skidsteer.commands.track:deadreckon",
 }
 
 
