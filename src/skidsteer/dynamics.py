@@ -156,8 +156,8 @@ def derivative(t, state, chassis: Chassis, inputs):
     >>> ch = ss.Robot.preset("utar").chassis()
     >>> sol = solve_ivp(ss.derivative, (0, 2), [0, 0, 0, 0, 0, 0], method="LSODA",
     ...                 args=(ch, ss.as_inputs((0.12, 0.0))), rtol=1e-8, atol=1e-10)
-    >>> round(float(sol.y[5, -1]), 2)
-    -0.14
+    >>> round(float(sol.y[5, -1]), 3)     # yaw rate of the paper's experiment 2, rad/s
+    -0.149
     """
     x_dot, y_dot, r = state[3], state[4], state[5]
     phi = state[2]
