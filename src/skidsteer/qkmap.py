@@ -14,6 +14,7 @@ extrapolates.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,6 +31,9 @@ __all__ = ["SteadyStateMap", "QUANTITIES", "format_table"]
 QUANTITIES = {"V_F": ("m/s", "forward speed f1"), "V_S": ("m/s", "lateral speed f2"),
               "yaw_rate": ("rad/s", "yaw rate f3")}
 _FORMAT_VERSION = 1
+#: Queries from which :meth:`SteadyStateMap.twist` uses the compiled kernel (if numba is
+#: installed); smaller arrays stay on numpy, where the kernel's call overhead would show.
+_KERNEL_MIN = 4096
 
 
 @dataclass(frozen=True, eq=False)
@@ -218,7 +222,14 @@ class SteadyStateMap:
             If True (default), a query that needs a grid point whose steady state did not
             converge raises :class:`~skidsteer.steady.SolverError`; if False it gives NaN.
         """
+        if isinstance(v1, (float, int)) and isinstance(v2, (float, int)):
+            return self._twist_scalar(float(v1), float(v2), bounds, strict)
         v1, v2 = np.broadcast_arrays(np.asarray(v1, dtype=float), np.asarray(v2, dtype=float))
+        if v1.size >= _KERNEL_MIN and bounds in ("error", "clip"):
+            from .fast import resolve_backend
+
+            if resolve_backend("auto") == "numba":
+                return self._twist_kernel(v1, v2, bounds, strict)
         i, fi = self._cell(v1, 0, bounds)
         j, fj = self._cell(v2, 1, bounds)
         i1 = np.minimum(i + 1, self.v1.size - 1)
@@ -238,6 +249,76 @@ class SteadyStateMap:
                                       f"v1={v1[tuple(k)]:.4g}, v2={v2[tuple(k)]:.4g} m/s")
                 out = [np.where(bad, np.nan, o) for o in out]
         return tuple(out)
+
+    def _twist_scalar(self, v1: float, v2: float, bounds: str, strict: bool):
+        """:meth:`twist` for one pair of Python floats: the same arithmetic on cached
+        lists, without numpy's per-call overhead (a control loop's query)."""
+        cache = self.__dict__.get("_lists")
+        if cache is None:
+            cache = (self.V_F.tolist(), self.V_S.tolist(), self.yaw_rate.tolist(),
+                     self.converged.tolist(), self.v1.size, self.v2.size)
+            object.__setattr__(self, "_lists", cache)
+        f_, s_, r_, conv, n1, n2 = cache
+        i, fi = self._cell_scalar(v1, 0, n1, bounds)
+        j, fj = self._cell_scalar(v2, 1, n2, bounds)
+        i1 = i + 1 if i + 1 < n1 else n1 - 1
+        j1 = j + 1 if j + 1 < n2 else n2 - 1
+        w00, w01 = (1 - fi) * (1 - fj), (1 - fi) * fj
+        w10, w11 = fi * (1 - fj), fi * fj
+        if not (conv[i][j] and conv[i][j1] and conv[i1][j] and conv[i1][j1]):
+            if strict:
+                raise SolverError(f"the map has no converged steady state next to "
+                                  f"v1={v1:.4g}, v2={v2:.4g} m/s")
+            return (float("nan"),) * 3
+        return tuple(w00 * a[i][j] + w01 * a[i][j1] + w10 * a[i1][j] + w11 * a[i1][j1]
+                     for a in (f_, s_, r_))
+
+    def _cell_scalar(self, q: float, axis: int, n: int, bounds: str):
+        """:meth:`_cell` for one Python float (same checks, same messages)."""
+        lo, hi, step = self._lo[axis], self._hi[axis], self._step[axis]
+        if not math.isfinite(q):
+            raise InputError(f"v{axis + 1}", "must be finite")
+        if bounds == "error":
+            tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+            if q < lo - tol or q > hi + tol:
+                raise InputError(f"v{axis + 1}", f"is outside the map's grid [{lo:g}, {hi:g}] "
+                                 "m/s (use bounds='clip' to hold the edge value)", q)
+        elif bounds != "clip":
+            raise InputError("bounds", "must be 'error' or 'clip'", bounds)
+        q = lo if q < lo else (hi if q > hi else q)
+        if n == 1:
+            return 0, 0.0
+        pos = (q - lo) / step
+        i = min(max(math.floor(pos), 0), n - 2)
+        return i, pos - i
+
+    def _twist_kernel(self, v1, v2, bounds: str, strict: bool):
+        """:meth:`twist` for large arrays with the compiled kernel (same values)."""
+        from ._kernels import bilinear_flat
+
+        for axis, q in enumerate((v1, v2)):
+            lo, hi = self._lo[axis], self._hi[axis]
+            qmin, qmax = float(q.min()), float(q.max())
+            tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+            if not (math.isfinite(qmin) and math.isfinite(qmax)) or (
+                    bounds == "error" and (qmin < lo - tol or qmax > hi + tol)):
+                self._cell(q, axis, bounds)         # raises the numpy path's error
+        cache = self.__dict__.get("_table")
+        if cache is None:
+            cache = (np.stack([self.V_F, self.V_S, self.yaw_rate]),
+                     np.array(self.converged, dtype=bool))
+            object.__setattr__(self, "_table", cache)
+        table, conv = cache
+        out = np.empty((3, v1.size))
+        q1 = np.require(v1, float, ["C", "W"]).reshape(-1)
+        q2 = np.require(v2, float, ["C", "W"]).reshape(-1)
+        n_bad = bilinear_flat(q1, q2, self._lo[0], self._hi[0], self._step[0], self._lo[1],
+                              self._hi[1], self._step[1], table, conv, out)
+        if n_bad and strict:
+            k = int(np.flatnonzero(np.isnan(out[0]))[0])
+            raise SolverError(f"the map has no converged steady state next to "
+                              f"v1={q1[k]:.4g}, v2={q2[k]:.4g} m/s")
+        return tuple(o.reshape(v1.shape) for o in out)
 
     def __call__(self, v1, v2, **kw):
         """Same as :meth:`twist`."""

@@ -235,7 +235,7 @@ def rk4_step(chassis: Chassis, s: np.ndarray, v1, v2, h: float) -> np.ndarray:
 
 
 def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
-                   state0=None, sample_dt: float = 0.01) -> Trajectory:
+                   state0=None, sample_dt: float = 0.01, backend: str = "auto") -> Trajectory:
     """Simulate a batch of robots and/or inputs with fixed-step RK4, vectorised.
 
     Parameters
@@ -253,6 +253,10 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
         Initial body-frame state ``[x, y, yaw, V_F, V_S, yaw_rate]``; default at rest.
     sample_dt : float, s
         Interval of the recorded samples.
+    backend : ``"auto"`` (default), ``"numba"`` or ``"numpy"``
+        ``"numba"`` runs the same RK4 steps in a compiled kernel, one robot per thread
+        (constant or Schedule inputs only; a function of time needs ``"numpy"``);
+        ``"auto"`` uses numba when it is installed and the inputs allow it.
 
     Returns
     -------
@@ -267,28 +271,44 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
                                 np.shape(state0)[1:] if state0 is not None else ())
     s = _initial_state(state0, batch)
     t_out = time_grid(duration, sample_dt, inp.breakpoints)
-    out = np.empty((t_out.size,) + s.shape)
-    vin = np.empty((2, t_out.size) + batch)
-    out[0] = s
-    nsteps = 0
-    for k in range(t_out.size - 1):
-        a, b = t_out[k], t_out[k + 1]
-        n = max(1, int(math.ceil((b - a) / h_max - 1e-9)))
-        h = (b - a) / n
-        for j in range(n):
-            v1, v2 = inp(a + (j + 0.5) * h)
-            if j == 0:
-                vin[0, k], vin[1, k] = np.broadcast_to(v1, batch), np.broadcast_to(v2, batch)
-            s = rk4_step(chassis, s, v1, v2, h)
-        nsteps += n
-        out[k + 1] = s
-    vin[:, -1] = vin[:, -2] if t_out.size > 1 else vin[:, -1]
+    from .fast import resolve_backend
+    from .inputs import FunctionInput
+
+    use = resolve_backend(backend)
+    if use == "numba" and isinstance(inp, FunctionInput):
+        if backend == "numba":
+            raise InputError("backend", "'numba' takes constant or Schedule inputs, not a "
+                             "function of time; use 'numpy'", backend)
+        use = "numpy"
+    if use == "numba":
+        from .fast import rk4_numba
+
+        out, vin, nsteps = rk4_numba(chassis, inp, s, t_out, h_max, batch)
+    else:
+        out = np.empty((t_out.size,) + s.shape)
+        vin = np.empty((2, t_out.size) + batch)
+        out[0] = s
+        nsteps = 0
+        for k in range(t_out.size - 1):
+            a, b = t_out[k], t_out[k + 1]
+            n = max(1, int(math.ceil((b - a) / h_max - 1e-9)))
+            h = (b - a) / n
+            for j in range(n):
+                v1, v2 = inp(a + (j + 0.5) * h)
+                if j == 0:
+                    vin[0, k] = np.broadcast_to(v1, batch)
+                    vin[1, k] = np.broadcast_to(v2, batch)
+                s = rk4_step(chassis, s, v1, v2, h)
+            nsteps += n
+            out[k + 1] = s
+        vin[:, -1] = vin[:, -2] if t_out.size > 1 else vin[:, -1]
     finite = bool(np.all(np.isfinite(out)))
     return Trajectory(t=t_out, x=out[:, 0], y=out[:, 1], yaw=out[:, 2], V_F=out[:, 3],
                       V_S=out[:, 4], yaw_rate=out[:, 5], v1=vin[0], v2=vin[1],
                       success=finite, status=0 if finite else -1,
                       message="ok" if finite else "state became non-finite (step too large?)",
-                      nfev=4 * nsteps, info={"integrator": "rk4", "dt_max": h_max})
+                      nfev=4 * nsteps, info={"integrator": "rk4", "dt_max": h_max,
+                                              "backend": use})
 
 
 def simulate_model(robot, inputs, duration: float, *, model: str = "dynamic",

@@ -188,7 +188,7 @@ def _as_speeds(v1, v2):
 
 
 def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
-                       guess=None) -> SteadyState:
+                       guess=None, backend: str = "auto") -> SteadyState:
     """Steady state ``(V_F, V_S, phi')`` for each side-speed pair, by Newton's method.
 
     Parameters
@@ -203,6 +203,11 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         again from the differential-drive and the resting twist.
     guess : tuple of arrays (V_F, V_S, yaw_rate), optional
         A start of your own (for example a neighbouring solution).
+    backend : ``"auto"`` (default), ``"numba"`` or ``"numpy"``
+        ``"numba"`` runs the first Newton start in a compiled, parallel kernel and hands
+        the points it does not converge to the numpy multi-start path (same results to
+        the tolerance); ``"auto"`` uses numba if it is installed. See
+        :mod:`skidsteer.fast`.
 
     Returns
     -------
@@ -224,6 +229,12 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     a1, a2 = _as_speeds(v1, v2)
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
+    from .fast import resolve_backend
+
+    if resolve_backend(backend) == "numba":
+        from .fast import solve_steady_numba
+
+        return solve_steady_numba(chassis, a1, a2, tol=tol, max_iter=max_iter, guess=guess)
     fscale, mscale = _scales(chassis)
     fscale = np.broadcast_to(fscale, shape)
     mscale = np.broadcast_to(mscale, shape)

@@ -1,0 +1,213 @@
+"""Backend selection and the compiled fast paths (numba), with numpy as the reference.
+
+Two hot loops have a compiled kernel in :mod:`skidsteer._kernels`:
+
+- the steady-state Newton solve (:func:`skidsteer.steady.solve_steady_state`), one point
+  at a time in parallel threads, from the same starts and with the same damped Newton
+  iteration and line search as the numpy code. A point the kernel does not converge from
+  any start is handed to the numpy solver, so both backends return the same steady states
+  (to the solver tolerance) and report failures the same way;
+- the fixed-step RK4 integrator (:func:`skidsteer.simulate.simulate_batch`), one robot per
+  thread, for constant inputs and :class:`~skidsteer.inputs.Schedule` inputs (a general
+  function of time stays on the numpy path).
+
+``backend="auto"`` (the default) uses numba when it can be imported and numpy otherwise;
+``"numpy"`` forces the reference path; ``"numba"`` requires numba. numba is optional: it
+is imported only when a fast path first runs, never by ``import skidsteer``. Its compiled
+code is cached on disk (``cache=True``), so only the first run on a machine compiles
+(a few seconds); :func:`warm_up` does that ahead of time.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+
+import numpy as np
+
+from .errors import InputError
+
+__all__ = ["BACKENDS", "numba_available", "resolve_backend", "warm_up",
+           "solve_steady_numba", "rk4_numba"]
+
+#: Accepted values of the ``backend`` argument.
+BACKENDS = ("auto", "numba", "numpy")
+
+_state = {"kernels": None, "available": None}
+
+
+def numba_available() -> bool:
+    """True if numba can be imported (checked once, without importing it)."""
+    if _state["available"] is None:
+        _state["available"] = importlib.util.find_spec("numba") is not None
+    return bool(_state["available"])
+
+
+def resolve_backend(backend: str) -> str:
+    """``"numba"`` or ``"numpy"`` for a ``backend`` argument of ``"auto"``, ``"numba"`` or
+    ``"numpy"``. ``"numba"`` without numba installed is an :class:`InputError`."""
+    if backend not in BACKENDS:
+        raise InputError("backend", "must be 'auto', 'numba' or 'numpy'", backend)
+    if backend == "numpy":
+        return "numpy"
+    if numba_available():
+        return "numba"
+    if backend == "numba":
+        raise InputError("backend", "'numba' needs the numba package (pip install numba); "
+                         "use 'auto' or 'numpy'", backend)
+    return "numpy"
+
+
+def _kernels():
+    if _state["kernels"] is None:
+        from . import _kernels
+
+        _state["kernels"] = _kernels
+    return _state["kernels"]
+
+
+def warm_up() -> None:
+    """Compile (or load from the on-disk cache) every kernel on a tiny problem."""
+    from .robot import Robot
+    from .simulate import simulate_batch
+    from .steady import solve_steady_state
+
+    from ._kernels import PARALLEL_MIN
+
+    ch = Robot.preset("utar").chassis()
+    for n in (2, PARALLEL_MIN):
+        v = np.linspace(-0.5, 0.5, n)
+        solve_steady_state(ch, v, v[::-1], backend="numba")
+        solve_steady_state(ch, v, v[::-1], backend="numba", guess=(0.1, 0.0, 0.0))
+        simulate_batch(ch, (v, v[::-1]), 0.01, backend="numba")
+
+
+def _flat_chassis(chassis, shape):
+    """Contact arrays as float64 (K, n) and per-robot scalars as (K,): K = 1 for one robot,
+    else one row per point of ``shape``."""
+    from .steady import _scales
+
+    n = chassis.n_points
+    fscale, mscale = _scales(chassis)
+    names = ("x", "y", "load", "friction", "slip_stiffness")
+    if chassis.batch_shape == ():
+        arrs = [_plain(getattr(chassis, k)).reshape(1, n) for k in names]
+        scal = [_plain(a).reshape(1)
+                for a in (chassis.mass, chassis.yaw_inertia, fscale, mscale)]
+    else:
+        arrs = [_plain(np.broadcast_to(getattr(chassis, k), shape + (n,))).reshape(-1, n)
+                for k in names]
+        scal = [_plain(np.broadcast_to(a, shape)).reshape(-1)
+                for a in (chassis.mass, chassis.yaw_inertia, fscale, mscale)]
+    side = _plain(chassis.side, np.int64)
+    return arrs, side, scal
+
+
+def _plain(a, dtype=float):
+    """A C-contiguous, writeable array (one array type per kernel: no recompilation)."""
+    return np.require(a, dtype=dtype, requirements=["C", "W"])
+
+
+def solve_steady_numba(chassis, a1, a2, *, tol, max_iter, guess=None):
+    """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled kernel.
+
+    Called by :func:`skidsteer.steady.solve_steady_state` (``backend="numba"``) after it
+    has checked its arguments. Points the kernel leaves unconverged are solved again by the
+    numpy multi-start path; ``info["numpy_fallback_points"]`` counts them.
+
+    Returns
+    -------
+    SteadyState
+    """
+    from .steady import SteadyState, solve_steady_state
+
+    k = _kernels()
+    shape = a1.shape
+    (x, y, load, fric, stiff), side, (mass, _jz, fscale, mscale) = _flat_chassis(chassis,
+                                                                                  shape)
+    v1 = _plain(a1).reshape(-1)
+    v2 = _plain(a2).reshape(-1)
+    if guess is not None:
+        q0 = np.stack(np.broadcast_arrays(*[np.asarray(g, float) for g in guess], a1),
+                      axis=-1)[..., :3]
+        q0 = _plain(q0).reshape(-1, 3)
+    else:
+        q0 = np.zeros((1, 3))
+    kern = k.newton_flat if v1.size >= k.PARALLEL_MIN else k.newton_flat_serial
+    q, res, its, ok = kern(x, y, side, load, fric, stiff, mass, fscale, mscale,
+                                    v1, v2, q0, guess is not None, float(tol), int(max_iter))
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        from .robot import Chassis
+
+        if chassis.batch_shape == ():
+            sub = chassis
+        else:
+            sub = Chassis(x=x[bad], y=y[bad], side=chassis.side, load=load[bad],
+                          friction=fric[bad], slip_stiffness=stiff[bad], mass=mass[bad],
+                          yaw_inertia=_jz[bad])
+        g = None if guess is None else (q0[bad, 0], q0[bad, 1], q0[bad, 2])
+        st = solve_steady_state(sub, v1[bad], v2[bad], tol=tol, max_iter=max_iter, guess=g,
+                                backend="numpy")
+        q[bad, 0], q[bad, 1], q[bad, 2] = st.V_F, st.V_S, st.yaw_rate
+        res[bad] = st.residual
+        its[bad] = st.iterations     # the numpy path repeats the first start
+        ok[bad] = st.converged
+    q[~ok] = np.nan
+    n_bad = int(np.count_nonzero(~ok))
+    msg = (f"converged at all {ok.size} points" if n_bad == 0 else
+           f"did not converge at {n_bad} of {ok.size} points")
+    return SteadyState(v1=a1, v2=a2, V_F=q[:, 0].reshape(shape), V_S=q[:, 1].reshape(shape),
+                       yaw_rate=q[:, 2].reshape(shape), converged=ok.reshape(shape),
+                       residual=res.reshape(shape), iterations=its.reshape(shape),
+                       settling_time=np.full(shape, np.nan), method="solve", message=msg,
+                       info={"backend": "numba", "numpy_fallback_points": int(bad.size)})
+
+
+def rk4_numba(chassis, inp, s, t_out, h_max, batch):
+    """Fixed-step RK4 over the sample times ``t_out`` (s) with the compiled kernel.
+
+    ``inp`` is a Constant or a Schedule (held constant over each sample interval, whose
+    ends include every breakpoint); ``s`` the initial state, shape (6, *batch). Steps are
+    split exactly as in :func:`skidsteer.simulate.simulate_batch`.
+
+    Returns
+    -------
+    out : ndarray (T, 6, *batch), the state at each sample
+    vin : ndarray (2, T, *batch), m/s, the side speeds over the interval from each sample
+    nsteps : int, RK4 steps taken
+    """
+    k = _kernels()
+    T = t_out.size
+    a, b = t_out[:-1], t_out[1:]
+    nsub = np.array([max(1, int(math.ceil((bb - aa) / h_max - 1e-9)))
+                     for aa, bb in zip(a.tolist(), b.tolist())], dtype=np.int64)
+    hsub = (b - a) / nsub
+    if _is_schedule(inp):
+        # one value per interval: shape (T-1, *row); rows align with the batch's last axes
+        v1, v2 = (np.asarray(v, dtype=float) for v in inp(a + 0.5 * hsub))
+        pad = (1,) * (len(batch) - (v1.ndim - 1))
+        v1 = v1.reshape((T - 1,) + pad + v1.shape[1:])
+        v2 = v2.reshape((T - 1,) + pad + v2.shape[1:])
+    else:
+        v1, v2 = (np.asarray(v, dtype=float) for v in inp(0.0))
+    V1 = np.broadcast_to(v1, (T - 1,) + batch)
+    V2 = np.broadcast_to(v2, (T - 1,) + batch)
+    n_rob = int(np.prod(batch)) if batch else 1
+    (x, y, load, fric, stiff), side, (mass, jz, _f, _m) = _flat_chassis(chassis, batch)
+    out = np.empty((T, 6, n_rob))
+    parallel = n_rob > 1 and n_rob * int(nsub.sum()) >= 10 * k.PARALLEL_MIN
+    kern = k.rk4_flat if parallel else k.rk4_flat_serial
+    kern(x, y, side, load, fric, stiff, mass, jz,
+               _plain(s).reshape(6, n_rob), _plain(V1).reshape(T - 1, n_rob),
+               _plain(V2).reshape(T - 1, n_rob), nsub, _plain(hsub), out)
+    vin = np.empty((2, T) + batch)
+    vin[0, :-1], vin[1, :-1] = V1, V2
+    vin[:, -1] = vin[:, -2] if T > 1 else 0.0
+    return out.reshape((T, 6) + batch), vin, int(nsub.sum())
+
+
+def _is_schedule(inp) -> bool:
+    from .inputs import Schedule
+
+    return isinstance(inp, Schedule)
