@@ -73,8 +73,11 @@ def warm_up() -> None:
     from .steady import solve_steady_state
 
     from ._kernels import PARALLEL_MIN
+    from .qkmap import _KERNEL_MIN, SteadyStateMap
 
     ch = Robot.preset("utar").chassis()
+    m = SteadyStateMap.build("utar", [-0.5, 0.0, 0.5], [-0.5, 0.5])
+    m.twist(np.linspace(-0.5, 0.5, _KERNEL_MIN), 0.1)
     for n in (2, PARALLEL_MIN):
         v = np.linspace(-0.5, 0.5, n)
         solve_steady_state(ch, v, v[::-1], backend="numba")

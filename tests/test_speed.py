@@ -1,0 +1,282 @@
+"""The fast paths give the answers of the reference (numpy) paths. Nothing here is timed.
+
+Reference values are the numpy implementations themselves (steady._newton multi-start,
+simulate.rk4_step, SteadyStateMap.twist's numpy path), run in the same test.
+"""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import skidsteer as ss
+from skidsteer import fast
+from skidsteer.errors import InputError
+from skidsteer.grid import paper_axis
+from skidsteer.inputs import Schedule
+from skidsteer.qkmap import SteadyStateMap
+from skidsteer.steady import SolverError, solve_steady_state
+
+needs_numba = pytest.mark.skipif(not fast.numba_available(), reason="numba not installed")
+
+FIELDS = ("V_F", "V_S", "yaw_rate")
+
+
+def assert_same_steady(a, b, tol=1e-12):
+    """Same converged flags and, where converged, the same twist to ``tol``."""
+    np.testing.assert_array_equal(a.converged, b.converged)
+    for k in FIELDS:
+        x, y = getattr(a, k), getattr(b, k)
+        np.testing.assert_array_equal(np.isnan(x), np.isnan(y))
+        np.testing.assert_allclose(x, y, rtol=tol, atol=tol, equal_nan=True)
+
+
+@needs_numba
+def test_paper_grid_numba_equals_numpy(utar):
+    ax = paper_axis()
+    V1, V2 = np.meshgrid(ax, ax, indexing="ij")
+    a = solve_steady_state(utar, V1, V2, backend="numba")
+    b = solve_steady_state(utar, V1, V2, backend="numpy")
+    assert a.info["backend"] == "numba" and a.success and b.success
+    assert_same_steady(a, b)
+    # same Newton iteration from the same start: the same number of steps
+    np.testing.assert_array_equal(a.iterations, b.iterations)
+    assert np.all(a.residual <= 1e-12)
+    # MODEL.md experiment 1: v1 = -0.12, v2 = 0.12 gives |yaw rate| 0.30 rad/s (paper)
+    one = solve_steady_state(utar, -0.12, 0.12, backend="numba")
+    assert abs(float(one.yaw_rate)) == pytest.approx(0.30, abs=0.005)
+
+
+@needs_numba
+def test_wide_grid_parallel_kernel_equals_numpy(utar):
+    # 46 x 46 = 2116 points: above PARALLEL_MIN, so the threaded kernel runs
+    from skidsteer._kernels import PARALLEL_MIN
+
+    ax = np.linspace(-2.0, 2.0, 46)
+    assert ax.size ** 2 >= PARALLEL_MIN
+    V1, V2 = np.meshgrid(ax, ax, indexing="ij")
+    a = solve_steady_state(utar, V1, V2, backend="numba")
+    b = solve_steady_state(utar, V1, V2, backend="numpy")
+    assert_same_steady(a, b)
+    np.testing.assert_allclose(a.residual, b.residual, rtol=1e-6, atol=1e-13)
+
+
+@needs_numba
+def test_unconverged_point_goes_to_numpy_and_is_reported(utar):
+    # a point of the -2..2 step 4/999 grid where no Newton start converges (found by the
+    # 1e6-point benchmark map); both backends must report it, with the same residual
+    ax = np.linspace(-2.0, 2.0, 1000)
+    v1, v2 = np.array([ax[50], 0.1]), np.array([ax[576], 0.2])
+    a = solve_steady_state(utar, v1, v2, backend="numba")
+    b = solve_steady_state(utar, v1, v2, backend="numpy")
+    assert a.info["numpy_fallback_points"] == 1
+    assert_same_steady(a, b)
+    np.testing.assert_array_equal(a.converged, b.converged)
+    bad = ~a.converged
+    np.testing.assert_allclose(a.residual[bad], b.residual[bad], rtol=1e-9)
+    assert np.all(a.residual[~bad] <= 1e-12) and np.all(a.residual[bad] > 1e-12)
+    assert not a.success and "1 of 2" in a.message
+    with pytest.raises(SolverError):
+        a.check()
+
+
+@needs_numba
+def test_fleet_and_guess_numba_equals_numpy(utar):
+    fleet = ss.Chassis.stack([utar.chassis(),
+                              utar.replace(mass=80.0, friction=0.3, cog_position=0.4).chassis()])
+    v1 = np.array([[0.1], [0.5], [-1.0]])
+    v2 = np.array([0.3, -1.0])
+    a = solve_steady_state(fleet, v1, v2, backend="numba")
+    b = solve_steady_state(fleet, v1, v2, backend="numpy")
+    assert a.V_F.shape == (3, 2)
+    assert_same_steady(a, b)
+    g = (np.full((3, 2), 0.2), 0.0, 0.1)
+    a = solve_steady_state(fleet, v1, v2, guess=g, backend="numba")
+    b = solve_steady_state(fleet, v1, v2, guess=g, backend="numpy")
+    assert_same_steady(a, b)
+    np.testing.assert_array_equal(a.iterations, b.iterations)
+
+
+def _same_trajectory(a, b, tol=1e-12):
+    for k in ("t", "x", "y", "yaw", "V_F", "V_S", "yaw_rate", "v1", "v2"):
+        np.testing.assert_allclose(getattr(a, k), getattr(b, k), rtol=tol, atol=tol,
+                                   err_msg=k)
+    assert a.nfev == b.nfev and a.success and b.success
+
+
+@needs_numba
+def test_batch_rk4_numba_equals_numpy(utar):
+    rng = np.random.default_rng(3)
+    v1, v2 = rng.uniform(-1, 1, 40), rng.uniform(-1, 1, 40)
+    a = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numba")
+    b = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numpy")
+    assert a.info["backend"] == "numba" and b.info["backend"] == "numpy"
+    _same_trajectory(a, b)
+    # a batch Schedule whose breakpoint 0.37 s is not on the 0.01 s sample grid
+    sched = Schedule([0.0, 0.37, 1.0], np.stack([v1, v2, -v1]), np.stack([v2, v1, v1]))
+    a = ss.simulate_batch(utar, sched, 1.2, backend="numba", state0=[0, 0, 0.3, 0.1, 0, 0])
+    b = ss.simulate_batch(utar, sched, 1.2, backend="numpy", state0=[0, 0, 0.3, 0.1, 0, 0])
+    _same_trajectory(a, b)
+
+
+@needs_numba
+def test_batch_rk4_fleet_with_shared_schedule(utar):
+    fleet = ss.Chassis.stack([utar.chassis(), utar.replace(friction=0.3, cog_position=0.4)
+                              .chassis()])
+    sched = Schedule([0.0, 0.5], [0.3, -0.2], [0.1, 0.4])   # one schedule for both robots
+    a = ss.simulate_batch(fleet, sched, 1.0, backend="numba")
+    b = ss.simulate_batch(fleet, sched, 1.0, backend="numpy")
+    assert a.x.shape == (101, 2)
+    _same_trajectory(a, b)
+    # the other robot really moves differently (the fleet axis is not collapsed)
+    assert abs(a.yaw_rate[-1, 0] - a.yaw_rate[-1, 1]) > 1e-4
+
+
+@needs_numba
+def test_batch_rk4_function_input_needs_numpy(utar):
+    def f(t):
+        return 0.2 * np.sin(t), 0.2
+
+    with pytest.raises(InputError, match="backend"):
+        ss.simulate_batch(utar, f, 0.1, backend="numba")
+    tr = ss.simulate_batch(utar, f, 0.1)                      # auto: numpy path
+    assert tr.info["backend"] == "numpy"
+
+
+def test_backend_argument_is_checked(utar):
+    with pytest.raises(InputError, match="backend"):
+        solve_steady_state(utar, 0.1, 0.2, backend="fortran")
+    with pytest.raises(InputError, match="backend"):
+        ss.simulate_batch(utar, (0.1, 0.2), 0.1, backend="gpu")
+
+
+def test_without_numba_auto_is_numpy(utar, monkeypatch):
+    monkeypatch.setitem(fast._state, "available", False)
+    assert fast.resolve_backend("auto") == "numpy"
+    with pytest.raises(InputError, match="numba"):
+        solve_steady_state(utar, 0.1, 0.2, backend="numba")
+    st = solve_steady_state(utar, [-0.12, 0.12], [0.12, 0.0])
+    assert st.info.get("backend") != "numba" and st.success
+    # 0.298 rad/s: MODEL.md experiment 1's steady yaw rate (the steady.py doctest)
+    assert round(float(st.yaw_rate[0]), 3) == 0.298
+    tr = ss.simulate_batch(utar, ([0.1], [0.2]), 0.05)
+    assert tr.info["backend"] == "numpy"
+
+
+def test_package_works_when_numba_cannot_be_imported():
+    code = ("import sys; sys.modules['numba'] = None\n"
+            "import numpy as np, skidsteer as ss\n"
+            "from skidsteer import fast\n"
+            "from skidsteer.steady import solve_steady_state\n"
+            "from skidsteer.qkmap import SteadyStateMap\n"
+            "assert fast.resolve_backend('auto') == 'numpy'\n"
+            "st = solve_steady_state('utar', -0.12, 0.12)\n"
+            "m = SteadyStateMap.build('utar')\n"
+            "v = m.twist(np.linspace(-0.5, 0.5, 5000), 0.1)\n"
+            "tr = ss.simulate_batch('utar', ([0.1, 0.2], [0.2, 0.1]), 0.05)\n"
+            "assert 'numba' not in [k for k, v in sys.modules.items() if v is not None]\n"
+            "print(round(float(st.yaw_rate), 3), tr.info['backend'], v[0].shape)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=dict(os.environ), timeout=120)
+    assert out.returncode == 0, out.stderr
+    # 0.298 rad/s: the steady yaw rate of MODEL.md experiment 1 (steady.py doctest)
+    assert out.stdout.split() == ["0.298", "numpy", "(5000,)"]
+
+
+def test_import_skidsteer_does_not_import_numba():
+    code = ("import sys, skidsteer, skidsteer.steady, skidsteer.simulate, skidsteer.qkmap, "
+            "skidsteer.cli\nprint('numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60)
+    assert out.stdout.strip() == "False", out.stderr
+
+
+# ----- quasi-kinematic queries ------------------------------------------------------
+@pytest.fixture(scope="module")
+def paper_map():
+    return SteadyStateMap.build("utar")
+
+
+def test_scalar_twist_equals_vector_path(paper_map):
+    rng = np.random.default_rng(11)
+    pts = list(rng.uniform(-0.5, 0.5, (50, 2))) + [(-0.5, -0.5), (0.5, 0.5), (0.5, -0.5),
+                                                   (0.0, 0.0), (0.3, 0.1), (-0.2, 0.5)]
+    for q1, q2 in pts:
+        got = paper_map.twist(float(q1), float(q2))
+        ref = paper_map.twist(np.array(q1), np.array(q2))        # 0-d arrays: numpy path
+        assert all(isinstance(g, float) for g in got)
+        assert got == tuple(float(r) for r in ref)               # same arithmetic, bitwise
+    # clip mode and a point just outside the grid within the tolerance
+    for q1, q2 in [(0.7, -0.9), (0.5 + 1e-12, 0.2), (-3.0, 0.0)]:
+        got = paper_map.twist(q1, q2, bounds="clip")
+        ref = paper_map.twist(np.array(q1), np.array(q2), bounds="clip")
+        assert got == tuple(float(r) for r in ref)
+    assert paper_map.twist(0.5 + 1e-12, 0.2) == paper_map.twist(0.5, 0.2)
+
+
+def test_scalar_twist_errors_match_vector_path(paper_map):
+    for args, kw in [((0.6, 0.0), {}), ((0.0, -0.51), {}), ((float("nan"), 0.0), {}),
+                     ((0.0, float("inf")), {"bounds": "clip"}), ((0.0, 0.0), {"bounds": "x"})]:
+        with pytest.raises(InputError) as e1:
+            paper_map.twist(*args, **kw)
+        with pytest.raises(InputError) as e2:
+            paper_map.twist(*(np.array(a) for a in args), **kw)
+        assert str(e1.value) == str(e2.value)
+
+
+def _holey_map():
+    ax = np.linspace(-0.5, 0.5, 5)
+    base = SteadyStateMap.build("utar", ax, ax)
+    conv = base.converged.copy()
+    conv[2, 3] = False
+    vals = [np.where(conv, getattr(base, k), np.nan) for k in FIELDS]
+    return SteadyStateMap(ax, ax, *vals, conv, robot=base.robot)
+
+
+def test_unconverged_grid_point_scalar_and_kernel_paths():
+    m = _holey_map()
+    # (0.05, 0.3) lies in the cells next to grid point (v1=0, v2=0.25)
+    with pytest.raises(SolverError):
+        m.twist(0.05, 0.3)
+    assert all(np.isnan(v) for v in m.twist(0.05, 0.3, strict=False))
+    assert not any(np.isnan(v) for v in m.twist(-0.45, -0.45))
+    q1 = np.linspace(-0.5, 0.5, 5000)
+    q2 = np.full(5000, 0.3)
+    with pytest.raises(SolverError):
+        m.twist(q1, q2)
+    got = m.twist(q1, q2, strict=False)
+    from skidsteer import qkmap
+
+    old = qkmap._KERNEL_MIN
+    qkmap._KERNEL_MIN = 10 ** 12
+    try:
+        ref = m.twist(q1, q2, strict=False)
+    finally:
+        qkmap._KERNEL_MIN = old
+    for g, r in zip(got, ref):
+        np.testing.assert_array_equal(g, r)                      # NaN at the same queries
+    assert np.isnan(got[2]).any() and np.isfinite(got[2]).any()
+
+
+@needs_numba
+def test_vector_twist_kernel_equals_numpy_path(paper_map, monkeypatch):
+    from skidsteer import qkmap
+
+    rng = np.random.default_rng(5)
+    q1 = rng.uniform(-0.6, 0.6, (80, 70))
+    q2 = rng.uniform(-0.6, 0.6, (80, 70))
+    single = SteadyStateMap.build("utar", [0.2], paper_axis())    # a one-row map
+    cases = [(paper_map, q1, q2, "clip"), (paper_map, q1 / 1.3, q2 / 1.3, "error"),
+             (single, np.full(6000, 0.2), np.linspace(-0.5, 0.5, 6000), "error")]
+    for m, a, b, bounds in cases:
+        got = m.twist(a, b, bounds=bounds)
+        monkeypatch.setattr(qkmap, "_KERNEL_MIN", 10 ** 12)
+        ref = m.twist(a, b, bounds=bounds)
+        monkeypatch.setattr(qkmap, "_KERNEL_MIN", 4096)
+        for g, r in zip(got, ref):
+            assert g.shape == np.shape(a)
+            np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-15)
+    with pytest.raises(InputError, match="outside the map"):
+        paper_map.twist(q1, q2)                                   # 0.6 is off the grid
