@@ -124,6 +124,8 @@ def bench_paper_grid(robot, quick: bool) -> dict:
 
 
 # ----- 2. large maps ----------------------------------------------------------------
+#: Peak resident memory of a fresh process that builds the 1e6-point map (Linux
+#: ru_maxrss, kB): everything the process holds, interpreter, numpy, numba and the map.
 _MEMORY_PROBE = r"""
 import resource, sys, time, numpy as np
 from skidsteer import fast
@@ -144,15 +146,23 @@ def bench_maps(robot, quick: bool) -> dict:
     for n in sides:
         ax = np.linspace(-2.0, 2.0, n)
         m = SteadyStateMap.build(robot, ax, ax)
-        t = best_of(lambda: SteadyStateMap.build(robot, ax, ax),
-                    repeat=2 if n >= 1000 else 3, number=1)
+        # every size is timed over about 1e6 points in all, so that each figure averages
+        # over the same stretch of a shared machine's load
+        calls = max(1, 10 ** 6 // (n * n))
+        t = best_of(lambda: SteadyStateMap.build(robot, ax, ax), repeat=2, number=calls)
         per_point[n * n] = t / (n * n)
         out[f"map_{n * n}_seconds"] = t
         out[f"map_{n * n}_not_converged"] = int(m.converged.size - m.converged.sum())
         if n == 1000:
             out["map_1e6_seconds"] = t
             out["map_1e6_not_converged"] = out[f"map_{n * n}_not_converged"]
-            del m
+            bad = ~m.converged
+            if bad.any():
+                V1, V2 = np.meshgrid(ax, ax, indexing="ij")
+                t0 = time.perf_counter()
+                solve_steady_state(robot, V1[bad], V2[bad], backend="numpy")
+                out["map_1e6_numpy_fallback_seconds"] = time.perf_counter() - t0
+        del m
     out["map_seconds_per_point"] = {str(k): v for k, v in per_point.items()}
     out["map_per_point_ratio"] = max(per_point.values()) / min(per_point.values())
     if numba:
@@ -305,6 +315,11 @@ def main(argv=None) -> int:
               f"{res['paper_grid_solve_ivp_seconds']:.1f} s by solve_ivp "
               f"({res['paper_grid_solve_ivp_points']} points simulated); numpy backend "
               f"{res['paper_grid_numpy_seconds'] * 1e3:.2f} ms")
+        if "map_1e6_numpy_fallback_seconds" in res:
+            print(f"map 1e6: {res['map_1e6_not_converged']} points no Newton start "
+                  f"converges; re-solving them on the numpy path takes "
+                  f"{res['map_1e6_numpy_fallback_seconds']:.2f} s of the total; peak RSS "
+                  f"{res['map_1e6_rss_before_mb']:.0f} MB before the map")
         print(f"batch: {res['batch_sim_robots']} robots x 10 s in "
               f"{res['batch_sim_seconds']:.2f} s; RK4 error {res['batch_sim_max_error']:.2g}, "
               f"solve_ivp rtol {res['batch_sim_solve_ivp_rtol']:g} error "

@@ -193,6 +193,22 @@ def test_import_skidsteer_does_not_import_numba():
     assert out.stdout.strip() == "False", out.stderr
 
 
+def test_cli_import_is_light_and_lazy_names_work():
+    # `skidsteer --help` must not pay for numpy (cli_help_seconds, benchmarks/run.py)
+    code = ("import sys, skidsteer, skidsteer.cli\n"
+            "light = 'numpy' not in sys.modules\n"
+            "import skidsteer.steady\n"          # imports the submodule skidsteer.simulate
+            "from skidsteer import Robot, simulate\n"
+            "tr = skidsteer.simulate('utar', (0.12, 0.0), 0.05)\n"
+            "print(light, callable(skidsteer.simulate), simulate is skidsteer.simulate, "
+            "tr.success, 'Chassis' in dir(skidsteer))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60)
+    assert out.stdout.split() == ["True"] * 5, out.stderr
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        ss.nope
+
+
 # ----- quasi-kinematic queries ------------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_map():
