@@ -155,6 +155,11 @@ def bench_maps(robot, quick: bool) -> dict:
         out[f"map_{n * n}_not_converged"] = int(m.converged.size - m.converged.sum())
         if n == 1000:
             out["map_1e6_seconds"] = t
+            # CPU time of all threads: on a shared machine, what an idle one would need
+            c0, w0 = time.process_time(), time.perf_counter()
+            SteadyStateMap.build(robot, ax, ax)
+            out["map_1e6_cpu_seconds"] = time.process_time() - c0
+            out["map_1e6_wall_seconds_same_run"] = time.perf_counter() - w0
             out["map_1e6_not_converged"] = out[f"map_{n * n}_not_converged"]
             bad = ~m.converged
             if bad.any():
@@ -318,7 +323,8 @@ def main(argv=None) -> int:
         if "map_1e6_numpy_fallback_seconds" in res:
             print(f"map 1e6: {res['map_1e6_not_converged']} points no Newton start "
                   f"converges; re-solving them on the numpy path takes "
-                  f"{res['map_1e6_numpy_fallback_seconds']:.2f} s of the total; peak RSS "
+                  f"{res['map_1e6_numpy_fallback_seconds']:.2f} s of the total; CPU time "
+                  f"{res['map_1e6_cpu_seconds']:.2f} s (all threads); peak RSS "
                   f"{res['map_1e6_rss_before_mb']:.0f} MB before the map")
         print(f"batch: {res['batch_sim_robots']} robots x 10 s in "
               f"{res['batch_sim_seconds']:.2f} s; RK4 error {res['batch_sim_max_error']:.2g}, "

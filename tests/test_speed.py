@@ -114,6 +114,11 @@ def test_batch_rk4_numba_equals_numpy(utar):
     b = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numpy")
     assert a.info["backend"] == "numba" and b.info["backend"] == "numpy"
     _same_trajectory(a, b)
+    # one robot, scalar inputs: shapes (T,) as on the numpy path
+    a = ss.simulate_batch(utar, (0.12, 0.0), 1.0, backend="numba")
+    b = ss.simulate_batch(utar, (0.12, 0.0), 1.0, backend="numpy")
+    assert a.x.shape == a.v1.shape == (101,)
+    _same_trajectory(a, b)
     # a batch Schedule whose breakpoint 0.37 s is not on the 0.01 s sample grid
     sched = Schedule([0.0, 0.37, 1.0], np.stack([v1, v2, -v1]), np.stack([v2, v1, v1]))
     a = ss.simulate_batch(utar, sched, 1.2, backend="numba", state0=[0, 0, 0.3, 0.1, 0, 0])
