@@ -124,18 +124,31 @@ def bench_paper_grid(robot, quick: bool) -> dict:
 
 
 # ----- 2. large maps ----------------------------------------------------------------
-#: Peak resident memory of a fresh process that builds the 1e6-point map (Linux
-#: ru_maxrss, kB): everything the process holds, interpreter, numpy, numba and the map.
+#: Peak resident memory of a fresh process that builds the 1e6-point map: everything the
+#: process holds, interpreter, numpy, numba and the map. Linux's VmHWM (``ru_maxrss``
+#: elsewhere; on Linux that one keeps the parent's peak across fork and exec).
 _MEMORY_PROBE = r"""
-import resource, sys, time, numpy as np
+import resource, numpy as np
 from skidsteer import fast
 from skidsteer.qkmap import SteadyStateMap
+
+
+def peak_mb():
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return float(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 fast.warm_up()
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = peak_mb()
 ax = np.linspace(-2.0, 2.0, {n})
 m = SteadyStateMap.build("utar", ax, ax)
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(before / 1024, after / 1024, int(m.converged.size - m.converged.sum()))
+print(before, peak_mb(), int(m.converged.size - m.converged.sum()))
 """
 
 
@@ -325,7 +338,7 @@ def main(argv=None) -> int:
                   f"converges; re-solving them on the numpy path takes "
                   f"{res['map_1e6_numpy_fallback_seconds']:.2f} s of the total; CPU time "
                   f"{res['map_1e6_cpu_seconds']:.2f} s (all threads); peak RSS "
-                  f"{res['map_1e6_rss_before_mb']:.0f} MB before the map")
+                  f"{res['map_1e6_rss_before_mb']:.0f} MB before the map was built")
         print(f"batch: {res['batch_sim_robots']} robots x 10 s in "
               f"{res['batch_sim_seconds']:.2f} s; RK4 error {res['batch_sim_max_error']:.2g}, "
               f"solve_ivp rtol {res['batch_sim_solve_ivp_rtol']:g} error "
