@@ -107,8 +107,9 @@ def _flat_chassis(chassis, shape):
 
 
 def _plain(a, dtype=float):
-    """A C-contiguous, writeable array (one array type per kernel: no recompilation)."""
-    return np.require(a, dtype=dtype, requirements=["C", "W"])
+    """A C-contiguous, writeable copy (one array type per kernel: no recompilation; the
+    inputs here are read-only broadcast views anyway, so the copy is no extra cost)."""
+    return np.array(a, dtype=dtype, order="C", copy=True)
 
 
 def solve_steady_numba(chassis, a1, a2, *, tol, max_iter, guess=None):

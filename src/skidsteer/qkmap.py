@@ -310,8 +310,8 @@ class SteadyStateMap:
             object.__setattr__(self, "_table", cache)
         table, conv = cache
         out = np.empty((3, v1.size))
-        q1 = np.require(v1, float, ["C", "W"]).reshape(-1)
-        q2 = np.require(v2, float, ["C", "W"]).reshape(-1)
+        q1 = np.array(v1, dtype=float, order="C", copy=True).reshape(-1)
+        q2 = np.array(v2, dtype=float, order="C", copy=True).reshape(-1)
         n_bad = bilinear_flat(q1, q2, self._lo[0], self._hi[0], self._step[0], self._lo[1],
                               self._hi[1], self._step[1], table, conv, out)
         if n_bad and strict:

@@ -204,9 +204,9 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     guess : tuple of arrays (V_F, V_S, yaw_rate), optional
         A start of your own (for example a neighbouring solution).
     backend : ``"auto"`` (default), ``"numba"`` or ``"numpy"``
-        ``"numba"`` runs the first Newton start in a compiled, parallel kernel and hands
-        the points it does not converge to the numpy multi-start path (same results to
-        the tolerance); ``"auto"`` uses numba if it is installed. See
+        ``"numba"`` runs the same Newton iteration from the same starts in a compiled,
+        parallel kernel and hands the points that no start converges to the numpy path
+        (same results to the tolerance); ``"auto"`` uses numba if it is installed. See
         :mod:`skidsteer.fast`.
 
     Returns
