@@ -213,6 +213,25 @@ def test_cli_import_is_light_and_lazy_names_work():
         ss.nope
 
 
+@needs_numba
+def test_auto_loads_numba_only_for_big_problems():
+    # loading numba costs about 0.5 s: the paper's map (121 points) or a short simulation
+    # must not pay it; 1000 points or more use the kernels, and then everything does
+    code = ("import sys, numpy as np, skidsteer as ss\n"
+            "from skidsteer.qkmap import SteadyStateMap\n"
+            "from skidsteer.steady import solve_steady_state\n"
+            "m = SteadyStateMap.build('utar')\n"
+            "m.twist(np.linspace(-0.5, 0.5, 5000), 0.1)\n"
+            "tr = ss.simulate_batch('utar', ([0.1, 0.2], [0.2, 0.1]), 0.5)\n"
+            "small = 'numba' in sys.modules\n"
+            "big = solve_steady_state('utar', np.linspace(-1, 1, 1000), 0.3)\n"
+            "after = solve_steady_state('utar', 0.1, 0.3)\n"
+            "print(small, tr.info['backend'], big.info['backend'], after.info['backend'])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.stdout.split() == ["False", "numpy", "numba", "numba"], out.stderr
+
+
 # ----- quasi-kinematic queries ------------------------------------------------------
 @pytest.fixture(scope="module")
 def paper_map():

@@ -11,8 +11,9 @@ Two hot loops have a compiled kernel in :mod:`skidsteer._kernels`:
   thread, for constant inputs and :class:`~skidsteer.inputs.Schedule` inputs (a general
   function of time stays on the numpy path).
 
-``backend="auto"`` (the default) uses numba when it can be imported and numpy otherwise;
-``"numpy"`` forces the reference path; ``"numba"`` requires numba. numba is optional: it
+``backend="auto"`` (the default) uses numba when it can be imported and the problem is big
+enough to repay loading it (:data:`AUTO_MIN`; always once the kernels are loaded), and
+numpy otherwise; ``"numpy"`` forces the reference path; ``"numba"`` requires numba. numba is optional: it
 is imported only when a fast path first runs, never by ``import skidsteer``. Its compiled
 code is cached on disk (``cache=True``), so only the first run on a machine compiles
 (a few seconds); :func:`warm_up` does that ahead of time.
@@ -27,7 +28,8 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["BACKENDS", "numba_available", "resolve_backend", "warm_up",
+__all__ = ["BACKENDS", "AUTO_MIN", "numba_available", "resolve_backend", "choose_backend",
+           "warm_up",
            "solve_steady_numba", "rk4_numba"]
 
 #: Accepted values of the ``backend`` argument.
@@ -56,6 +58,25 @@ def resolve_backend(backend: str) -> str:
         raise InputError("backend", "'numba' needs the numba package (pip install numba); "
                          "use 'auto' or 'numpy'", backend)
     return "numpy"
+
+
+#: ``backend="auto"`` below these sizes stays on numpy until the kernels are loaded:
+#: loading numba and the cached kernels takes about 0.5 s, more than numpy needs there.
+AUTO_MIN = {"steady_points": 1000, "rk4_steps": 5000, "queries": 1_000_000}
+
+
+def choose_backend(backend: str, size: float, kind: str) -> str:
+    """The backend to use for a problem of ``size`` (points, RK4 steps weighted by the
+    batch, or queries; ``kind`` a key of :data:`AUTO_MIN`).
+
+    ``"auto"`` picks numba when it is installed and either its kernels are loaded already
+    (by an earlier call or :func:`warm_up`) or the problem is at least ``AUTO_MIN[kind]``.
+    """
+    use = resolve_backend(backend)
+    if (use == "numba" and backend == "auto" and _state["kernels"] is None
+            and size < AUTO_MIN[kind]):
+        return "numpy"
+    return use
 
 
 def _kernels():

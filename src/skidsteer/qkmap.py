@@ -32,7 +32,8 @@ QUANTITIES = {"V_F": ("m/s", "forward speed f1"), "V_S": ("m/s", "lateral speed 
               "yaw_rate": ("rad/s", "yaw rate f3")}
 _FORMAT_VERSION = 1
 #: Queries from which :meth:`SteadyStateMap.twist` uses the compiled kernel (if numba is
-#: installed); smaller arrays stay on numpy, where the kernel's call overhead would show.
+#: installed and its kernels are loaded, or from 1e6 queries on); smaller arrays stay on
+#: numpy, where the kernel's call overhead would show.
 _KERNEL_MIN = 4096
 
 
@@ -226,9 +227,9 @@ class SteadyStateMap:
             return self._twist_scalar(float(v1), float(v2), bounds, strict)
         v1, v2 = np.broadcast_arrays(np.asarray(v1, dtype=float), np.asarray(v2, dtype=float))
         if v1.size >= _KERNEL_MIN and bounds in ("error", "clip"):
-            from .fast import resolve_backend
+            from .fast import choose_backend
 
-            if resolve_backend("auto") == "numba":
+            if choose_backend("auto", v1.size, "queries") == "numba":
                 return self._twist_kernel(v1, v2, bounds, strict)
         i, fi = self._cell(v1, 0, bounds)
         j, fj = self._cell(v2, 1, bounds)

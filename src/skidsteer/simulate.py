@@ -256,7 +256,8 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     backend : ``"auto"`` (default), ``"numba"`` or ``"numpy"``
         ``"numba"`` runs the same RK4 steps in a compiled kernel, one robot per thread
         (constant or Schedule inputs only; a function of time needs ``"numpy"``);
-        ``"auto"`` uses numba when it is installed and the inputs allow it.
+        ``"auto"`` uses numba when it is installed, the inputs allow it and the run is
+        long enough to repay loading it (see :data:`skidsteer.fast.AUTO_MIN`).
 
     Returns
     -------
@@ -271,10 +272,12 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
                                 np.shape(state0)[1:] if state0 is not None else ())
     s = _initial_state(state0, batch)
     t_out = time_grid(duration, sample_dt, inp.breakpoints)
-    from .fast import resolve_backend
+    from .fast import choose_backend
     from .inputs import FunctionInput
 
-    use = resolve_backend(backend)
+    n_rob = math.prod(batch)
+    work = (duration / h_max + t_out.size) * max(1.0, n_rob / 500)   # numpy-step units
+    use = choose_backend(backend, work, "rk4_steps")
     if use == "numba" and isinstance(inp, FunctionInput):
         if backend == "numba":
             raise InputError("backend", "'numba' takes constant or Schedule inputs, not a "

@@ -229,9 +229,9 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     a1, a2 = _as_speeds(v1, v2)
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
-    from .fast import resolve_backend
+    from .fast import choose_backend
 
-    if resolve_backend(backend) == "numba":
+    if choose_backend(backend, a1.size, "steady_points") == "numba":
         from .fast import solve_steady_numba
 
         return solve_steady_numba(chassis, a1, a2, tol=tol, max_iter=max_iter, guess=guess)
