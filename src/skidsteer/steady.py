@@ -197,10 +197,19 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     v1, v2 : array_like, m/s
         Left and right side speeds; any broadcastable shapes.
     tol : float
-        Convergence: scaled residual (see :class:`SteadyState`) at most ``tol``.
+        Convergence: scaled residual (see :class:`SteadyState`) at most ``tol``, or at most
+        the rounding floor ``8 eps sum(C_i) max(|v1|, |v2|) / (M g)`` where that is larger
+        (double precision cannot resolve the residual below it; stiff light robots, e.g.
+        1 kg with C = 1e6 N s/m, reach it). ``info["residual_floor"]`` holds it per point.
     max_iter : int
         Newton iterations per start. A point that fails from the default start is tried
-        again from the differential-drive and the resting twist.
+        again from the differential-drive and the resting twist, then by continuation in
+        the slip stiffness (solving with ``C/10^6, C/10^5.5, ..., C``, each from the last,
+        which smooths the nearly pure Coulomb law of stiff wheels), and at last by
+        pseudo-transient continuation from rest (up to ``8 * max_iter`` implicit
+        pseudo-time steps that follow the damped dynamics, eq. 2.7, and become Newton
+        steps as the pseudo-time step grows; ``info["continuation"]`` counts the points
+        that needed it).
     guess : tuple of arrays (V_F, V_S, yaw_rate), optional
         A start of your own (for example a neighbouring solution).
 
@@ -227,36 +236,202 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     fscale, mscale = _scales(chassis)
     fscale = np.broadcast_to(fscale, shape)
     mscale = np.broadcast_to(mscale, shape)
+    floor = _residual_floor(chassis, a1, a2, fscale)
+    crit = np.maximum(tol, floor)
     starts = []
     if guess is not None:
-        starts.append(np.stack(np.broadcast_arrays(*[np.asarray(g, float) for g in guess],
-                                                   a1), axis=-1)[..., :3])
+        if not isinstance(guess, (tuple, list)) or len(guess) != 3:
+            raise InputError("guess", "must be a tuple (V_F, V_S, yaw_rate) of arrays",
+                             type(guess).__name__)
+        g = [np.asarray(x, dtype=float) for x in guess]
+        if not all(np.all(np.isfinite(x)) for x in g):
+            raise InputError("guess", "must be finite (no NaN or inf)")
+        try:
+            starts.append(np.stack(np.broadcast_arrays(*g, a1), axis=-1)[..., :3])
+        except ValueError:
+            raise InputError("guess", f"must broadcast against v1 {a1.shape}",
+                             [x.shape for x in g]) from None
     starts.append(np.broadcast_to(initial_guess(chassis, a1, a2), shape + (3,)))
     track = np.broadcast_to(np.abs(chassis.y).mean(-1) * 2, shape)
     starts.append(np.stack([(a1 + a2) / 2, 0 * a1, (a2 - a1) / track], axis=-1))
     starts.append(np.zeros(shape + (3,)))
 
-    q = np.full(shape + (3,), np.nan)
-    res = np.full(shape, np.inf)
-    its = np.zeros(shape, dtype=int)
-    done = np.zeros(shape, dtype=bool)
+    # everything below works on flat arrays of the points still to solve
+    size = int(np.prod(shape, dtype=np.int64))
+    f1, f2 = a1.reshape(size), a2.reshape(size)
+    ffs, fms, fcrit = fscale.reshape(size), mscale.reshape(size), crit.reshape(size)
+    flat = _flat_chassis(chassis, shape)
+    q = np.full((size, 3), np.nan)
+    res = np.full(size, np.inf)
+    its = np.zeros(size, dtype=int)
+    done = np.zeros(size, dtype=bool)
     for q0 in starts:
-        todo = ~done
-        if not todo.any():
+        idx = np.flatnonzero(~done)
+        if idx.size == 0:
             break
-        qn, rn, itn, okn = _newton(chassis, a1, a2, np.array(q0, dtype=float), fscale, mscale,
-                                   tol, max_iter, todo)
-        better = todo & (okn | (rn < res))
-        q[better], res[better] = qn[better], rn[better]
-        its[todo] += itn[todo]
-        done |= todo & okn
+        q0 = np.reshape(q0, (size, 3))[idx]
+        qn, rn, itn, okn = _newton(_take(flat, idx), f1[idx], f2[idx], np.array(q0, float),
+                                   ffs[idx], fms[idx], fcrit[idx], max_iter)
+        _keep_better(q, res, idx, qn, rn, okn)
+        its[idx] += itn
+        done[idx] = okn
+    n_fallback = int(np.count_nonzero(~done))
+    if n_fallback:
+        idx = np.flatnonzero(~done)
+        qn, rn, itn, okn = _fallback(_take(flat, idx), f1[idx], f2[idx], ffs[idx], fms[idx],
+                                     fcrit[idx], max_iter)
+        _keep_better(q, res, idx, qn, rn, okn)
+        its[idx] += itn
+        done[idx] = okn
+    q, res = q.reshape(shape + (3,)), res.reshape(shape)
+    its, done = its.reshape(shape), done.reshape(shape)
     out = np.where(done[..., None], q, np.nan)
     n_bad = int(np.count_nonzero(~done))
     msg = (f"converged at all {done.size} points" if n_bad == 0 else
-           f"did not converge at {n_bad} of {done.size} points")
+           f"did not converge at {n_bad} of {done.size} points (a numerical failure: a "
+           "steady state exists for every input, see doc/guarantees.md)")
     return SteadyState(v1=a1, v2=a2, V_F=out[..., 0], V_S=out[..., 1], yaw_rate=out[..., 2],
                        converged=done, residual=res, iterations=its,
-                       settling_time=np.full(shape, np.nan), method="solve", message=msg)
+                       settling_time=np.full(shape, np.nan), method="solve", message=msg,
+                       info={"tol": tol, "residual_floor": floor, "fallback": n_fallback})
+
+
+def _keep_better(q, res, idx, qn, rn, okn):
+    """Store the new results of points ``idx`` where they converged or are better."""
+    better = okn | (rn < res[idx])
+    q[idx[better]] = qn[better]
+    res[idx[better]] = rn[better]
+
+
+def _residual_floor(chassis, v1, v2, fscale):
+    """Smallest scaled residual double precision can resolve at each point (dimensionless).
+
+    A force ``C_i s_i`` carries a rounding error of about ``eps C_i U`` with ``U`` the
+    largest speed involved (a slip is a difference of speeds of size ``U``; a saturated
+    force ``mu0 W s/u`` has the same bound because ``u >= mu0 W / C`` there). Summed over the
+    contact points and scaled by ``M g``: ``8 eps sum(C_i) U / (M g)``.
+    """
+    u = np.maximum(np.abs(v1), np.abs(v2))
+    csum = np.broadcast_to(chassis.slip_stiffness.sum(-1), u.shape)
+    return 8 * np.finfo(float).eps * csum * np.maximum(u, 1e-3) / fscale
+
+
+_FIELDS = ("x", "y", "load", "friction", "slip_stiffness")
+
+
+def _flat_chassis(chassis: Chassis, shape) -> Chassis:
+    """One robot as it is; a fleet broadcast to the points, as a flat fleet (size,)."""
+    if chassis.batch_shape == ():
+        return chassis
+    n = chassis.n_points
+    kw = {k: np.broadcast_to(getattr(chassis, k), shape + (n,)).reshape(-1, n)
+          for k in _FIELDS}
+    kw.update({k: np.broadcast_to(getattr(chassis, k), shape).reshape(-1)
+               for k in ("mass", "yaw_inertia")})
+    return Chassis(side=chassis.side, **kw)
+
+
+def _take(chassis: Chassis, idx) -> Chassis:
+    """The robots ``idx`` of a flat fleet (one robot is returned as it is)."""
+    if chassis.batch_shape == ():
+        return chassis
+    return Chassis(side=chassis.side, mass=chassis.mass[idx],
+                   yaw_inertia=chassis.yaw_inertia[idx],
+                   **{k: getattr(chassis, k)[idx] for k in _FIELDS})
+
+
+def _softer(chassis: Chassis, factor: float) -> Chassis:
+    """The same robots with the slip stiffness ``C`` times ``factor``."""
+    return Chassis(side=chassis.side, mass=chassis.mass, yaw_inertia=chassis.yaw_inertia,
+                   **{k: getattr(chassis, k) * (factor if k == "slip_stiffness" else 1.0)
+                      for k in _FIELDS})
+
+
+def _fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
+    """Solve the points Newton missed: continuation in C, then PTC from rest.
+
+    Flat arrays (k,) of those points in, ``(q, res, its, ok)`` of shape (k,) out.
+    """
+    k = v1.shape[0]
+    q = np.full((k, 3), np.nan)
+    res = np.full(k, np.inf)
+    its = np.zeros(k, dtype=int)
+    # continuation in the slip stiffness C, half a decade a stage: the steady state moves
+    # continuously with C, and a small C makes the friction law smooth at the scale of the
+    # slips; a stage that fails keeps the last start
+    qc = None
+    for j in range(12, -1, -1):
+        soft = ch if j == 0 else _softer(ch, 10.0 ** (-j / 2))
+        if qc is None:
+            qc = initial_guess(soft, v1, v2)
+        fs, ms = (fscale, mscale) if j == 0 else (np.broadcast_to(x, v1.shape)
+                                                  for x in _scales(soft))
+        cr = crit if j == 0 else np.maximum(crit, _residual_floor(soft, v1, v2, fs))
+        qn, rn, itn, okn = _newton(soft, v1, v2, qc, fs, ms, cr, max_iter)
+        its += itn
+        qc = np.where(okn[:, None], qn, qc)
+    idx = np.arange(k)
+    _keep_better(q, res, idx, qn, rn, okn)
+    ok = okn.copy()
+    if not ok.all():
+        # pseudo-transient continuation from rest: follows the damped dynamics (eq. 2.7) to
+        # the steady state the robot reaches, and turns into Newton near it
+        idx = np.flatnonzero(~ok)
+        qn, rn, itn, okn = _ptc(_take(ch, idx), v1[idx], v2[idx], np.zeros((idx.size, 3)),
+                                fscale[idx], mscale[idx], crit[idx], 8 * max_iter)
+        _keep_better(q, res, idx, qn, rn, okn)
+        its[idx] += itn
+        ok[idx] = okn
+    return q, res, its, ok
+
+
+def _ptc(chassis, v1, v2, q, fscale, mscale, tol, max_iter):
+    """Pseudo-transient continuation on eq. 3.1, flat arrays (k,).
+
+    The residual of eq. 3.1 is ``D q'`` with ``D = diag(M, M, J)`` (eq. 2.7), so the
+    linearly implicit Euler step ``(D/h - dR/dq) dq = R`` follows the damped dynamics for a
+    small pseudo-time step ``h`` and is a Newton step for a large one. ``h`` starts at a
+    tenth of the time the full friction force takes to change the speed by the largest
+    side speed, grows by the ratio of successive residuals (at most 4x a step) and shrinks
+    4x when a step gives a non-finite or more than doubled residual.
+    """
+    R, J = steady_jacobian(chassis, q[..., 0], q[..., 1], q[..., 2], v1, v2)
+    res = _scaled(R, fscale, mscale)
+    shape = res.shape
+    m = np.broadcast_to(chassis.mass, shape)
+    jz = np.broadcast_to(chassis.yaw_inertia, shape)
+    mu_g = np.broadcast_to((chassis.friction * chassis.load).sum(-1), shape) / m
+    u = np.maximum(np.maximum(np.abs(v1), np.abs(v2)), 1e-3)
+    h = 0.1 * u / mu_g
+    its = np.zeros(shape, dtype=int)
+    ok = res <= tol
+    best_q, best_res = q.copy(), res.copy()
+    zero = np.zeros(shape)
+    for _ in range(max_iter):
+        work = ~ok
+        if not work.any():
+            break
+        D = np.stack([np.stack([m / h, zero, zero], -1), np.stack([zero, m / h, zero], -1),
+                      np.stack([zero, zero, jz / h], -1)], axis=-2)
+        step, good = _solve3(D - J, R)
+        step = np.where((work & good)[..., None], step, 0.0)
+        q_try = q + step
+        R_try, J_try = steady_jacobian(chassis, q_try[..., 0], q_try[..., 1], q_try[..., 2],
+                                       v1, v2)
+        r_try = _scaled(R_try, fscale, mscale)
+        acc = work & good & np.isfinite(r_try) & (r_try <= 2 * res)
+        grow = np.clip(res / np.where(r_try > 0, r_try, 1e-300), 0.5, 4.0)
+        h = np.where(acc, h * grow, np.where(work, 0.25 * h, h))
+        q = np.where(acc[..., None], q_try, q)
+        R = np.where(acc[..., None], R_try, R)
+        J = np.where(acc[..., None, None], J_try, J)
+        res = np.where(acc, r_try, res)
+        its += work
+        improved = acc & (res < best_res)
+        best_q = np.where(improved[..., None], q, best_q)
+        best_res = np.where(improved, res, best_res)
+        ok |= res <= tol
+    return best_q, best_res, its, ok
 
 
 def _scaled(R, fscale, mscale):
@@ -264,42 +439,49 @@ def _scaled(R, fscale, mscale):
                       np.abs(R[..., 2]) / mscale)
 
 
-def _newton(chassis, v1, v2, q, fscale, mscale, tol, max_iter, active):
-    """Damped Newton on eq. 3.1 with a backtracking line search on the scaled residual."""
-    R, J = steady_jacobian(chassis, q[..., 0], q[..., 1], q[..., 2], v1, v2)
+def _newton(chassis, v1, v2, q, fscale, mscale, tol, max_iter):
+    """Damped Newton on eq. 3.1 with a backtracking line search on the scaled residual.
+
+    Flat arrays (k,) (``q`` (k, 3)); ``chassis`` one robot or a flat fleet (k,). Each
+    iteration and each line-search trial evaluates only the points still working, so a
+    few hard points do not cost a pass over the whole grid. A point whose Newton step
+    gives no descent after 30 halvings stops (stalled). Returns ``(q, res, its, ok)``.
+    """
+    q = np.array(q, dtype=float)
+    R, J = steady_jacobian(chassis, q[:, 0], q[:, 1], q[:, 2], v1, v2)
     res = _scaled(R, fscale, mscale)
     its = np.zeros(res.shape, dtype=int)
-    ok = active & (res <= tol)
+    ok = res <= tol
+    alive = ~ok & np.isfinite(res)
     for _ in range(max_iter):
-        work = active & ~ok & np.isfinite(res)
-        if not work.any():
+        w = np.flatnonzero(alive & ~ok)
+        if w.size == 0:
             break
-        step, good = _solve3(J, -R)
-        step = np.where(work[..., None] & good[..., None], step, 0.0)
-        alpha = np.ones(res.shape)
-        accepted = ~work
-        q_try = q
+        step, good = _solve3(J[w], -R[w])
+        step[~good] = 0.0
+        qw, Rw, Jw, rw = q[w], R[w], J[w], res[w]
+        cw = _take(chassis, w)
+        alpha = np.ones(w.size)
+        accepted = np.zeros(w.size, dtype=bool)
         for _ls in range(30):
-            q_try = np.where(accepted[..., None], q, q + alpha[..., None] * step)
-            R_try, J_try = steady_jacobian(chassis, q_try[..., 0], q_try[..., 1],
-                                           q_try[..., 2], v1, v2)
-            r_try = _scaled(R_try, fscale, mscale)
+            p = np.flatnonzero(~accepted)
+            q_try = qw[p] + alpha[p, None] * step[p]
+            R_try, J_try = steady_jacobian(_take(cw, p), q_try[:, 0], q_try[:, 1],
+                                           q_try[:, 2], v1[w[p]], v2[w[p]])
+            r_try = _scaled(R_try, fscale[w[p]], mscale[w[p]])
             # accept a step that reduces the residual (Armijo-like on the max norm)
-            acc = ~accepted & (r_try <= (1 - 1e-4 * alpha) * res)
-            q = np.where(acc[..., None], q_try, q)
-            R = np.where(acc[..., None], R_try, R)
-            J = np.where(acc[..., None, None], J_try, J)
-            res = np.where(acc, r_try, res)
-            accepted |= acc
+            acc = r_try <= (1 - 1e-4 * alpha[p]) * rw[p]
+            pa = p[acc]
+            qw[pa], Rw[pa], Jw[pa], rw[pa] = q_try[acc], R_try[acc], J_try[acc], r_try[acc]
+            accepted[pa] = True
             if accepted.all():
                 break
-            alpha = np.where(accepted, alpha, alpha * 0.5)
-        its += work
-        stalled = work & ~accepted
-        ok |= active & (res <= tol)
-        if stalled.any():
-            # no descent along the Newton step at these points: stop working on them
-            active = active & ~stalled
+            alpha[p[~acc]] *= 0.5
+        q[w], R[w], J[w], res[w] = qw, Rw, Jw, rw
+        its[w] += 1
+        # no descent along the Newton step at these points: stop working on them
+        alive[w[~accepted]] = False
+        ok[w] = rw <= tol[w]
     return q, res, its, ok
 
 
