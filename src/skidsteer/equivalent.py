@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, check_finite
+from .errors import MAX_SPEED, InputError, check_finite, check_int
 from .robot import Robot
 from .steady import solve_steady_state
 
@@ -106,8 +106,13 @@ def equivalent_drive(robot, *, spin_speed: float = 0.25, v_max: float = 0.5,
     spin_speed = check_finite("spin_speed", spin_speed, positive=True)
     v_max = check_finite("v_max", v_max, positive=True)
     min_diff = check_finite("min_diff", min_diff, positive=True)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
-        raise InputError("n", "must be a whole number >= 2", n)
+    n = check_int("n", n, minimum=2)
+    for name, v in (("spin_speed", spin_speed), ("v_max", v_max)):
+        if v > MAX_SPEED:
+            raise InputError(name, f"must be at most {MAX_SPEED:g} m/s", v)
+    from .grid import check_grid_size
+
+    check_grid_size(n, n)
     spin = solve_steady_state(rob, -spin_speed, spin_speed).check()
     b_eq = float(2 * spin_speed / spin.yaw_rate)
     icr = instantaneous_centres(spin.V_F, spin.V_S, spin.yaw_rate, -spin_speed, spin_speed)

@@ -11,7 +11,12 @@ import difflib
 import math
 from collections.abc import Iterable
 
-__all__ = ["SkidsteerError", "InputError", "check_finite", "suggest"]
+__all__ = ["SkidsteerError", "InputError", "check_finite", "check_int", "check_speeds",
+           "suggest", "MAX_SPEED"]
+
+#: Largest side speed or body speed accepted anywhere, m/s. Ground robots move at a few
+#: m/s; beyond this the inputs are a typo (and squares of speeds near 1e150 overflow).
+MAX_SPEED = 1000.0
 
 
 class SkidsteerError(Exception):
@@ -64,7 +69,10 @@ def check_finite(field: str, value: object, *, positive: bool = False,
     """
     if isinstance(value, bool) or not isinstance(value, (int, float)) and not _is_np_real(value):
         raise InputError(field, "must be a real number", value)
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:      # an int beyond the float range
+        raise InputError(field, "must be finite", value) from None
     if math.isnan(x) or math.isinf(x):
         raise InputError(field, "must be finite", value)
     if positive and not x > 0:
@@ -72,6 +80,61 @@ def check_finite(field: str, value: object, *, positive: bool = False,
     if nonnegative and not x >= 0:
         raise InputError(field, "must be >= 0", value)
     return x
+
+
+def check_int(field: str, value: object, *, minimum: int | None = None,
+              maximum: int | None = None) -> int:
+    """Return ``value`` as an int after checking it is a whole number in range.
+
+    Booleans, floats (even 3.0) and strings are refused: a count is given as an integer.
+    """
+    if isinstance(value, bool) or not (isinstance(value, int) or _is_np_int(value)):
+        raise InputError(field, "must be a whole number", value)
+    n = int(value)
+    if minimum is not None and n < minimum:
+        raise InputError(field, f"must be >= {minimum}", value)
+    if maximum is not None and n > maximum:
+        raise InputError(field, f"must be <= {maximum}", value)
+    return n
+
+
+def check_speeds(field: str, value: object):
+    """Return ``value`` as a float numpy array of speeds (m/s), checked.
+
+    Refuses non-numbers, NaN, infinities and magnitudes above :data:`MAX_SPEED`.
+    """
+    import numpy as np
+
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(field, "must be numbers (m/s)", _brief(value)) from None
+    if not np.all(np.isfinite(arr)):
+        raise InputError(field, "must be finite (no NaN or inf)", _brief(arr))
+    if arr.size and float(np.max(np.abs(arr))) > MAX_SPEED:
+        raise InputError(field, f"must be within +-{MAX_SPEED:g} m/s",
+                         float(arr.flat[int(np.argmax(np.abs(arr)))]))
+    return arr
+
+
+def _brief(value: object) -> object:
+    try:
+        import numpy as np
+
+        arr = np.asarray(value)
+        if arr.ndim and arr.size > 6:
+            return f"array of shape {arr.shape}"
+        return arr.tolist() if arr.ndim else value
+    except Exception:  # noqa: BLE001 - only used to describe a bad value
+        return value
+
+
+def _is_np_int(value: object) -> bool:
+    try:
+        import numpy as np
+    except ImportError:  # pragma: no cover
+        return False
+    return isinstance(value, np.integer)
 
 
 def _is_np_real(value: object) -> bool:

@@ -8,11 +8,31 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["parse_range", "paper_axis", "MAX_GRID_POINTS", "check_grid_size"]
+__all__ = ["parse_range", "paper_axis", "MAX_GRID_POINTS", "BYTES_PER_POINT", "grid_limit",
+           "check_grid_size"]
 
-#: Largest grid a single map computation accepts (about 1.2 kB of work memory a point in the
-#: vectorised Newton solver, so 2e7 points need about 24 GB).
+#: Largest grid a single map computation accepts, whatever the memory.
 MAX_GRID_POINTS = 10_000_000
+#: Peak work memory of one grid point when a map is solved and written (measured: 1.45 kB
+#: with tracemalloc for a 300 x 300 map solved and rendered as CSV; rounded up).
+BYTES_PER_POINT = 2000
+
+
+def grid_limit() -> int:
+    """Largest grid accepted here: ``min(MAX_GRID_POINTS, RAM / 2 / BYTES_PER_POINT)``.
+
+    RAM is this machine's physical memory (``os.sysconf``); a map may use at most half of
+    it. Where the memory size is unknown only ``MAX_GRID_POINTS`` applies.
+    """
+    import os
+
+    try:
+        ram = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return MAX_GRID_POINTS
+    if ram <= 0:
+        return MAX_GRID_POINTS
+    return int(min(MAX_GRID_POINTS, ram // 2 // BYTES_PER_POINT))
 
 
 def paper_axis() -> np.ndarray:
@@ -20,10 +40,11 @@ def paper_axis() -> np.ndarray:
     return np.round(np.linspace(-0.5, 0.5, 11), 12)
 
 
-def parse_range(spec: str, *, name: str = "range", max_points: int = MAX_GRID_POINTS) -> np.ndarray:
+def parse_range(spec: str, *, name: str = "range", max_points: int | None = None) -> np.ndarray:
     """Parse ``START:STOP:STEP`` (inclusive of STOP) or a single number, m/s.
 
-    The number of points is checked against ``max_points`` before the array is made.
+    Values must be finite and within ``+-MAX_SPEED`` (1000 m/s); the number of points is
+    checked against ``max_points`` (default :func:`grid_limit`) before the array is made.
 
     Examples
     --------
@@ -40,24 +61,36 @@ def parse_range(spec: str, *, name: str = "range", max_points: int = MAX_GRID_PO
         raise InputError(name, "must be numbers, as START:STOP:STEP", spec) from None
     if not all(math.isfinite(v) for v in nums):
         raise InputError(name, "must be finite numbers", spec)
+    from .errors import MAX_SPEED
+
+    if any(abs(v) > MAX_SPEED for v in nums[:2]):
+        raise InputError(name, f"speeds must be within +-{MAX_SPEED:g} m/s", spec)
     if len(nums) == 1:
         return np.array(nums)
     start, stop, step = nums
+    limit = grid_limit() if max_points is None else max_points
     if step <= 0:
         raise InputError(name, "STEP must be > 0", spec)
     if start > stop:
         raise InputError(name, "START must not exceed STOP", spec)
-    count = math.floor((stop - start) / step + 1e-9) + 1
-    if count > max_points:
-        raise InputError(name, f"would have {count} points, more than the limit {max_points}",
+    ratio = (stop - start) / step
+    if not ratio < limit:   # also catches an overflow to inf
+        raise InputError(name, f"would have more than {limit} points (the grid limit, from "
+                         "the memory; see skidsteer.grid.grid_limit)", spec)
+    count = math.floor(ratio + 1e-9) + 1
+    if count > limit:
+        raise InputError(name, f"would have {count} points, more than the limit {limit}",
                          spec)
     axis = start + step * np.arange(count)
     # snap values within rounding of a multiple of the step (so 0.1*3 prints as 0.3)
     return np.round(axis, 12)
 
 
-def check_grid_size(n1: int, n2: int, *, max_points: int = MAX_GRID_POINTS) -> None:
-    """Refuse a grid of ``n1 * n2`` points beyond ``max_points`` before allocating it."""
-    if n1 * n2 > max_points:
+def check_grid_size(n1: int, n2: int, *, max_points: int | None = None) -> None:
+    """Refuse a grid of ``n1 * n2`` points beyond ``max_points`` (default
+    :func:`grid_limit`) before allocating it."""
+    limit = grid_limit() if max_points is None else max_points
+    if n1 * n2 > limit:
         raise InputError("grid", f"{n1} x {n2} = {n1 * n2} points is more than the limit "
-                         f"{max_points} (it would exhaust memory)", n1 * n2)
+                         f"{limit} (about {BYTES_PER_POINT} bytes a point, at most half "
+                         "the memory)", n1 * n2)

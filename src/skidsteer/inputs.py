@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, check_speeds
 
 __all__ = ["Constant", "Schedule", "FunctionInput", "as_inputs"]
 
@@ -53,9 +53,12 @@ class Schedule:
     v2: np.ndarray
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.times, dtype=float)
-        v1 = np.asarray(self.v1, dtype=float)
-        v2 = np.asarray(self.v2, dtype=float)
+        try:
+            t = np.asarray(self.times, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError("times", "must be numbers (s)", self.times) from None
+        v1 = check_speeds("v1", self.v1)
+        v2 = check_speeds("v2", self.v2)
         if t.ndim != 1 or t.size == 0:
             raise InputError("times", "must be a non-empty 1-D array", t.shape)
         if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
@@ -63,8 +66,6 @@ class Schedule:
         for name, v in (("v1", v1), ("v2", v2)):
             if v.shape[:1] != t.shape:
                 raise InputError(name, f"must have one row per time ({t.size})", v.shape)
-            if not np.all(np.isfinite(v)):
-                raise InputError(name, "must be finite")
         if v1.shape != v2.shape:
             raise InputError("v2", f"must have the shape of v1 {v1.shape}", v2.shape)
         object.__setattr__(self, "times", t)
@@ -100,10 +101,11 @@ class FunctionInput:
             v1, v2 = out
         except (TypeError, ValueError):
             raise InputError("inputs", "function must return a pair (v1, v2)", out) from None
-        v1, v2 = np.asarray(v1, dtype=float), np.asarray(v2, dtype=float)
-        if not (np.all(np.isfinite(v1)) and np.all(np.isfinite(v2))):
-            raise InputError("inputs", f"function returned a non-finite speed at t={t!r}",
-                             (v1.tolist(), v2.tolist()))
+        try:
+            v1, v2 = check_speeds("v1", v1), check_speeds("v2", v2)
+        except InputError as exc:
+            raise InputError("inputs", f"function returned a bad {exc.field} at t={t!r}: "
+                             f"{exc.rule}", exc.value) from None
         return (float(v1), float(v2)) if v1.ndim == 0 and v2.ndim == 0 else (v1, v2)
 
 
@@ -125,11 +127,11 @@ def as_inputs(inputs) -> "Constant | Schedule | FunctionInput":
     except (TypeError, ValueError):
         raise InputError("inputs", "must be a pair (v1, v2), a Schedule or a function of t",
                          inputs) from None
-    a1, a2 = np.asarray(v1, dtype=float), np.asarray(v2, dtype=float)
-    for name, v in (("v1", a1), ("v2", a2)):
-        if not np.all(np.isfinite(v)):
-            raise InputError(name, "must be finite", v.tolist())
+    a1, a2 = check_speeds("v1", v1), check_speeds("v2", v2)
     if a1.ndim == 0 and a2.ndim == 0:
         return Constant(float(a1), float(a2))
-    a1, a2 = np.broadcast_arrays(a1, a2)
+    try:
+        a1, a2 = np.broadcast_arrays(a1, a2)
+    except ValueError:
+        raise InputError("v2", f"must broadcast against v1 {a1.shape}", a2.shape) from None
     return Constant(a1, a2)

@@ -71,7 +71,10 @@ def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO
     if mode not in ("w", "wb"):
         raise InputError("mode", "must be 'w' or 'wb'", mode)
     p = check_writable(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent or ".")
+    except OSError as exc:
+        raise InputError(str(p), f"cannot be written ({exc.strerror or exc})") from None
     try:
         if "b" not in mode:
             kwargs.setdefault("encoding", "utf-8")
@@ -86,6 +89,14 @@ def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO
         else:
             os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, p)
+    except OSError as exc:
+        # a full disk, a quota, a vanished folder: name the target, not the temporary file
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if exc.filename not in (None, tmp, str(tmp)):
+            raise
+        raise InputError(str(p), f"cannot be written ({exc.strerror or exc}); the old "
+                         "file, if any, is unchanged") from None
     except BaseException:
         with contextlib.suppress(OSError):
             os.unlink(tmp)

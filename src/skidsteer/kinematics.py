@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import check_finite
+from .errors import InputError, check_finite, check_speeds
 from .inputs import FunctionInput, as_inputs
 
 __all__ = ["DiffDrive", "integrate_twist", "kinematic_simulate"]
@@ -38,16 +38,16 @@ class DiffDrive:
 
     def twist(self, v1, v2):
         """``(V_F, V_S, yaw_rate)`` in m/s, m/s, rad/s for side speeds ``v1, v2`` (m/s)."""
-        v1 = np.asarray(v1, dtype=float)
-        v2 = np.asarray(v2, dtype=float)
+        v1 = check_speeds("v1", v1)
+        v2 = check_speeds("v2", v2)
         return (v1 + v2) / 2, np.zeros(np.broadcast_shapes(v1.shape, v2.shape)), \
             (v2 - v1) / (self.multiplier * self.track)
 
     def inverse(self, V_F, yaw_rate):
         """Side speeds ``(v1, v2)``, m/s, that give forward speed ``V_F`` (m/s) and yaw rate
         ``yaw_rate`` (rad/s)."""
-        half = 0.5 * self.multiplier * self.track * np.asarray(yaw_rate, dtype=float)
-        V_F = np.asarray(V_F, dtype=float)
+        half = 0.5 * self.multiplier * self.track * _finite("yaw_rate", yaw_rate)
+        V_F = check_speeds("V_F", V_F)
         return V_F - half, V_F + half
 
 
@@ -65,8 +65,32 @@ def integrate_twist(pose, twist, dt):
     V_F theta/2 sinc^2(theta/2) + V_S sinc(theta))``, with ``sinc(z) = sin(z)/z``; finite
     and exact at ``theta = 0`` (a straight line).
     """
-    x, y, yaw = pose
-    vf, vs, r = twist
+    x, y, yaw = _triple("pose", pose)
+    vf, vs, r = _triple("twist", twist)
+    dt = _finite("dt", dt)
+    return _arc(x, y, yaw, vf, vs, r, dt)
+
+
+def _finite(name, value):
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(name, "must be numbers", value) from None
+    if not np.all(np.isfinite(a)):
+        raise InputError(name, "must be finite (no NaN or inf)")
+    return a
+
+
+def _triple(name, value):
+    try:
+        a, b, c = value
+    except (TypeError, ValueError):
+        raise InputError(name, "must be a triple of arrays", type(value).__name__) from None
+    return tuple(_finite(f"{name}[{i}]", v) for i, v in enumerate((a, b, c)))
+
+
+def _arc(x, y, yaw, vf, vs, r, dt):
+    """Exact arc of :func:`integrate_twist`, unchecked (its inputs are already checked)."""
     theta = r * dt
     a = np.sinc(theta / np.pi)                            # sin(theta)/theta
     b = 0.5 * theta * np.sinc(theta / (2 * np.pi)) ** 2    # (1 - cos(theta))/theta
@@ -98,6 +122,9 @@ def kinematic_simulate(model, inputs, duration: float, *, dt: float = 0.01, pose
     inp = as_inputs(inputs)
     duration = check_finite("duration", duration, positive=True)
     dt = check_finite("dt", dt, positive=True)
+    if not callable(getattr(model, "twist", None)):
+        raise InputError("model", "must have a method twist(v1, v2)", type(model).__name__)
+    pose0 = _triple("pose0", pose0)
     t = time_grid(duration, min(dt, duration), inp.breakpoints)
     mid = 0.5 * (t[:-1] + t[1:])
     if isinstance(inp, FunctionInput):
@@ -116,7 +143,7 @@ def kinematic_simulate(model, inputs, duration: float, *, dt: float = 0.01, pose
     steps = np.diff(t)
     for k in range(n - 1):
         h = steps[k].reshape((1,) * (xs.ndim - 1)) if xs.ndim > 1 else steps[k]
-        pose = integrate_twist(pose, (vf[k], vs[k], r[k]), h)
+        pose = _arc(*pose, vf[k], vs[k], r[k], h)
         xs[k + 1], ys[k + 1], yaws[k + 1] = pose
 
     def pad(a):

@@ -218,7 +218,13 @@ class SteadyStateMap:
             If True (default), a query that needs a grid point whose steady state did not
             converge raises :class:`~skidsteer.steady.SolverError`; if False it gives NaN.
         """
-        v1, v2 = np.broadcast_arrays(np.asarray(v1, dtype=float), np.asarray(v2, dtype=float))
+        from .errors import check_speeds
+
+        try:
+            v1, v2 = np.broadcast_arrays(check_speeds("v1", v1), check_speeds("v2", v2))
+        except ValueError:
+            raise InputError("v2", f"must broadcast against v1 {np.shape(v1)}",
+                             np.shape(v2)) from None
         i, fi = self._cell(v1, 0, bounds)
         j, fj = self._cell(v2, 1, bounds)
         i1 = np.minimum(i + 1, self.v1.size - 1)
@@ -396,7 +402,9 @@ class _Bounded:
 
 
 def _axis(name: str, values) -> np.ndarray:
-    a = np.asarray(values, dtype=float).ravel()
+    from .errors import check_speeds
+
+    a = check_speeds(name, values).ravel()
     if a.size == 0:
         raise InputError(name, "must have at least one value")
     if not np.all(np.isfinite(a)):
@@ -420,7 +428,9 @@ def format_table(v1, v2, values, converged=None, decimals: int = 2) -> str:
     Rows are v1 from the largest down to the smallest, columns v2 from the smallest up;
     a point that did not converge shows ``n/c``.
     """
-    check_finite("decimals", decimals, nonnegative=True)
+    from .errors import check_int
+
+    check_int("decimals", decimals, minimum=0, maximum=12)
     v1, v2, vals = np.asarray(v1), np.asarray(v2), np.asarray(values)
     conv = np.ones(vals.shape, bool) if converged is None else np.asarray(converged)
     fmt = f"{{:.{int(decimals)}f}}"

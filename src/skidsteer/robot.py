@@ -20,7 +20,7 @@ import numpy as np
 
 from .errors import InputError, check_finite, suggest
 
-__all__ = ["Robot", "Chassis", "ROBOT_KEYS", "ROBOT_TEMPLATE", "LEFT", "RIGHT"]
+__all__ = ["Robot", "Chassis", "ROBOT_KEYS", "ROBOT_LIMITS", "ROBOT_TEMPLATE", "LEFT", "RIGHT"]
 
 #: Side index of a contact point driven by the left motor (input ``v1``).
 LEFT = 0
@@ -159,6 +159,20 @@ ROBOT_KEYS = ("name", "mass", "yaw_inertia", "track", "wheelbase", "cog_position
               "friction", "slip_stiffness", "gravity")
 _REQUIRED = ROBOT_KEYS[:-1]
 
+#: Accepted range of each numeric robot key (SI units). The bounds are far outside any
+#: real robot; a value beyond them is a typo (a missing decimal point, grams for kg) and
+#: would also overflow or underflow the numerics. cog_position is open at both ends.
+ROBOT_LIMITS = {
+    "mass": (1e-3, 1e6),            # kg
+    "yaw_inertia": (1e-9, 1e9),     # kg m^2
+    "track": (1e-3, 1e3),           # m
+    "wheelbase": (1e-3, 1e3),       # m
+    "cog_position": (0.0, 1.0),     # dimensionless, open interval
+    "friction": (1e-4, 1e2),        # dimensionless
+    "slip_stiffness": (1e-3, 1e12),  # N s/m
+    "gravity": (1e-2, 1e3),         # m/s^2
+}
+
 ROBOT_TEMPLATE = '''\
 # skidsteer robot file. SI units. Frames as ROS REP 103 (x forward, y left, z up).
 # Every key is required except gravity. Values are those of the paper's robot, U.T.A.R.
@@ -227,6 +241,12 @@ class Robot:
         if not 0.0 < self.cog_position < 1.0:
             raise InputError("cog_position", "must be strictly between 0 and 1",
                              self.cog_position)
+        for key, (lo, hi) in ROBOT_LIMITS.items():
+            if key != "cog_position" and not lo <= getattr(self, key) <= hi:
+                raise InputError(key, f"must be between {lo:g} and {hi:g} (SI units)",
+                                 getattr(self, key))
+        if not isinstance(self.source, str):
+            raise InputError("source", "must be a string", self.source)
 
     # ----- construction -------------------------------------------------------------
     @classmethod
@@ -284,6 +304,10 @@ class Robot:
 
     def replace(self, **changes: Any) -> "Robot":
         """A copy with some parameters changed (validated again)."""
+        for key in changes:
+            if key not in ROBOT_KEYS and key != "source":
+                raise InputError(key, "is not a robot key", hint=suggest(key, ROBOT_KEYS)
+                                 or "valid keys: " + ", ".join(ROBOT_KEYS))
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict[str, Any]:

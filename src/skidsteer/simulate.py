@@ -27,6 +27,7 @@ __all__ = ["Trajectory", "simulate", "simulate_batch", "simulate_model", "defaul
            "rk4_step", "as_chassis"]
 
 _COLUMNS = ("t", "x", "y", "yaw", "V_F", "V_S", "yaw_rate")
+_IVP_METHODS = ("LSODA", "Radau", "BDF", "RK45", "RK23", "DOP853")
 
 
 @dataclass(frozen=True)
@@ -103,9 +104,20 @@ def default_step(chassis: Chassis) -> float:
     return float(1.0 / np.max(chassis.max_rate()))
 
 
+#: Most samples a simulation records (refused before anything is allocated).
+MAX_SAMPLES = 10_000_000
+
+
 def time_grid(duration: float, sample_dt: float, breakpoints=()) -> np.ndarray:
-    """Sample times from 0 to ``duration`` every ``sample_dt``, plus every breakpoint, s."""
-    n = max(1, int(math.ceil(duration / sample_dt - 1e-9)))
+    """Sample times from 0 to ``duration`` every ``sample_dt``, plus every breakpoint, s.
+
+    At most :data:`MAX_SAMPLES` samples; more is an :class:`InputError`.
+    """
+    ratio = duration / sample_dt
+    if not ratio <= MAX_SAMPLES:
+        raise InputError("duration / sample_dt", f"would record more than {MAX_SAMPLES} "
+                         "samples; use a longer sample_dt", f"{duration:g} / {sample_dt:g}")
+    n = max(1, int(math.ceil(ratio - 1e-9)))
     grid = np.linspace(0.0, duration, n + 1)
     extra = [b for b in breakpoints if 0.0 < b < duration]
     if extra:
@@ -113,6 +125,17 @@ def time_grid(duration: float, sample_dt: float, breakpoints=()) -> np.ndarray:
         keep = np.concatenate([[True], np.diff(grid) > 1e-12 * max(duration, 1.0)])
         grid = grid[keep]
     return grid
+
+
+def _check_memory(nbytes: int) -> None:
+    """Refuse an output of ``nbytes`` bytes above half of the physical memory."""
+    from .grid import BYTES_PER_POINT, grid_limit
+
+    budget = grid_limit() * BYTES_PER_POINT
+    if nbytes > budget:
+        raise InputError("duration / sample_dt", f"the samples would need {nbytes / 1e9:.3g} "
+                         f"GB, more than the limit {budget / 1e9:.3g} GB; use a longer "
+                         "sample_dt or a smaller batch", nbytes)
 
 
 def _check_duration(duration, sample_dt):
@@ -153,6 +176,13 @@ def simulate(robot, inputs, duration: float, *, state0=None, sample_dt: float = 
                          "fleet", chassis.batch_shape)
     inp = as_inputs(inputs)
     duration, sample_dt = _check_duration(duration, sample_dt)
+    if method not in _IVP_METHODS:
+        from .errors import suggest
+
+        raise InputError("method", "must be one of " + ", ".join(_IVP_METHODS), method,
+                         hint=suggest(str(method), _IVP_METHODS))
+    rtol = check_finite("rtol", rtol, positive=True)
+    atol = check_finite("atol", atol, positive=True)
     s0 = _initial_state(state0, ())
     # world-frame state of eq. 2.6: [x, y, phi, x', y', phi']
     xd, yd = world_velocity(s0[2], s0[3], s0[4])
@@ -208,7 +238,11 @@ def _sampled_inputs(inp, t):
 def _initial_state(state0, batch_shape):
     if state0 is None:
         return np.zeros((6,) + tuple(batch_shape))
-    s = np.asarray(state0, dtype=float)
+    try:
+        s = np.asarray(state0, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError("state0", "must be numbers [x, y, yaw, V_F, V_S, yaw_rate]",
+                         state0) from None
     if s.shape[:1] != (6,):
         raise InputError("state0", "must have 6 rows [x, y, yaw, V_F, V_S, yaw_rate]", s.shape)
     if not np.all(np.isfinite(s)):
@@ -267,6 +301,7 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
                                 np.shape(state0)[1:] if state0 is not None else ())
     s = _initial_state(state0, batch)
     t_out = time_grid(duration, sample_dt, inp.breakpoints)
+    _check_memory(t_out.size * s.size * 8 * 8)
     out = np.empty((t_out.size,) + s.shape)
     vin = np.empty((2, t_out.size) + batch)
     out[0] = s

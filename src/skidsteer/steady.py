@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .dynamics import body_accelerations, contact_state
-from .errors import InputError, SkidsteerError, check_finite
+from .errors import InputError, SkidsteerError, check_finite, check_int, check_speeds
 from .robot import Chassis
 
 __all__ = ["SteadyState", "SolverError", "solve_steady_state", "steady_state_by_simulation",
@@ -176,11 +176,8 @@ def _solve3(A, b):
 
 
 def _as_speeds(v1, v2):
-    a1 = np.asarray(v1, dtype=float)
-    a2 = np.asarray(v2, dtype=float)
-    for name, a in (("v1", a1), ("v2", a2)):
-        if not np.all(np.isfinite(a)):
-            raise InputError(name, "must be finite (no NaN or inf)")
+    a1 = check_speeds("v1", v1)
+    a2 = check_speeds("v2", v2)
     try:
         return np.broadcast_arrays(a1, a2)
     except ValueError:
@@ -228,8 +225,7 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
 
     chassis = as_chassis(robot)
     tol = check_finite("tol", tol, positive=True)
-    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
-        raise InputError("max_iter", "must be a whole number >= 1", max_iter)
+    max_iter = check_int("max_iter", max_iter, minimum=1, maximum=100_000)
     a1, a2 = _as_speeds(v1, v2)
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
@@ -515,6 +511,10 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
         raise InputError("method", "must be 'batch' or 'solve_ivp'", method)
     tol = check_finite("tol", tol, positive=True)
     t_max = check_finite("t_max", t_max, positive=True)
+    settle_band = check_finite("settle_band", settle_band, nonnegative=True)
+    if settle_band >= 1:
+        raise InputError("settle_band", "must be < 1 (a fraction of the final value)",
+                         settle_band)
     a1, a2 = _as_speeds(v1, v2)
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)

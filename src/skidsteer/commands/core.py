@@ -154,6 +154,10 @@ def simulate_cmd(robot, v1, v2, duration, model, dt, output, plot):
     check_finite("--dt", dt, positive=True)
     check_output(output)
     check_output(plot)
+    if plot is not None and not str(plot).lower().endswith(".png"):
+        from ..errors import InputError
+
+        raise InputError("--plot", "must be a .png file name", plot)
     tr = simulate_model(load_robot(robot), (v1, v2), duration, model=model, sample_dt=dt)
     if output is None:
         from io import StringIO
