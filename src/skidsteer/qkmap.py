@@ -220,8 +220,9 @@ class SteadyStateMap:
         """
         from .errors import check_speeds
 
+        v1, v2 = check_speeds("v1", v1), check_speeds("v2", v2)
         try:
-            v1, v2 = np.broadcast_arrays(check_speeds("v1", v1), check_speeds("v2", v2))
+            v1, v2 = np.broadcast_arrays(v1, v2)
         except ValueError:
             raise InputError("v2", f"must broadcast against v1 {np.shape(v1)}",
                              np.shape(v2)) from None
@@ -318,6 +319,8 @@ class SteadyStateMap:
     def load(cls, path, robot=None) -> "SteadyStateMap":
         """Read a map written by :meth:`save` (``.json`` or ``.csv``)."""
         p = Path(path)
+        if p.suffix.lower() not in (".json", ".csv"):
+            raise InputError(str(p), "map files must end in .json or .csv", p.suffix)
         try:
             text = p.read_text(encoding="utf-8")
         except FileNotFoundError:

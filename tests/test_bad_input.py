@@ -1,0 +1,374 @@
+"""Bad input, table-driven: every case must give one line on stderr and exit status 2.
+
+To add a case for a new command, append a ``Case`` to ``CLI_CASES``: the arguments (``{tmp}``
+is replaced by the test's temporary folder), any files to create there first, and a piece
+of the expected message that names the field or argument and the rule. Library-level cases
+go in ``LIB_CASES`` (a function that must raise InputError, and a regex its message must
+match).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+import pytest
+
+from skidsteer.errors import InputError
+
+GOOD_ROBOT = """\
+name = "test robot"
+mass = 60.0
+yaw_inertia = 2.0
+track = 0.5
+wheelbase = 0.4
+cog_position = 0.54
+friction = 0.61
+slip_stiffness = 5000.0
+"""
+
+
+def robot_with(old: str, new: str) -> str:
+    """The good robot file with one line replaced (``new=""`` deletes it)."""
+    assert old in GOOD_ROBOT, old          # a broken test table, not an input check
+    return GOOD_ROBOT.replace(old, new)
+
+
+@dataclass(frozen=True)
+class Case:
+    id: str
+    args: tuple
+    expect: str                      # substring of the one-line message (case-insensitive)
+    files: dict = field(default_factory=dict)   # name -> text (str) or bytes
+
+
+def _robot_case(cid, old, new, expect):
+    return Case(cid, ("robot", "show", "{tmp}/r.toml"), expect,
+                {"r.toml": robot_with(old, new)})
+
+
+CLI_CASES = [
+    # --- robot files: missing, extra, misspelled, mistyped keys --------------------------
+    _robot_case("missing-mass", "mass = 60.0\n", "", "mass: is missing"),
+    _robot_case("missing-name", 'name = "test robot"\n', "", "name: is missing"),
+    _robot_case("extra-key", "mass = 60.0\n", "mass = 60.0\ncolour = 'red'\n",
+                "colour: is not a robot key"),
+    _robot_case("misspelled-key", "friction = 0.61", "frcition = 0.61",
+                "did you mean 'friction'"),
+    _robot_case("misspelled-cog", "cog_position = 0.54", "cog_postion = 0.54",
+                "did you mean 'cog_position'"),
+    _robot_case("case-of-key", "mass = 60.0", "Mass = 60.0", "did you mean 'mass'"),
+    _robot_case("mass-string", "mass = 60.0", 'mass = "60"', "mass: must be a real number"),
+    _robot_case("mass-bool", "mass = 60.0", "mass = true", "mass: must be a real number"),
+    _robot_case("mass-array", "mass = 60.0", "mass = [60.0]", "mass: must be a real number"),
+    _robot_case("mass-date", "mass = 60.0", "mass = 1979-05-27",
+                "mass: must be a real number"),
+    _robot_case("mass-table", "mass = 60.0\n", "mass = {value = 60}\n",
+                "mass: must be a real number"),
+    _robot_case("name-number", 'name = "test robot"', "name = 5",
+                "name: must be a non-empty string"),
+    _robot_case("name-empty", 'name = "test robot"', 'name = "  "',
+                "name: must be a non-empty string"),
+    _robot_case("mass-zero", "mass = 60.0", "mass = 0.0", "mass: must be > 0"),
+    _robot_case("mass-negative", "mass = 60.0", "mass = -60.0", "mass: must be > 0"),
+    _robot_case("mass-nan", "mass = 60.0", "mass = nan", "mass: must be finite"),
+    _robot_case("friction-inf", "friction = 0.61", "friction = inf",
+                "friction: must be finite"),
+    _robot_case("stiffness-neg-inf", "slip_stiffness = 5000.0", "slip_stiffness = -inf",
+                "slip_stiffness: must be finite"),
+    _robot_case("track-zero", "track = 0.5", "track = 0", "track: must be > 0"),
+    _robot_case("inertia-negative", "yaw_inertia = 2.0", "yaw_inertia = -2.0",
+                "yaw_inertia: must be > 0"),
+    _robot_case("cog-zero", "cog_position = 0.54", "cog_position = 0.0",
+                "cog_position: must be > 0"),
+    _robot_case("cog-one", "cog_position = 0.54", "cog_position = 1.0",
+                "cog_position: must be strictly between 0 and 1"),
+    _robot_case("cog-above", "cog_position = 0.54", "cog_position = 1.5",
+                "cog_position: must be strictly between 0 and 1"),
+    _robot_case("cog-negative", "cog_position = 0.54", "cog_position = -0.2",
+                "cog_position: must be > 0"),
+    _robot_case("mass-absurd", "mass = 60.0", "mass = 1e308", "mass: must be between"),
+    _robot_case("mass-grams", "mass = 60.0", "mass = 1e-7", "mass: must be between"),
+    _robot_case("mass-huge-int", "mass = 60.0", "mass = " + "9" * 400,
+                "mass: must be finite"),
+    _robot_case("gravity-zero", "slip_stiffness = 5000.0",
+                "slip_stiffness = 5000.0\ngravity = 0", "gravity: must be > 0"),
+    Case("toml-malformed", ("robot", "show", "{tmp}/r.toml"), "is not valid TOML",
+         {"r.toml": "mass = = 60\n"}),
+    Case("toml-duplicate", ("robot", "show", "{tmp}/r.toml"), "is not valid TOML",
+         {"r.toml": GOOD_ROBOT + "mass = 3.0\n"}),
+    Case("toml-unclosed-string", ("robot", "show", "{tmp}/r.toml"), "is not valid TOML",
+         {"r.toml": 'name = "oops\n'}),
+    Case("toml-empty", ("robot", "show", "{tmp}/r.toml"), "name: is missing",
+         {"r.toml": ""}),
+    Case("toml-nested-table", ("robot", "show", "{tmp}/r.toml"), "robot: is not a robot key",
+         {"r.toml": "[robot]\n" + GOOD_ROBOT}),
+    Case("toml-binary", ("robot", "show", "{tmp}/r.toml"), "is not UTF-8",
+         {"r.toml": b"\xff\xfe\x00\x01mass"}),
+    Case("robot-file-missing", ("robot", "show", "{tmp}/nothing.toml"), "file not found"),
+    Case("robot-is-folder", ("robot", "show", "{tmp}"), "is a folder"),
+    Case("robot-unknown-preset", ("robot", "show", "utarr"), "did you mean 'utar'"),
+    Case("map-robot-bad", ("map", "--robot", "{tmp}/r.toml"), "mass: must be finite",
+         {"r.toml": robot_with("mass = 60.0", "mass = nan")}),
+    Case("simulate-robot-missing", ("simulate", "--robot", "{tmp}/no.toml", "--v1", "0.1",
+                                    "--v2", "0"), "file not found"),
+    # --- grid specs ----------------------------------------------------------------------
+    Case("grid-step-zero", ("map", "--v1", "0:1:0"), "--v1: STEP must be > 0"),
+    Case("grid-step-negative", ("map", "--v2", "0:1:-0.1"), "--v2: STEP must be > 0"),
+    Case("grid-start-beyond-stop", ("map", "--v1", "1:0:0.1"), "START must not exceed STOP"),
+    Case("grid-not-numbers", ("map", "--v1", "a:b:c"), "must be numbers"),
+    Case("grid-two-parts", ("map", "--v1", "0:1"), "START:STOP:STEP"),
+    Case("grid-four-parts", ("map", "--v1", "0:1:0.1:2"), "START:STOP:STEP"),
+    Case("grid-empty", ("map", "--v1", ""), "must be numbers"),
+    Case("grid-nan", ("map", "--v1", "nan"), "must be finite"),
+    Case("grid-inf-step", ("map", "--v1", "0:1:inf"), "must be finite"),
+    Case("grid-overflow", ("map", "--v1", "1e400"), "must be finite"),
+    Case("grid-too-fast", ("map", "--v1", "-5000:5000:1"), "within +-1000 m/s"),
+    Case("grid-axis-too-long", ("map", "--v1", "0:1:1e-9"), "points"),
+    Case("grid-too-many-points", ("map", "--v1", "-1:1:1e-4", "--v2", "-1:1:1e-4"),
+         "points is more than the limit"),
+    # --- unknown formats, methods, options, commands -------------------------------------
+    Case("map-format", ("map", "--format", "xml"), "--format"),
+    Case("map-method", ("map", "--method", "magic"), "--method"),
+    Case("map-quantity", ("map", "--quantity", "speed"), "--quantity"),
+    Case("show-format", ("robot", "show", "--format", "yaml"), "--format"),
+    Case("simulate-model", ("simulate", "--v1", "0.1", "--v2", "0", "--model", "exact"),
+         "--model"),
+    Case("equivalent-format", ("equivalent", "--format", "csv"), "--format"),
+    Case("verify-format", ("verify", "--format", "csv", "--out", "{tmp}/v"), "--format"),
+    Case("unknown-command", ("mapp",), "did you mean 'map'"),
+    Case("unknown-option", ("map", "--v3", "0"), "no such option"),
+    Case("plot-not-png", ("simulate", "--v1", "0.1", "--v2", "0", "--duration", "0.1",
+                          "--plot", "{tmp}/fig.pdf"), "--plot: must be a .png"),
+    # --- numbers on the command line -----------------------------------------------------
+    Case("simulate-missing-v2", ("simulate", "--v1", "0.1"), "missing option '--v2'"),
+    Case("simulate-v1-text", ("simulate", "--v1", "fast", "--v2", "0"), "--v1"),
+    Case("simulate-v1-nan", ("simulate", "--v1", "nan", "--v2", "0"), "--v1: must be finite"),
+    Case("simulate-v2-inf", ("simulate", "--v1", "0", "--v2", "inf"), "--v2: must be finite"),
+    Case("simulate-v1-absurd", ("simulate", "--v1", "1e300", "--v2", "0"), "within +-1000"),
+    Case("simulate-duration-zero", ("simulate", "--v1", "0.1", "--v2", "0", "--duration",
+                                    "0"), "--duration: must be > 0"),
+    Case("simulate-duration-negative", ("simulate", "--v1", "0.1", "--v2", "0",
+                                        "--duration", "-3"), "--duration: must be > 0"),
+    Case("simulate-dt-nan", ("simulate", "--v1", "0.1", "--v2", "0", "--dt", "nan"),
+         "--dt: must be finite"),
+    Case("simulate-too-many-samples", ("simulate", "--v1", "0.1", "--v2", "0", "--duration",
+                                       "1e9"), "samples"),
+    Case("equivalent-spin-zero", ("equivalent", "--spin-speed", "0"), "spin_speed: must be > 0"),
+    Case("equivalent-spin-nan", ("equivalent", "--spin-speed", "nan"), "must be finite"),
+    Case("equivalent-spin-absurd", ("equivalent", "--spin-speed", "1e300"), "at most 1000"),
+    # --- unwritable outputs --------------------------------------------------------------
+    Case("output-folder-missing", ("map", "-o", "{tmp}/no/such/folder/m.csv"),
+         "does not exist"),
+    Case("output-under-a-file", ("robot", "template", "-o", "{tmp}/f.txt/r.toml"),
+         "does not exist", {"f.txt": "a file\n"}),
+    Case("output-is-folder", ("map", "-o", "{tmp}"), "is a directory"),
+    Case("simulate-output-missing-folder", ("simulate", "--v1", "0.1", "--v2", "0",
+                                            "-o", "{tmp}/no/t.csv"), "does not exist"),
+    Case("plot-missing-folder", ("simulate", "--v1", "0.1", "--v2", "0", "--plot",
+                                 "{tmp}/no/p.png"), "does not exist"),
+]
+
+
+def _prepare(case: Case, tmp_path) -> list[str]:
+    for name, content in case.files.items():
+        p = tmp_path / name
+        if isinstance(content, bytes):
+            p.write_bytes(content)
+        else:
+            p.write_text(content, encoding="utf-8")
+    return [str(a).replace("{tmp}", str(tmp_path)) for a in case.args]
+
+
+@pytest.mark.parametrize("case", CLI_CASES, ids=[c.id for c in CLI_CASES])
+def test_cli_bad_input(case, tmp_path, run_cli):
+    args = _prepare(case, tmp_path)
+    before = sorted(p.name for p in tmp_path.iterdir())
+    status, out, err = run_cli(*args)
+    lines = err.splitlines()
+    assert status == 2, (status, err)
+    assert len(lines) == 1, err
+    assert lines[0].startswith("skidsteer: error: "), err
+    assert "Traceback" not in err and "Traceback" not in out
+    assert case.expect.lower() in lines[0].lower(), lines[0]
+    # nothing was written (no output file, no temporary file left behind)
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_corpus_is_large_and_ids_unique():
+    assert len(CLI_CASES) >= 40
+    for ids in ([c.id for c in CLI_CASES], [c[0] for c in LIB_CASES]):
+        assert len(ids) == len(set(ids))
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root can read a file without permissions")
+def test_cli_unreadable_robot_file(tmp_path, run_cli):
+    p = tmp_path / "r.toml"
+    p.write_text(GOOD_ROBOT)
+    p.chmod(0)
+    status, _, err = run_cli("robot", "show", str(p))
+    assert status == 2 and "cannot be read" in err and len(err.splitlines()) == 1
+
+
+# ----- library level --------------------------------------------------------------------
+def _utar():
+    from skidsteer import Robot
+
+    return Robot.preset("utar")
+
+
+def _lib_cases():
+    from skidsteer import Robot, Schedule, simulate, simulate_batch
+    from skidsteer.equivalent import equivalent_drive
+    from skidsteer.grid import check_grid_size, parse_range
+    from skidsteer.io import atomic_open, read_toml
+    from skidsteer.kinematics import DiffDrive, integrate_twist, kinematic_simulate
+    from skidsteer.logs import load_steady_csv
+    from skidsteer.qkmap import SteadyStateMap, format_table
+    from skidsteer.simulate import simulate_model, time_grid
+    from skidsteer.steady import solve_steady_state, steady_state_by_simulation
+
+    good = dict(name="r", mass=60.0, yaw_inertia=2.0, track=0.5, wheelbase=0.4,
+                cog_position=0.54, friction=0.61, slip_stiffness=5000.0)
+    nan = float("nan")
+    return [
+        ("robot-from-dict-typo", lambda: Robot.from_dict({**good, "masss": 1}),
+         r"masss: is not a robot key; did you mean 'mass'"),
+        ("robot-from-dict-missing", lambda: Robot.from_dict({k: v for k, v in good.items()
+                                                             if k != "track"}),
+         r"track: is missing"),
+        ("robot-from-dict-not-dict", lambda: Robot.from_dict([1, 2]), r"robot: must be a table"),
+        ("robot-nan-friction", lambda: Robot(**{**good, "friction": nan}),
+         r"friction: must be finite"),
+        ("robot-numpy-bool", lambda: Robot(**{**good, "mass": np.bool_(True)}),
+         r"mass: must be a real number"),
+        ("robot-cog-outside", lambda: Robot(**{**good, "cog_position": 1.2}),
+         r"cog_position: must be strictly between 0 and 1"),
+        ("robot-replace-typo", lambda: _utar().replace(wheel_base=0.3),
+         r"wheel_base: is not a robot key; did you mean 'wheelbase'"),
+        ("robot-load-unknown", lambda: Robot.load("husky2"), r"robot: is neither a preset"),
+        ("steady-nan-speed", lambda: solve_steady_state("utar", [0.1, nan], 0.1),
+         r"v1: must be finite"),
+        ("steady-inf-speed", lambda: solve_steady_state("utar", 0.1, np.inf),
+         r"v2: must be finite"),
+        ("steady-text-speed", lambda: solve_steady_state("utar", "fast", 0.1),
+         r"v1: must be numbers"),
+        ("steady-shapes", lambda: solve_steady_state("utar", np.zeros(3), np.zeros(4)),
+         r"v2: must broadcast"),
+        ("steady-max-iter-float", lambda: solve_steady_state("utar", 0.1, 0.1, max_iter=10.0),
+         r"max_iter: must be a whole number"),
+        ("steady-max-iter-zero", lambda: solve_steady_state("utar", 0.1, 0.1, max_iter=0),
+         r"max_iter: must be >= 1"),
+        ("steady-tol-negative", lambda: solve_steady_state("utar", 0.1, 0.1, tol=-1),
+         r"tol: must be > 0"),
+        ("steady-guess-nan", lambda: solve_steady_state("utar", 0.1, 0.1,
+                                                        guess=(nan, 0.0, 0.0)),
+         r"guess: must be finite"),
+        ("steady-guess-pair", lambda: solve_steady_state("utar", 0.1, 0.1, guess=(0.0, 0.0)),
+         r"guess: must be a tuple"),
+        ("sim-steady-method", lambda: steady_state_by_simulation("utar", 0.1, 0.1,
+                                                                 method="euler"),
+         r"method: must be 'batch' or 'solve_ivp'"),
+        ("sim-steady-band", lambda: steady_state_by_simulation("utar", 0.1, 0.1,
+                                                               settle_band=2.0),
+         r"settle_band: must be < 1"),
+        ("simulate-method", lambda: simulate("utar", (0.1, 0.1), 1.0, method="RK44"),
+         r"method: must be one of .*did you mean 'RK45'"),
+        ("simulate-state0-shape", lambda: simulate("utar", (0.1, 0.1), 1.0, state0=[0, 0]),
+         r"state0: must have 6 rows"),
+        ("simulate-state0-nan", lambda: simulate_batch("utar", (0.1, 0.1), 0.1,
+                                                       state0=[0, 0, 0, nan, 0, 0]),
+         r"state0: must be finite"),
+        ("simulate-rtol", lambda: simulate("utar", (0.1, 0.1), 1.0, rtol=0.0),
+         r"rtol: must be > 0"),
+        ("simulate-inputs-triple", lambda: simulate_batch("utar", (0.1, 0.1, 0.2), 1.0),
+         r"inputs: must be a pair"),
+        ("simulate-function-nan", lambda: simulate("utar", lambda t: (nan, 0.0), 0.1),
+         r"inputs: function returned a bad v1"),
+        ("simulate-model", lambda: simulate_model("utar", (0.1, 0.1), 1.0, model="magic"),
+         r"model: must be 'dynamic', 'quasi' or 'diff'"),
+        ("time-grid-samples", lambda: time_grid(1e9, 1e-3), r"duration / sample_dt"),
+        ("schedule-times", lambda: Schedule([0, 2, 1], [0, 0, 0], [0, 0, 0]),
+         r"times: must be finite and strictly increasing"),
+        ("schedule-speed-nan", lambda: Schedule([0, 1], [0, nan], [0, 0]),
+         r"v1: must be finite"),
+        ("schedule-rows", lambda: Schedule([0, 1], [0, 0, 0], [0, 0, 0]),
+         r"v1: must have one row per time"),
+        ("diffdrive-track", lambda: DiffDrive(0.0), r"track: must be > 0"),
+        ("diffdrive-nan", lambda: DiffDrive(0.5).twist([0.1, nan], 0.0), r"v1: must be finite"),
+        ("integrate-twist-nan", lambda: integrate_twist((0, 0, 0), (nan, 0, 0), 0.1),
+         r"twist\[0\]: must be finite"),
+        ("kinematic-model", lambda: kinematic_simulate(object(), (0.1, 0.1), 1.0),
+         r"model: must have a method twist"),
+        ("grid-parse", lambda: parse_range("0:1:0", name="axis"), r"axis: STEP must be > 0"),
+        ("grid-size", lambda: check_grid_size(10**5, 10**5), r"grid: .* points is more"),
+        ("map-axis-uneven", lambda: SteadyStateMap.build("utar", [0, 0.1, 0.3], [0, 0.1]),
+         r"v1: must be evenly spaced"),
+        ("map-axis-decreasing", lambda: SteadyStateMap.build("utar", [0.2, 0.1], [0, 0.1]),
+         r"v1: must be strictly increasing"),
+        ("map-method", lambda: SteadyStateMap.build("utar", method="lsq"),
+         r"method: must be 'solve' or 'simulate'"),
+        ("map-outside", lambda: SteadyStateMap.build("utar").twist(0.7, 0.0),
+         r"v1: is outside the map's grid"),
+        ("map-query-nan", lambda: SteadyStateMap.build("utar").twist(0.1, nan),
+         r"v2: must be finite"),
+        ("map-render-format", lambda: SteadyStateMap.build("utar", [0.0], [0.0]).render("xls"),
+         r"format: must be 'table', 'csv' or 'json'"),
+        ("map-error-one-point", lambda: SteadyStateMap.build("utar", [0.0], [0.0],
+                                                             estimate_error=True),
+         r"grid: needs at least 2 x 2 points"),
+        ("table-decimals", lambda: format_table([0], [0], [[0.0]], decimals=2.5),
+         r"decimals: must be a whole number"),
+        ("equivalent-n", lambda: equivalent_drive("utar", n=1), r"n: must be >= 2"),
+        ("equivalent-n-bool", lambda: equivalent_drive("utar", n=True),
+         r"n: must be a whole number"),
+        ("atomic-mode", lambda: atomic_open("x.txt", "a").__enter__(), r"mode: must be"),
+        ("read-toml-missing", lambda: read_toml("/nonexistent/dir/r.toml"), r"file not found"),
+        ("logs-unknown-file", lambda: load_steady_csv("/nonexistent/windows.csv"),
+         r"file not found"),
+    ]
+
+
+LIB_CASES = _lib_cases()
+
+
+@pytest.mark.parametrize("cid,func,match", LIB_CASES, ids=[c[0] for c in LIB_CASES])
+def test_library_bad_input(cid, func, match):
+    with pytest.raises(InputError, match=match) as info:
+        func()
+    msg = str(info.value)
+    assert "\n" not in msg
+    assert info.value.field and info.value.rule
+
+
+def test_map_file_errors(tmp_path):
+    from skidsteer.qkmap import SteadyStateMap
+
+    bad = tmp_path / "m.json"
+    bad.write_text("{not json")
+    with pytest.raises(InputError, match="is not valid JSON"):
+        SteadyStateMap.load(bad)
+    bad.write_text('{"format": "other"}')
+    with pytest.raises(InputError, match="is not a skidsteer map"):
+        SteadyStateMap.load(bad)
+    csv = tmp_path / "m.csv"
+    csv.write_text("v1,v2,V_F,V_S,yaw_rate\n0,0,x,0,0\n")
+    with pytest.raises(InputError, match="not a number"):
+        SteadyStateMap.load(csv)
+    with pytest.raises(InputError, match="must end in .json or .csv"):
+        SteadyStateMap.load(tmp_path / "m.xlsx")
+
+
+def test_check_finite_refuses_what_it_should():
+    from skidsteer.errors import check_finite, check_int
+
+    for bad in (float("nan"), math.inf, True, "1", None, [1.0], 10 ** 400):
+        with pytest.raises(InputError):
+            check_finite("x", bad)
+    assert check_finite("x", np.float32(2.5)) == 2.5
+    assert check_int("n", np.int64(3)) == 3
+    for bad in (3.0, True, "3", None):
+        with pytest.raises(InputError):
+            check_int("n", bad)
