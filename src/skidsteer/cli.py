@@ -66,18 +66,33 @@ def _error(message: str) -> int:
     return 2
 
 
+class _Interrupted(BaseException):
+    """Ctrl-C, raised instead of KeyboardInterrupt so that click does not print a blank
+    line before our one-line message (atomic writes clean up on any BaseException)."""
+
+
+def _on_sigint(signum, frame):
+    raise _Interrupted()
+
+
 def main(argv=None) -> int:
     """Run the command line; return the exit status (0 ok, 1 numerical failure, 2 bad
-    input, 130 interrupted)."""
+    input, 3 internal error (a bug), 130 interrupted)."""
+    import signal
+    import threading
+
     from .errors import SkidsteerError
 
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, _on_sigint)
     try:
         rv = cli.main(args=argv, prog_name="skidsteer", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
     except click.ClickException as exc:
         return _error(exc.format_message())
-    except (click.Abort, KeyboardInterrupt):
+    except (click.Abort, KeyboardInterrupt, _Interrupted):
         click.echo("skidsteer: interrupted", err=True)
         return 130
     except SkidsteerError as exc:
@@ -85,6 +100,20 @@ def main(argv=None) -> int:
     except OSError as exc:
         where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
         return _error(f"{where}{exc.strerror or exc}")
+    except MemoryError:
+        return _error("out of memory; use a smaller grid, batch or duration")
+    except Exception as exc:  # noqa: BLE001 - a bug: one line, unless debugging
+        import os
+
+        if os.environ.get("SKIDSTEER_DEBUG"):
+            raise
+        text = " ".join(f"{type(exc).__name__}: {exc}".split())
+        click.echo(f"skidsteer: internal error: {text} (a bug; please report it, run with "
+                   "SKIDSTEER_DEBUG=1 for the traceback)", err=True)
+        return 3
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
     return rv if isinstance(rv, int) else 0
 
 
