@@ -203,7 +203,7 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         again from the differential-drive and the resting twist, then by continuation in
         the slip stiffness (solving with ``C/10^6, C/10^5.5, ..., C``, each from the last,
         which smooths the nearly pure Coulomb law of stiff wheels), and at last by
-        pseudo-transient continuation from rest (up to ``8 * max_iter`` implicit
+        pseudo-transient continuation from rest (up to ``20 * max_iter`` implicit
         pseudo-time steps that follow the damped dynamics, eq. 2.7, and become Newton
         steps as the pseudo-time step grows; ``info["continuation"]`` counts the points
         that needed it).
@@ -344,7 +344,8 @@ def _softer(chassis: Chassis, factor: float) -> Chassis:
 
 
 def _fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
-    """Solve the points Newton missed: continuation in C, then PTC from rest.
+    """Solve the points Newton missed: PTC from rest, then continuation in C, then PTC
+    from the continuation's best point.
 
     Flat arrays (k,) of those points in, ``(q, res, its, ok)`` of shape (k,) out.
     """
@@ -352,29 +353,37 @@ def _fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
     q = np.full((k, 3), np.nan)
     res = np.full(k, np.inf)
     its = np.zeros(k, dtype=int)
-    # continuation in the slip stiffness C, half a decade a stage: the steady state moves
-    # continuously with C, and a small C makes the friction law smooth at the scale of the
-    # slips; a stage that fails keeps the last start
+    # 1. pseudo-transient continuation from rest: follows the damped dynamics (eq. 2.7) to
+    # the steady state the robot reaches from rest, and turns into Newton near it
+    qn, rn, itn, ok = _ptc(ch, v1, v2, np.zeros((k, 3)), fscale, mscale, crit, 20 * max_iter)
+    _keep_better(q, res, np.arange(k), qn, rn, ok)
+    its += itn
+    if ok.all():
+        return q, res, its, ok
+    # 2. continuation in the slip stiffness C, half a decade a stage: the steady state
+    # moves continuously with C, and a small C makes the friction law smooth at the scale
+    # of the slips; a stage that fails keeps the last start
+    idx = np.flatnonzero(~ok)
+    sub = _take(ch, idx)
+    s1, s2, sf, sm, sc = v1[idx], v2[idx], fscale[idx], mscale[idx], crit[idx]
     qc = None
     for j in range(12, -1, -1):
-        soft = ch if j == 0 else _softer(ch, 10.0 ** (-j / 2))
+        soft = sub if j == 0 else _softer(sub, 10.0 ** (-j / 2))
         if qc is None:
-            qc = initial_guess(soft, v1, v2)
-        fs, ms = (fscale, mscale) if j == 0 else (np.broadcast_to(x, v1.shape)
-                                                  for x in _scales(soft))
-        cr = crit if j == 0 else np.maximum(crit, _residual_floor(soft, v1, v2, fs))
-        qn, rn, itn, okn = _newton(soft, v1, v2, qc, fs, ms, cr, max_iter)
-        its += itn
+            qc = initial_guess(soft, s1, s2)
+        fs, ms = (sf, sm) if j == 0 else (np.broadcast_to(x, s1.shape)
+                                          for x in _scales(soft))
+        cr = sc if j == 0 else np.maximum(sc, _residual_floor(soft, s1, s2, fs))
+        qn, rn, itn, okn = _newton(soft, s1, s2, qc, fs, ms, cr, max_iter)
+        its[idx] += itn
         qc = np.where(okn[:, None], qn, qc)
-    idx = np.arange(k)
     _keep_better(q, res, idx, qn, rn, okn)
-    ok = okn.copy()
+    ok[idx] = okn
     if not ok.all():
-        # pseudo-transient continuation from rest: follows the damped dynamics (eq. 2.7) to
-        # the steady state the robot reaches, and turns into Newton near it
+        # 3. PTC again, from the best point the continuation reached
         idx = np.flatnonzero(~ok)
-        qn, rn, itn, okn = _ptc(_take(ch, idx), v1[idx], v2[idx], np.zeros((idx.size, 3)),
-                                fscale[idx], mscale[idx], crit[idx], 8 * max_iter)
+        qn, rn, itn, okn = _ptc(_take(ch, idx), v1[idx], v2[idx], q[idx], fscale[idx],
+                                mscale[idx], crit[idx], 20 * max_iter)
         _keep_better(q, res, idx, qn, rn, okn)
         its[idx] += itn
         ok[idx] = okn
@@ -388,8 +397,9 @@ def _ptc(chassis, v1, v2, q, fscale, mscale, tol, max_iter):
     linearly implicit Euler step ``(D/h - dR/dq) dq = R`` follows the damped dynamics for a
     small pseudo-time step ``h`` and is a Newton step for a large one. ``h`` starts at a
     tenth of the time the full friction force takes to change the speed by the largest
-    side speed, grows by the ratio of successive residuals (at most 4x a step) and shrinks
-    4x when a step gives a non-finite or more than doubled residual.
+    side speed, grows after an accepted step by the ratio of successive residuals (at
+    least 1.25x, so it cannot stall, and at most 4x) and shrinks 4x when a step gives a
+    non-finite or more than doubled residual.
     """
     R, J = steady_jacobian(chassis, q[..., 0], q[..., 1], q[..., 2], v1, v2)
     res = _scaled(R, fscale, mscale)
@@ -416,7 +426,7 @@ def _ptc(chassis, v1, v2, q, fscale, mscale, tol, max_iter):
                                        v1, v2)
         r_try = _scaled(R_try, fscale, mscale)
         acc = work & good & np.isfinite(r_try) & (r_try <= 2 * res)
-        grow = np.clip(res / np.where(r_try > 0, r_try, 1e-300), 0.5, 4.0)
+        grow = np.clip(res / np.where(r_try > 0, r_try, 1e-300), 1.25, 4.0)
         h = np.where(acc, h * grow, np.where(work, 0.25 * h, h))
         q = np.where(acc[..., None], q_try, q)
         R = np.where(acc[..., None], R_try, R)
