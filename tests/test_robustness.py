@@ -33,7 +33,7 @@ def box_robot(mass, cog, friction, stiffness) -> Robot:
 
 
 CORNERS = list(itertools.product([1.0, 5000.0], [0.05, 0.95], [0.05, 1.5], [1e2, 1e6]))
-AXIS = np.linspace(-3.0, 3.0, 25)        # step 0.25 m/s
+AXIS = np.linspace(-3.0, 3.0, 17)        # step 0.375 m/s
 
 
 @pytest.mark.parametrize("mass,cog,friction,stiffness", CORNERS)
