@@ -53,7 +53,10 @@ class SteadyStateMap:
     interpolation_error : dict
         Largest difference, per quantity, between the bilinear interpolation and the
         direct solver at the cell centres and edge midpoints (``build(...,
-        estimate_error=True)``); empty if not estimated.
+        estimate_error=True)``); empty if not estimated. Those are where the leading
+        bilinear error term ``s(1-s) h1^2 f_11/2 + t(1-t) h2^2 f_22/2`` peaks in each cell;
+        a query anywhere inside the grid is within 2x this value (property-tested over
+        the robots of doc/guarantees.md), not a proof.
 
     Examples
     --------
