@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, check_finite
+from .errors import InputError
 from .grid import check_grid_size, paper_axis
 from .robot import Robot
 from .steady import SolverError, solve_steady_state, steady_state_by_simulation

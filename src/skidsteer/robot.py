@@ -20,7 +20,8 @@ import numpy as np
 
 from .errors import InputError, check_finite, suggest
 
-__all__ = ["Robot", "Chassis", "ROBOT_KEYS", "ROBOT_LIMITS", "ROBOT_TEMPLATE", "LEFT", "RIGHT"]
+__all__ = ["Robot", "Chassis", "ROBOT_KEYS", "ROBOT_LIMITS", "ROBOT_TEMPLATE", "LEFT",
+           "RIGHT"]
 
 #: Side index of a contact point driven by the left motor (input ``v1``).
 LEFT = 0

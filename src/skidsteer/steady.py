@@ -203,7 +203,7 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         again from the differential-drive and the resting twist, then by continuation in
         the slip stiffness (solving with ``C/10^6, C/10^5.5, ..., C``, each from the last,
         which smooths the nearly pure Coulomb law of stiff wheels), and at last by
-        pseudo-transient continuation from rest (up to ``20 * max_iter`` implicit
+        pseudo-transient continuation from rest (up to ``50 * max_iter`` implicit
         pseudo-time steps that follow the damped dynamics, eq. 2.7, and become Newton
         steps as the pseudo-time step grows; ``info["continuation"]`` counts the points
         that needed it).
@@ -355,7 +355,7 @@ def _fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
     its = np.zeros(k, dtype=int)
     # 1. pseudo-transient continuation from rest: follows the damped dynamics (eq. 2.7) to
     # the steady state the robot reaches from rest, and turns into Newton near it
-    qn, rn, itn, ok = _ptc(ch, v1, v2, np.zeros((k, 3)), fscale, mscale, crit, 20 * max_iter)
+    qn, rn, itn, ok = _ptc(ch, v1, v2, np.zeros((k, 3)), fscale, mscale, crit, 50 * max_iter)
     _keep_better(q, res, np.arange(k), qn, rn, ok)
     its += itn
     if ok.all():
@@ -383,7 +383,7 @@ def _fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
         # 3. PTC again, from the best point the continuation reached
         idx = np.flatnonzero(~ok)
         qn, rn, itn, okn = _ptc(_take(ch, idx), v1[idx], v2[idx], q[idx], fscale[idx],
-                                mscale[idx], crit[idx], 20 * max_iter)
+                                mscale[idx], crit[idx], 50 * max_iter)
         _keep_better(q, res, idx, qn, rn, okn)
         its[idx] += itn
         ok[idx] = okn
