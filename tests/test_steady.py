@@ -77,11 +77,21 @@ def test_fleet_broadcasts_against_inputs(utar):
     assert st.success and st.yaw_rate[1] == pytest.approx(float(one.yaw_rate), abs=1e-12)
 
 
-def test_unconverged_points_are_reported_not_hidden():
-    # one Newton iteration cannot reach 1e-12 on a saturated point: it must say so
-    st = solve_steady_state("utar", -0.3, 0.4, max_iter=1)
-    assert not st.success and st.status == 1
-    assert np.isnan(st.yaw_rate) and "did not converge" in st.message
+def test_unconverged_points_are_reported_not_hidden(monkeypatch):
+    # one Newton iteration cannot reach 1e-12 on a saturated point, and with the fallbacks
+    # disabled the solver must say so: flag, NaN values, a message, an error on check()
+    import skidsteer.steady as steady
+
+    def no_fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
+        k = v1.shape[0]
+        return (np.full((k, 3), np.nan), np.full(k, np.inf), np.zeros(k, int),
+                np.zeros(k, bool))
+
+    monkeypatch.setattr(steady, "_fallback", no_fallback)
+    st = solve_steady_state("utar", [-0.3, 0.2], [0.4, 0.2], max_iter=1, backend="numpy")
+    # (0.2, 0.2) drives straight: the load-weighted start is exact, so it converges
+    assert st.converged.tolist() == [False, True] and st.status == 1
+    assert np.isnan(st.yaw_rate[0]) and "did not converge at 1 of 2" in st.message
     with pytest.raises(SolverError, match="did not converge"):
         st.check()
 

@@ -133,12 +133,14 @@ def _plain(a, dtype=float):
     return np.array(a, dtype=dtype, order="C", copy=True)
 
 
-def solve_steady_numba(chassis, a1, a2, *, tol, max_iter, guess=None):
+def solve_steady_numba(chassis, a1, a2, *, tol, max_iter, guess=None, floor=None):
     """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled kernel.
 
     Called by :func:`skidsteer.steady.solve_steady_state` (``backend="numba"``) after it
-    has checked its arguments. Points the kernel leaves unconverged are solved again by the
-    numpy multi-start path; ``info["numpy_fallback_points"]`` counts them.
+    has checked its arguments. The kernel converges to ``tol``; the points it leaves
+    unconverged (including those whose rounding floor ``floor`` lies above ``tol``) are
+    solved again by the numpy path, with its further fallbacks;
+    ``info["numpy_fallback_points"]`` counts them.
 
     Returns
     -------
@@ -178,6 +180,9 @@ def solve_steady_numba(chassis, a1, a2, *, tol, max_iter, guess=None):
         res[bad] = st.residual
         its[bad] = st.iterations     # the numpy path repeats the first start
         ok[bad] = st.converged
+        n_fallback = int(st.info.get("fallback", 0))
+    else:
+        n_fallback = 0
     q[~ok] = np.nan
     n_bad = int(np.count_nonzero(~ok))
     msg = (f"converged at all {ok.size} points" if n_bad == 0 else
@@ -186,7 +191,10 @@ def solve_steady_numba(chassis, a1, a2, *, tol, max_iter, guess=None):
                        yaw_rate=q[:, 2].reshape(shape), converged=ok.reshape(shape),
                        residual=res.reshape(shape), iterations=its.reshape(shape),
                        settling_time=np.full(shape, np.nan), method="solve", message=msg,
-                       info={"backend": "numba", "numpy_fallback_points": int(bad.size)})
+                       info={"backend": "numba", "numpy_fallback_points": int(bad.size),
+                             "tol": tol, "fallback": n_fallback,
+                             "residual_floor": (np.zeros(shape) if floor is None
+                                                else np.broadcast_to(floor, shape))})
 
 
 def rk4_numba(chassis, inp, s, t_out, h_max, batch):

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError, check_finite
+from .errors import InputError
 from .grid import check_grid_size, paper_axis
 from .robot import Robot
 from .steady import SolverError, solve_steady_state, steady_state_by_simulation
@@ -58,7 +58,10 @@ class SteadyStateMap:
     interpolation_error : dict
         Largest difference, per quantity, between the bilinear interpolation and the
         direct solver at the cell centres and edge midpoints (``build(...,
-        estimate_error=True)``); empty if not estimated.
+        estimate_error=True)``); empty if not estimated. Those are where the leading
+        bilinear error term ``s(1-s) h1^2 f_11/2 + t(1-t) h2^2 f_22/2`` peaks in each cell;
+        a query anywhere inside the grid is within 2x this value (property-tested over
+        the robots of doc/guarantees.md), not a proof.
 
     Examples
     --------
@@ -223,9 +226,17 @@ class SteadyStateMap:
             If True (default), a query that needs a grid point whose steady state did not
             converge raises :class:`~skidsteer.steady.SolverError`; if False it gives NaN.
         """
-        if isinstance(v1, (float, int)) and isinstance(v2, (float, int)):
+        from .errors import MAX_SPEED, check_speeds
+
+        if isinstance(v1, (float, int)) and isinstance(v2, (float, int)) \
+                and abs(v1) <= MAX_SPEED and abs(v2) <= MAX_SPEED:    # False for NaN
             return self._twist_scalar(float(v1), float(v2), bounds, strict)
-        v1, v2 = np.broadcast_arrays(np.asarray(v1, dtype=float), np.asarray(v2, dtype=float))
+        v1, v2 = check_speeds("v1", v1), check_speeds("v2", v2)
+        try:
+            v1, v2 = np.broadcast_arrays(v1, v2)
+        except ValueError:
+            raise InputError("v2", f"must broadcast against v1 {np.shape(v1)}",
+                             np.shape(v2)) from None
         if v1.size >= _KERNEL_MIN and bounds in ("error", "clip"):
             from .fast import choose_backend
 
@@ -401,6 +412,8 @@ class SteadyStateMap:
     def load(cls, path, robot=None) -> "SteadyStateMap":
         """Read a map written by :meth:`save` (``.json`` or ``.csv``)."""
         p = Path(path)
+        if p.suffix.lower() not in (".json", ".csv"):
+            raise InputError(str(p), "map files must end in .json or .csv", p.suffix)
         try:
             text = p.read_text(encoding="utf-8")
         except FileNotFoundError:
@@ -485,7 +498,9 @@ class _Bounded:
 
 
 def _axis(name: str, values) -> np.ndarray:
-    a = np.asarray(values, dtype=float).ravel()
+    from .errors import check_speeds
+
+    a = check_speeds(name, values).ravel()
     if a.size == 0:
         raise InputError(name, "must have at least one value")
     if not np.all(np.isfinite(a)):
@@ -509,7 +524,9 @@ def format_table(v1, v2, values, converged=None, decimals: int = 2) -> str:
     Rows are v1 from the largest down to the smallest, columns v2 from the smallest up;
     a point that did not converge shows ``n/c``.
     """
-    check_finite("decimals", decimals, nonnegative=True)
+    from .errors import check_int
+
+    check_int("decimals", decimals, minimum=0, maximum=12)
     v1, v2, vals = np.asarray(v1), np.asarray(v2), np.asarray(values)
     conv = np.ones(vals.shape, bool) if converged is None else np.asarray(converged)
     fmt = f"{{:.{int(decimals)}f}}"
