@@ -53,6 +53,31 @@ _OPTIONAL = ("v_left_std", "v_right_std", "v_x_std", "v_y_std", "yaw_rate_std", 
              "t_start", "t_end")
 
 
+def _check_columns(obj, names, *, nonnegative=()) -> int | None:
+    """Check the named array attributes of a frozen dataclass (``None`` skipped): 1-D, one
+    common length, finite, and >= 0 for those in ``nonnegative``; store them as float
+    arrays. Returns the common length."""
+    n, first = None, None
+    for name in names:
+        raw = getattr(obj, name)
+        if raw is None:
+            continue
+        a = np.asarray(raw, dtype=float)
+        if a.ndim != 1:
+            raise InputError(name, "must be a 1-D array", a.shape)
+        if n is None:
+            n, first = a.size, name
+        elif a.size != n:
+            raise InputError(name, f"must have {n} values like {first}", a.size)
+        if not np.all(np.isfinite(a)):
+            bad = int(np.flatnonzero(~np.isfinite(a))[0])
+            raise InputError(name, f"must be finite (no NaN or inf; sample {bad} is not)")
+        if name in nonnegative and np.any(a < 0):
+            raise InputError(name, "must be >= 0", float(a.min()))
+        object.__setattr__(obj, name, a)
+    return n
+
+
 @dataclass(frozen=True)
 class SteadyWindows:
     """Steady windows: arrays of shape (N,).
@@ -86,23 +111,7 @@ class SteadyWindows:
     t_end: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        n = None
-        for name in _CHANNELS + _OPTIONAL:
-            raw = getattr(self, name)
-            if raw is None:
-                continue
-            a = np.asarray(raw, dtype=float)
-            if a.ndim != 1:
-                raise InputError(name, "must be a 1-D array", a.shape)
-            if n is None:
-                n = a.size
-            elif a.size != n:
-                raise InputError(name, f"must have {n} values like v_left", a.size)
-            if not np.all(np.isfinite(a)):
-                raise InputError(name, "must be finite (no NaN or inf)")
-            if name in _OPTIONAL[:6] and np.any(a < 0):
-                raise InputError(name, "must be >= 0", float(a.min()))
-            object.__setattr__(self, name, a)
+        _check_columns(self, _CHANNELS + _OPTIONAL, nonnegative=_OPTIONAL[:6])
 
     def __len__(self) -> int:
         return int(self.v_left.size)
@@ -246,19 +255,7 @@ class TimeSeries:
     info: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
-        n = None
-        for name in ("t",) + _CHANNELS:
-            a = np.asarray(getattr(self, name), dtype=float)
-            if a.ndim != 1:
-                raise InputError(name, "must be a 1-D array", a.shape)
-            if n is None:
-                n = a.size
-            elif a.size != n:
-                raise InputError(name, f"must have {n} values like t", a.size)
-            if not np.all(np.isfinite(a)):
-                bad = int(np.flatnonzero(~np.isfinite(a))[0])
-                raise InputError(name, f"must be finite (sample {bad} is not)")
-            object.__setattr__(self, name, a)
+        n = _check_columns(self, ("t",) + _CHANNELS)
         if n and np.any(np.diff(self.t) <= 0):
             k = int(np.flatnonzero(np.diff(self.t) <= 0)[0])
             raise InputError("t", f"must be strictly increasing (sample {k + 1} is not after "
