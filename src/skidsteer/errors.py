@@ -12,7 +12,7 @@ import math
 from collections.abc import Iterable
 
 __all__ = ["SkidsteerError", "InputError", "SolverError", "check_finite", "check_int",
-           "check_speeds", "suggest", "MAX_SPEED"]
+           "check_speeds", "check_speed_pair", "suggest", "MAX_SPEED"]
 
 #: Largest side speed or body speed accepted anywhere, m/s. Ground robots move at a few
 #: m/s; beyond this the inputs are a typo (and squares of speeds near 1e150 overflow).
@@ -119,6 +119,19 @@ def check_speeds(field: str, value: object):
         raise InputError(field, f"must be within +-{MAX_SPEED:g} m/s",
                          float(arr.flat[int(np.argmax(np.abs(arr)))]))
     return arr
+
+
+def check_speed_pair(v1: object, v2: object, names: tuple[str, str] = ("v1", "v2")):
+    """Check two arrays of speeds (m/s) with :func:`check_speeds` and broadcast them
+    together; a shape mismatch names the second."""
+    import numpy as np
+
+    a1, a2 = check_speeds(names[0], v1), check_speeds(names[1], v2)
+    try:
+        return np.broadcast_arrays(a1, a2)
+    except ValueError:
+        raise InputError(names[1], f"must broadcast against {names[0]} {a1.shape}",
+                         a2.shape) from None
 
 
 def _brief(value: object) -> object:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError, check_speeds
+from .errors import InputError, check_speed_pair, check_speeds
 
 __all__ = ["Constant", "Schedule", "FunctionInput", "as_inputs"]
 
@@ -127,11 +127,7 @@ def as_inputs(inputs) -> "Constant | Schedule | FunctionInput":
     except (TypeError, ValueError):
         raise InputError("inputs", "must be a pair (v1, v2), a Schedule or a function of t",
                          inputs) from None
-    a1, a2 = check_speeds("v1", v1), check_speeds("v2", v2)
-    if a1.ndim == 0 and a2.ndim == 0:
+    a1, a2 = check_speed_pair(v1, v2)
+    if a1.ndim == 0:
         return Constant(float(a1), float(a2))
-    try:
-        a1, a2 = np.broadcast_arrays(a1, a2)
-    except ValueError:
-        raise InputError("v2", f"must broadcast against v1 {a1.shape}", a2.shape) from None
     return Constant(a1, a2)

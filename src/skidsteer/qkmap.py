@@ -226,17 +226,12 @@ class SteadyStateMap:
             If True (default), a query that needs a grid point whose steady state did not
             converge raises :class:`~skidsteer.steady.SolverError`; if False it gives NaN.
         """
-        from .errors import MAX_SPEED, check_speeds
+        from .errors import MAX_SPEED, check_speed_pair
 
         if isinstance(v1, (float, int)) and isinstance(v2, (float, int)) \
                 and abs(v1) <= MAX_SPEED and abs(v2) <= MAX_SPEED:    # False for NaN
             return self._twist_scalar(float(v1), float(v2), bounds, strict)
-        v1, v2 = check_speeds("v1", v1), check_speeds("v2", v2)
-        try:
-            v1, v2 = np.broadcast_arrays(v1, v2)
-        except ValueError:
-            raise InputError("v2", f"must broadcast against v1 {np.shape(v1)}",
-                             np.shape(v2)) from None
+        v1, v2 = check_speed_pair(v1, v2)
         if v1.size >= _KERNEL_MIN and bounds in ("error", "clip"):
             from .fast import choose_backend
 

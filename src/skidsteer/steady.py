@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .dynamics import body_accelerations, contact_state
-from .errors import InputError, SolverError, check_finite, check_int, check_speeds
+from .errors import InputError, SolverError, check_finite, check_int, check_speed_pair
 from .robot import Chassis
 
 __all__ = ["SteadyState", "SolverError", "solve_steady_state", "steady_state_by_simulation",
@@ -189,15 +189,6 @@ def _solve3(A, b):
     return np.where(ok[..., None], xsol, 0.0), ok
 
 
-def _as_speeds(v1, v2):
-    a1 = check_speeds("v1", v1)
-    a2 = check_speeds("v2", v2)
-    try:
-        return np.broadcast_arrays(a1, a2)
-    except ValueError:
-        raise InputError("v2", f"must broadcast against v1 {a1.shape}", a2.shape) from None
-
-
 def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
                        guess=None, backend: str = "auto") -> SteadyState:
     """Steady state ``(V_F, V_S, phi')`` for each side-speed pair, by Newton's method.
@@ -245,7 +236,7 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     chassis = as_chassis(robot)
     tol = check_finite("tol", tol, positive=True)
     max_iter = check_int("max_iter", max_iter, minimum=1, maximum=100_000)
-    a1, a2 = _as_speeds(v1, v2)
+    a1, a2 = check_speed_pair(v1, v2)
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
     starts = []
@@ -552,7 +543,7 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
     if settle_band >= 1:
         raise InputError("settle_band", "must be < 1 (a fraction of the final value)",
                          settle_band)
-    a1, a2 = _as_speeds(v1, v2)
+    a1, a2 = check_speed_pair(v1, v2)
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
     if method == "batch":
