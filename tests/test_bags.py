@@ -245,3 +245,41 @@ def test_no_overlap_and_no_ground_truth(tmp_path, run):
             w.write(cg, t, raw)
     with pytest.raises(InputError, match="too few samples where wheel speeds"):
         load_log(mixed, wheel_radius=RADIUS)
+
+
+def test_calibrate_a_bag_from_the_command_line_and_export(tmp_path, run, truth, run_cli):
+    # a ROS 2 bag of the Husky's dynamic model (five held commands) -> equivalent fit ->
+    # diff_drive_controller YAML. Reference: the least-squares b_eq of the truth's steady
+    # states, 1/b_eq = sum(d r) / sum(d^2) with d = v2 - v1 (yaw = d / b_eq, eq. 3.2).
+    import json
+
+    import yaml
+
+    bag = write_bag(tmp_path / "run", run, extra_topics=(("/odom_wheels",
+                                                           "nav_msgs/msg/Odometry"),))
+    fit = tmp_path / "fit.json"
+    status, out, err = run_cli("calibrate", bag, "--robot", "husky", "--model", "equivalent",
+                               "--odom-topic", "/ground_truth", "--window", "1.0",
+                               "--settle", "0.5", "-o", fit)
+    assert status == 0, err
+    d = np.array(V2) - np.array(V1)
+    b_ref = float(np.sum(d * d) / np.sum(d * truth.yaw_rate))
+    got = json.loads(fit.read_text())
+    # five windows; the last (v1 = v2 = 0) is at rest and is not fitted
+    assert got["model"] == "equivalent" and got["data"]["n_windows"] == 4
+    assert got["parameters"]["b_eq"] == pytest.approx(b_ref, rel=1e-3)
+    status, out, err = run_cli("export", "ros2-control", "--fit", fit, "--wheel-radius", RADIUS)
+    assert status == 0, err
+    params = yaml.safe_load(out)["diff_drive_controller"]["ros__parameters"]
+    assert params["wheel_radius"] == pytest.approx(RADIUS)
+    gain = got["parameters"]["forward_gain"]
+    # the effective separation the controller uses is b_eq corrected by the forward gain
+    assert params["wheel_separation"] * params["wheel_separation_multiplier"] == \
+        pytest.approx(gain * got["parameters"]["b_eq"], rel=1e-6)
+
+
+def test_calibrate_bag_needs_the_ground_truth_topic_named(tmp_path, run, run_cli):
+    bag = write_bag(tmp_path / "run", run, extra_topics=(("/odom_wheels",
+                                                           "nav_msgs/msg/Odometry"),))
+    status, _, err = run_cli("calibrate", bag, "--robot", "husky", "--model", "equivalent")
+    assert status == 2 and err.count("\n") == 1 and "odom" in err

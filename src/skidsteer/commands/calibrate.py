@@ -9,19 +9,51 @@ import click
 MODEL_CHOICES = ["equivalent", "icr", "linear", "dynamic", "all"]
 
 
-def _load(data: str, wheel_radius):
-    """Steady windows from DATA (a file path or a shipped data set name).
+def log_options(f):
+    """The options of :func:`skidsteer.logs.load_log` (bags and time series)."""
+    opts = [
+        click.option("--log-format", default="auto", show_default=True,
+                     type=click.Choice(["auto", "steady-csv", "timeseries-csv", "rosbag1",
+                                        "rosbag2"]), help="How to read DATA."),
+        click.option("--left-joints", default=None, metavar="NAMES",
+                     help="Bags: comma-separated JointState names of the left wheels "
+                          "(a leading '-' negates one). Default: guessed."),
+        click.option("--right-joints", default=None, metavar="NAMES",
+                     help="Bags: the same for the right wheels."),
+        click.option("--wheel-topic", default=None, metavar="TOPIC",
+                     help="Bags: the sensor_msgs/JointState topic. Default: guessed."),
+        click.option("--odom-topic", default=None, metavar="TOPIC",
+                     help="Bags: ground truth, nav_msgs/Odometry or geometry_msgs/"
+                          "PoseStamped. Default: the only one."),
+        click.option("--odom-source", default="auto", show_default=True,
+                     type=click.Choice(["auto", "twist", "pose"]),
+                     help="Bags: use the Odometry twist, or differentiate the pose."),
+        click.option("--window", type=float, default=None, metavar="S",
+                     help="Steady-window length, s (default 1.0)."),
+        click.option("--max-std", type=float, default=None, metavar="V",
+                     help="Largest std of v_x, v_y in a steady window, m/s (default 0.05)."),
+        click.option("--max-std-yaw", type=float, default=None, metavar="W",
+                     help="Largest std of the yaw rate in a steady window, rad/s "
+                          "(default 0.05)."),
+        click.option("--settle", type=float, default=None, metavar="S",
+                     help="Time skipped after each change of command, s (default 0)."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
 
-    Uses ``skidsteer.logs.load_log`` (CSV steady/time-series, ROS bags) where that loader
-    exists, and the steady-window CSV reader otherwise: until the log loader is merged this
-    fallback keeps the command working on steady CSV files and the shipped data sets.
-    """
-    from .. import logs
 
-    loader = getattr(logs, "load_log", None)
-    if loader is not None:
-        return loader(data, wheel_radius=wheel_radius)
-    return logs.load_steady_csv(data, wheel_radius=wheel_radius)
+def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, odom_source,
+                window, max_std, max_std_yaw, settle) -> dict:
+    """Keyword arguments of ``load_log`` from the CLI options (unset thresholds keep the
+    loader's defaults)."""
+    kw = dict(format=log_format, left_joints=left_joints, right_joints=right_joints,
+              wheel_topic=wheel_topic, odom_topic=odom_topic, odom_source=odom_source)
+    for name, value in (("window", window), ("max_std", max_std),
+                        ("max_std_yaw", max_std_yaw), ("settle", settle)):
+        if value is not None:
+            kw[name] = value
+    return kw
 
 
 @click.command("calibrate")
@@ -48,10 +80,15 @@ def _load(data: str, wheel_radius):
               help="Write predicted-against-measured scatter plots.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True, help="Report on standard output.")
-def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot, fmt):
+@log_options
+def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot, fmt,
+              **log):
     """Fit the equivalent differential drive, ICR, linear and dynamic models to DATA.
 
-    DATA is a log file or a shipped data set (warthog_asphalt, husky_deflated_tile).
+    DATA is a log file (steady-window or time-series CSV, ROS 1 .bag, ROS 2 bag folder or
+    .mcap/.db3; see doc/data-formats.md) or a shipped data set (warthog_asphalt,
+    husky_deflated_tile). Steady windows are detected automatically in time series and
+    bags (thresholds --window, --max-std, --max-std-yaw, --settle).
     Prints the RMSE of v_x, v_y (m/s) and yaw rate (rad/s) for the ideal differential
     drive, the prediction from the robot's dimensions and each fit, and each fit's
     parameters with one-sigma uncertainties. Exit status 1 if a fit or the steady-state
@@ -59,7 +96,8 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
     """
     from ..calibrate import MODELS, calibrate as run, dataset_robot, plot_calibration
     from ..errors import check_finite
-    from ..logs import DATASETS
+    from ..logs import DATASETS, load_log
+    from ..presets import preset_wheel_radius
     from ..robot import Robot
     from .core import check_output, warn
 
@@ -69,9 +107,16 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
         check_finite("--track", track, positive=True)
     check_output(output)
     check_output(plot)
+    for name in ("window", "max_std", "max_std_yaw"):
+        if log[name] is not None:
+            check_finite("--" + name.replace("_", "-"), log[name], positive=True)
+    if log["settle"] is not None:
+        check_finite("--settle", log["settle"], nonnegative=True)
     if wheel_radius is None and data in DATASETS:
         wheel_radius = DATASETS[data][1]
-    windows = _load(data, wheel_radius)
+    if wheel_radius is None and robot is not None:
+        wheel_radius = preset_wheel_radius(robot)
+    windows = load_log(data, wheel_radius=wheel_radius, **_log_kwargs(**log))
     if robot is not None:
         rob = Robot.load(robot)
     elif data in DATASETS:
