@@ -975,12 +975,9 @@ def read_fit(path) -> dict:
     from pathlib import Path
 
     p = Path(path)
-    try:
-        d = json.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(str(p), "file not found") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise InputError(str(p), f"is not a readable JSON file ({exc})") from None
+    from .io import read_json
+
+    d = read_json(p, "fit JSON file")
     if not isinstance(d, dict) or "model" not in d:
         raise InputError(str(p), "is not a skidsteer fit (no 'model' key)")
     need = ("fits", "rmse", "robot", "data") if d["model"] == "all" else \

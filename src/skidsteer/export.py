@@ -93,14 +93,9 @@ def read_fit_document(fit) -> dict:
     else:
         p = Path(fit)
         where = str(p)
-        try:
-            doc = json.loads(p.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InputError(where, "file not found") from None
-        except IsADirectoryError:
-            raise InputError(where, "is a folder, not a fit JSON file") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise InputError(where, f"is not a readable JSON file ({exc})") from None
+        from .io import read_json
+
+        doc = read_json(p, "fit JSON file")
     if not isinstance(doc, dict):
         raise InputError(where, "is not a fit (a JSON object is expected)", type(doc).__name__)
     if doc.get("model") == "all":

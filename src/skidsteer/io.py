@@ -18,7 +18,7 @@ from typing import IO, Any
 
 from .errors import InputError
 
-__all__ = ["read_toml", "atomic_write", "atomic_open", "check_writable"]
+__all__ = ["read_text", "read_json", "read_toml", "atomic_write", "atomic_open", "check_writable"]
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -26,21 +26,41 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 
-def read_toml(path: str | Path) -> dict[str, Any]:
-    """Read a TOML file; a missing, unreadable or malformed file is an :class:`InputError`."""
+def read_text(path: str | Path, what: str = "file") -> str:
+    """Read a UTF-8 text file; a missing, unreadable or binary file is an
+    :class:`InputError` naming the path (``what`` names the kind of file expected)."""
     p = Path(path)
     try:
         raw = p.read_bytes()
     except FileNotFoundError:
         raise InputError(str(p), "file not found") from None
     except IsADirectoryError:
-        raise InputError(str(p), "is a folder, not a file") from None
+        raise InputError(str(p), f"is a folder, not a {what}") from None
     except OSError as exc:
         raise InputError(str(p), f"cannot be read ({exc.strerror})") from None
     try:
-        return tomllib.loads(raw.decode("utf-8"))
+        return raw.decode("utf-8")
     except UnicodeDecodeError:
         raise InputError(str(p), "is not UTF-8 text") from None
+
+
+def read_json(path: str | Path, what: str = "JSON file") -> Any:
+    """Read a JSON file with :func:`read_text`; malformed JSON is an :class:`InputError`."""
+    import json
+
+    text = read_text(path, what)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(str(path), f"is not a readable JSON file ({exc})") from None
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Read a TOML file; a missing, unreadable or malformed file is an :class:`InputError`."""
+    text = read_text(path)
+    p = Path(path)
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(str(p), f"is not valid TOML: {exc}") from None
 

@@ -163,14 +163,9 @@ class _Table:
 
     def __init__(self, path) -> None:
         p = dataset_path(str(path)) if str(path) in DATASETS else Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise InputError(str(p), "file not found") from None
-        except IsADirectoryError:
-            raise InputError(str(p), "is a folder, not a CSV file") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError(str(p), f"cannot be read ({exc})") from None
+        from .io import read_text
+
+        text = read_text(p, "CSV file")
         lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
         reader = csv.DictReader(lines)
         self.path = p

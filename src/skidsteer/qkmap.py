@@ -409,12 +409,9 @@ class SteadyStateMap:
         p = Path(path)
         if p.suffix.lower() not in (".json", ".csv"):
             raise InputError(str(p), "map files must end in .json or .csv", p.suffix)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise InputError(str(p), "file not found") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError(str(p), f"cannot be read ({exc})") from None
+        from .io import read_text
+
+        text = read_text(p, "map file")
         if p.suffix.lower() == ".json":
             return cls._from_json_text(text, str(p))
         if p.suffix.lower() == ".csv":

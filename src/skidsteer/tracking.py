@@ -193,14 +193,9 @@ def load_path_csv(path) -> ReferencePath:
     must differ.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(str(p), "file not found") from None
-    except IsADirectoryError:
-        raise InputError(str(p), "is a folder, not a file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(str(p), f"cannot be read ({exc})") from None
+    from .io import read_text
+
+    text = read_text(p, "path CSV file")
     reader = csv.DictReader(io.StringIO(text))
     names = [n.strip() for n in (reader.fieldnames or [])]
     if "x" not in names or "y" not in names:
