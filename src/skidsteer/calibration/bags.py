@@ -15,6 +15,10 @@ Reads bags with the ``rosbags`` library: ROS 1 ``*.bag`` files, ROS 2 bag folder
   interpolated at the ground-truth stamps inside the overlap of the two streams; stamps
   whose neighbouring wheel samples are more than ``max_gap`` apart are dropped.
 
+- Gyro: :func:`read_bag_gyro` reads the ``JointState`` topic and a ``sensor_msgs/Imu``
+  topic (``/imu/data``) each at its own rate, for calibration without ground truth
+  (:mod:`skidsteer.calibration.gyro`).
+
 See doc/data-formats.md.
 """
 
@@ -29,8 +33,8 @@ import numpy as np
 from ..base.errors import InputError, check_finite
 from .windows import STEADY_DEFAULTS, TimeSeries, body_twist_from_poses
 
-__all__ = ["read_bag", "guess_wheel_joints", "parse_joint_list", "bag_topics",
-           "JOINT_STATE", "GROUND_TRUTH_TYPES"]
+__all__ = ["read_bag", "read_bag_gyro", "bag_has", "guess_wheel_joints", "parse_joint_list",
+           "bag_topics", "JOINT_STATE", "GROUND_TRUTH_TYPES", "IMU"]
 
 JOINT_STATE = "sensor_msgs/msg/JointState"
 ODOMETRY = "nav_msgs/msg/Odometry"
@@ -408,3 +412,98 @@ class _PoseLog:
             raise InputError("odom_topic", "has too few poses to differentiate (at least 2 "
                              f"within max_gap = {max_gap:g} s of each other)", topic)
         return t[keep], out[0, keep], out[1, keep], out[2, keep], "pose (differentiated)"
+
+
+# ----- encoders + gyro (no ground truth needed) -------------------------------------------
+IMU = "sensor_msgs/msg/Imu"
+
+
+def bag_has(path, odom_topic: str | None = None, imu_topic: str | None = None
+            ) -> tuple[bool, bool]:
+    """Whether a bag has a ground-truth topic and a ``sensor_msgs/Imu`` topic (the given
+    names, or any of those types)."""
+    topics = bag_topics(path)
+    pose = (topics.get(odom_topic) in GROUND_TRUTH_TYPES) if odom_topic else \
+        any(t in GROUND_TRUTH_TYPES for t in topics.values())
+    imu = (topics.get(imu_topic) == IMU) if imu_topic else IMU in topics.values()
+    return bool(pose), bool(imu)
+
+
+def read_bag_gyro(path, *, wheel_radius: float | None, imu_topic: str | None = None,
+                  left_joints=None, right_joints=None, wheel_topic: str | None = None,
+                  odom_topic: str | None = None, odom_source: str = "auto",
+                  stamps: str = "header", max_gap: float = STEADY_DEFAULTS["max_gap"]):
+    """Encoder side speeds and the gyro of a bag, each at its own rate, as a
+    :class:`~skidsteer.calibration.gyro.GyroLog`.
+
+    Parameters as for :func:`read_bag`, and ``imu_topic``: the ``sensor_msgs/Imu`` topic
+    (default the only one, or the one named ``*imu/data``); its ``angular_velocity.z``
+    (rad/s) is the gyro rate. A ground-truth topic, when the bag has one, gives the forward
+    speed. Stamps that step back by more than 0.5 s in recording order are a clock jump
+    (an InputError).
+    """
+    from .gyro import GyroLog
+
+    if wheel_radius is None:
+        raise InputError("wheel_radius", "is needed to read a bag: JointState velocities are "
+                         "rad/s", hint="give --wheel-radius (m) or a robot preset with one")
+    radius = check_finite("wheel_radius", wheel_radius, positive=True)
+    left_spec = parse_joint_list(left_joints, "left_joints")
+    right_spec = parse_joint_list(right_joints, "right_joints")
+    src = str(path)
+    reader = _open(path, None)
+    try:
+        conns = list(reader.connections)
+        wconns = _pick(conns, (JOINT_STATE,), wheel_topic, "wheel_topic",
+                       "sensor_msgs/JointState", "joint_states")
+        iconns = _pick(conns, (IMU,), imu_topic, "imu_topic", "sensor_msgs/Imu", "imu/data")
+        gts = [c for c in conns if c.msgtype in GROUND_TRUTH_TYPES]
+        gconns = _pick(conns, GROUND_TRUTH_TYPES, odom_topic, "odom_topic", "ground-truth",
+                       "") if (odom_topic or gts) else []
+        joints, gt = _JointLog(), _PoseLog()
+        g_head, g_bag, g_z = [], [], []
+        wids, iids = {id(c) for c in wconns}, {id(c) for c in iconns}
+        try:
+            for con, bag_ns, raw in reader.messages(connections=wconns + iconns + gconns):
+                msg = reader.deserialize(raw, con.msgtype)
+                if id(con) in wids:
+                    joints.add(msg, bag_ns)
+                elif id(con) in iids:
+                    st = msg.header.stamp
+                    g_head.append(int(st.sec) * 1_000_000_000 + int(st.nanosec))
+                    g_bag.append(int(bag_ns))
+                    g_z.append(float(msg.angular_velocity.z))
+                else:
+                    gt.add(msg, bag_ns, con.msgtype)
+        except InputError:
+            raise
+        except Exception as exc:
+            raise InputError(src, f"cannot be read as a ROS bag ({type(exc).__name__}: "
+                             f"{exc})") from None
+    finally:
+        reader.close()
+    if not g_z:
+        raise InputError("imu_topic", "has no messages", iconns[0].topic)
+    for name, raw in (("imu stamps", g_head), ("joint_states stamps", joints.header)):
+        ns = np.asarray(raw, dtype=np.int64)
+        if ns.size > 1 and np.all(ns > 0) and stamps == "header":
+            back = np.diff(ns) < -500_000_000
+            if np.any(back):
+                k = int(np.flatnonzero(back)[0])
+                raise InputError(name, f"clock jumps back by {-np.diff(ns)[k] * 1e-9:.3g} s at "
+                                 f"message {k + 1}", hint="cut the bag there")
+    wheel_t, v_left, v_right, joint_info = joints.side_speeds(left_spec, right_spec, stamps,
+                                                              radius, wconns[0].topic)
+    t_ns, gz = _unique_sorted(_stamps(np.array(g_head, dtype=np.int64),
+                                      np.array(g_bag, dtype=np.int64), stamps),
+                              np.array(g_z))
+    t0 = float(wheel_t[0])
+    pose = {}
+    if gconns:
+        pt, vx, vy, yr, how = gt.body_twist(stamps, odom_source, max_gap, gconns[0].topic)
+        pose = dict(t_pose=pt - t0, v_x_pose=vx, v_y_pose=vy, yaw_rate_pose=yr)
+    info = {"format": "rosbag", "wheel_topic": wconns[0].topic, "imu_topic": iconns[0].topic,
+            "odom_topic": gconns[0].topic if gconns else None, "t0": t0, **joint_info,
+            "wheel_radius": radius, "stamps": stamps}
+    return GyroLog(wheel_t - t0, v_left, v_right, t_ns * 1e-9 - t0, gz, source=src,
+                   info=info, **pose)

@@ -117,6 +117,9 @@ class CalibrationReport:
             head["adequacy"] = self.adequacy.to_dict()
         if self.cv is not None:
             head["cross_validation"] = self.cv.to_dict()
+        gy = self.windows.info.get("gyro") if self.windows.info else None
+        if gy:
+            head["gyro"] = _clean(gy)
         return head
 
     def to_dict(self, model: str | None = None) -> dict:
@@ -154,6 +157,12 @@ class CalibrationReport:
             if pb is not None:
                 lines.append(f"b_eq predicted from the dimensions: {pb:.4f} m "
                              f"(chi {pb / r.track:.4f} for track {r.track:g} m)")
+        gy = self.windows.info.get("gyro") if self.windows.info else None
+        if gy:
+            from .gyro import gyro_text
+
+            lines.append("yaw rate from the gyro (no lidar or mocap)")
+            lines += ["  " + ln for ln in gyro_text(gy)]
         lines.append("")
         lines.append("RMSE over the moving windows")
         lines.append(f"  {'model':<34} {'v_x [m/s]':>10} {'v_y [m/s]':>10} "
@@ -228,6 +237,15 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     from .provenance import provenance
 
     rob = None if robot is None else Robot.load(robot)
+    gyro = (windows.info or {}).get("gyro") if isinstance(windows, SteadyWindows) else None
+    no_twist = gyro is not None and gyro.get("forward_gain") != "pose"
+    if no_twist:
+        # without a pose there is no v_x, v_y to fit: the icr, linear and dynamic models
+        # would fit the placeholders (v_x = gain * mean side speed, v_y = 0)
+        models = tuple(m for m in models if m == "equivalent")
+        if not models:
+            raise InputError("model", "must be 'equivalent' for a gyro log without a pose "
+                             "(the other models need v_x and v_y)")
     for m in models:
         if m not in MODELS:
             from ..base.errors import suggest
@@ -287,6 +305,14 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
                                                               "model_form": tau}}}
             fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc, info=info)
     tick("adequacy")
+    if no_twist and "equivalent" in fits:
+        eq = fits["equivalent"]
+        g = float(gyro.get("distance_gain", 1.0))
+        params = {**eq.parameters, "forward_gain": g}
+        unc = {k: v for k, v in eq.uncertainty.items() if k != "forward_gain"}
+        fixed = {**eq.fixed, "forward_gain": g}
+        fits["equivalent"] = dataclasses.replace(eq, parameters=params, uncertainty=unc,
+                                                 fixed=fixed)
     return CalibrationReport(w, len(windows), rob, b,
                              None if b is None else ideal_drive(w, b),
                              None if rob is None else predict(rob, w), fits, ade, cvres,

@@ -37,7 +37,7 @@ from ..base.errors import InputError, check_finite
 from .windows import _OPTIONAL, STEADY_DEFAULTS, SteadyWindows, TimeSeries, body_twist_from_poses
 
 __all__ = ["load_steady_csv", "dataset_path", "DATASETS", "load_timeseries_csv",
-           "load_timeseries", "load_log", "LOG_FORMATS"]
+           "load_timeseries", "load_log", "load_gyro_csv", "LOG_FORMATS", "YAW_SOURCES"]
 
 #: Shipped data sets: name -> (file, wheel radius m, nominal track m, vendor track m,
 #: vendor wheelbase m, robot mass kg). From the DRIVE data sets (data/README.md).
@@ -111,7 +111,34 @@ class _Table:
                          "wheel_left_rad_s, wheel_right_rad_s (rad/s)", self.cols)
 
 
-def load_steady_csv(path, *, wheel_radius: float | None = None) -> SteadyWindows:
+#: Values of ``yaw_source``: ``"auto"`` (the pose or twist when the log has one, else the
+#: gyro), ``"pose"`` (lidar, mocap, GNSS: the twist or the differentiated pose) or ``"imu"``
+#: (the gyro's z rate; see :mod:`skidsteer.calibration.gyro`).
+YAW_SOURCES = ("auto", "pose", "imu")
+#: Gyro columns of a CSV, in order of preference (rad/s).
+GYRO_COLUMNS = ("gyro_z", "yaw_rate_imu")
+
+
+def _yaw_source(yaw_source: str, has_pose: bool, has_gyro: bool, where: str) -> str:
+    if yaw_source not in YAW_SOURCES:
+        raise InputError("yaw_source", "must be one of " + ", ".join(YAW_SOURCES), yaw_source)
+    if yaw_source == "auto":
+        if has_pose:
+            return "pose"
+        if has_gyro:
+            return "imu"
+        raise InputError(where, "has no yaw ground truth: neither a pose or body twist "
+                         "(v_x, v_y, yaw_rate or x, y, yaw) nor a gyro (gyro_z, yaw_rate_imu)")
+    if yaw_source == "imu" and not has_gyro:
+        raise InputError(where, "has no gyro (columns gyro_z or yaw_rate_imu, a sensor_msgs/Imu "
+                         "topic, or --imu FILE) for yaw_source 'imu'")
+    if yaw_source == "pose" and not has_pose:
+        raise InputError(where, "has no pose or body twist for yaw_source 'pose'")
+    return yaw_source
+
+
+def load_steady_csv(path, *, wheel_radius: float | None = None,
+                    yaw_source: str = "auto") -> SteadyWindows:
     """Read a CSV of steady windows (columns in the module docstring).
 
     Parameters
@@ -120,15 +147,43 @@ def load_steady_csv(path, *, wheel_radius: float | None = None) -> SteadyWindows
         ``husky_deflated_tile``)
     wheel_radius : float, m, optional
         Needed only if the file has wheel angular speeds but no ``v_left``/``v_right``.
+    yaw_source : ``"auto"``, ``"pose"`` or ``"imu"`` (:data:`YAW_SOURCES`). With ``"imu"``
+        (and with ``"auto"`` when the file has a gyro column but no twist) the yaw rate is
+        the window-mean gyro rate ``yaw_rate_imu`` (or ``gyro_z``), rad/s: its sign is
+        detected (it must turn with ``v_right - v_left``) and reversed if need be, and the
+        mean gyro rate of the windows at rest is removed as its bias.
+
+    Columns ``v_x_pose``, ``v_y_pose``, ``yaw_rate_pose`` (the DRIVE tables' unbiased
+    pose-slope velocities) are preferred to ``v_x``, ``v_y``, ``yaw_rate`` when present.
     """
     tab = _Table(path)
-    tab.need(("v_x", "v_y", "yaw_rate"))
+    pose = ("v_x_pose", "v_y_pose", "yaw_rate_pose")
+    twist = pose if tab.has(*pose) else ("v_x", "v_y", "yaw_rate")
+    gcol = next((c for c in GYRO_COLUMNS if tab.has(c)), None)
+    src = _yaw_source(yaw_source, tab.has(*twist), gcol is not None, str(tab.path))
+    if src == "pose":
+        tab.need(twist)
+    elif not tab.rows:
+        raise InputError(str(tab.path), "has no data rows")
     vl, vr = tab.wheels(wheel_radius)
     opt = {k: tab.column(k) for k in _OPTIONAL if tab.has(k)}
+    info = {"format": "steady-csv", "wheel_radius": wheel_radius,
+            "columns": list(twist) if src == "pose" else [gcol], "yaw_source": src}
+    if src == "pose":
+        vx, vy, yaw = (tab.column(c) for c in twist)
+    else:
+        from .gyro import window_gyro
+
+        yaw, ginfo = window_gyro(vl, vr, tab.column(gcol))
+        if tab.has(*twist):
+            vx, vy = tab.column(twist[0]), tab.column(twist[1])
+            ginfo["forward_gain"] = "pose"
+        else:
+            vx, vy = 0.5 * (vl + vr), 0 * vl
+            ginfo["forward_gain"] = "held at 1"
+        info["gyro"] = ginfo
     try:
-        return SteadyWindows(vl, vr, tab.column("v_x"), tab.column("v_y"),
-                             tab.column("yaw_rate"), source=str(tab.path), **opt,
-                             info={"format": "steady-csv", "wheel_radius": wheel_radius})
+        return SteadyWindows(vl, vr, vx, vy, yaw, source=str(tab.path), **opt, info=info)
     except InputError as exc:
         raise InputError(f"{tab.path}: {exc.field}", exc.rule, exc.value) from None
 
@@ -164,6 +219,98 @@ def load_timeseries_csv(path, *, wheel_radius: float | None = None) -> TimeSerie
                                 "wheel_radius": wheel_radius})
     except InputError as exc:
         raise InputError(f"{tab.path}: {exc.field}", exc.rule, exc.value) from None
+
+
+def _imu_sibling(path: Path) -> Path | None:
+    """``x_imu.csv`` beside a ``x_wheels.csv`` (the BorealTC layout), if it exists."""
+    name = path.name
+    if name.endswith("_wheels.csv"):
+        p = path.with_name(name[:-len("_wheels.csv")] + "_imu.csv")
+        if p.is_file():
+            return p
+    return None
+
+
+def _gyro_of(tab: "_Table") -> str | None:
+    return next((c for c in GYRO_COLUMNS if tab.has(c)), None)
+
+
+def load_gyro_csv(path, *, imu=None, wheel_radius: float | None = None):
+    """Read encoder and gyro streams from time-series CSVs as a
+    :class:`~skidsteer.calibration.gyro.GyroLog`.
+
+    Parameters
+    ----------
+    path : a time-series CSV with ``t`` (s) and the wheel columns; the gyro is its column
+        ``gyro_z`` (or ``yaw_rate_imu``), rad/s, or comes from ``imu``
+    imu : path of a second CSV with ``t`` (s, the same clock) and ``gyro_z`` (rad/s) at its
+        own rate; default: ``x_imu.csv`` beside a ``x_wheels.csv`` (BorealTC's layout)
+    wheel_radius : float, m, for wheel angular speeds
+
+    A pose (``x``, ``y``, ``yaw``) or twist (``v_x``, ``v_y``, ``yaw_rate``) in ``path`` is
+    kept for the forward gain.
+    """
+    from .gyro import GyroLog
+
+    tab = _Table(path)
+    tab.need(("t",), "time in seconds")
+    t = tab.column("t")
+    vl, vr = tab.wheels(wheel_radius)
+    imu_path = Path(imu) if imu is not None else (None if _gyro_of(tab) else
+                                                  _imu_sibling(tab.path))
+    if imu_path is not None:
+        itab = _Table(imu_path)
+        itab.need(("t",), "time in seconds")
+        gcol = _gyro_of(itab)
+        if gcol is None:
+            raise InputError(str(itab.path), "needs a gyro column gyro_z (rad/s)", itab.cols)
+        tg, g = itab.column("t"), itab.column(gcol)
+        where = f"{tab.path} + {itab.path}"
+    else:
+        gcol = _gyro_of(tab)
+        if gcol is None:
+            raise InputError(str(tab.path), "has no gyro (column gyro_z, rad/s) and no --imu "
+                             "file")
+        tg, g = t, tab.column(gcol)
+        where = str(tab.path)
+    pose = {}
+    if tab.has("x", "y", "yaw"):
+        from .windows import body_twist_from_poses
+
+        vx, vy, yr = body_twist_from_poses(t, tab.column("x"), tab.column("y"),
+                                           tab.column("yaw"))
+        pose = dict(t_pose=t, v_x_pose=vx, v_y_pose=vy, yaw_rate_pose=yr)
+    elif tab.has("v_x", "v_y", "yaw_rate"):
+        pose = dict(t_pose=t, v_x_pose=tab.column("v_x"), v_y_pose=tab.column("v_y"),
+                    yaw_rate_pose=tab.column("yaw_rate"))
+    try:
+        return GyroLog(t, vl, vr, tg, g, source=where,
+                       info={"format": "timeseries-csv", "wheel_radius": wheel_radius,
+                             "imu_file": None if imu_path is None else str(imu_path),
+                             "gyro_column": gcol}, **pose)
+    except InputError as exc:
+        raise InputError(f"{where}: {exc.field}", exc.rule, exc.value) from None
+
+
+def _gyro_log(path, fmt, yaw_source, *, imu, imu_topic, wheel_radius, **bag):
+    """The log's :class:`~skidsteer.calibration.gyro.GyroLog` when the yaw rate is to come
+    from its gyro (``yaw_source`` resolved as in :func:`_yaw_source`), else None."""
+    if yaw_source not in YAW_SOURCES:
+        raise InputError("yaw_source", "must be one of " + ", ".join(YAW_SOURCES), yaw_source)
+    if fmt == "timeseries-csv":
+        tab = _Table(path)
+        has_pose = tab.has("v_x", "v_y", "yaw_rate") or tab.has("x", "y", "yaw")
+        has_gyro = (imu is not None or _gyro_of(tab) is not None
+                    or _imu_sibling(tab.path) is not None)
+        if _yaw_source(yaw_source, has_pose, has_gyro, str(tab.path)) != "imu":
+            return None
+        return load_gyro_csv(path, imu=imu, wheel_radius=wheel_radius)
+    from .bags import bag_has, read_bag_gyro
+
+    has_pose, has_gyro = bag_has(path, bag.get("odom_topic"), imu_topic)
+    if _yaw_source(yaw_source, has_pose, has_gyro, str(path)) != "imu":
+        return None
+    return read_bag_gyro(path, wheel_radius=wheel_radius, imu_topic=imu_topic, **bag)
 
 
 # ----- one entry point ------------------------------------------------------------------
@@ -234,7 +381,9 @@ def load_log(path, *, format: str = "auto", wheel_radius: float | None = None,
              min_samples: int = STEADY_DEFAULTS["min_samples"],
              max_gap: float = STEADY_DEFAULTS["max_gap"],
              settle: float = STEADY_DEFAULTS["settle"],
-             smooth: float = STEADY_DEFAULTS["smooth"]) -> SteadyWindows:
+             smooth: float = STEADY_DEFAULTS["smooth"], yaw_source: str = "auto",
+             imu=None, imu_topic: str | None = None, distance: float | None = None,
+             track: float | None = None) -> SteadyWindows:
     """Steady windows from any recorded log: the one loader behind ``skidsteer calibrate``.
 
     Parameters
@@ -277,9 +426,23 @@ def load_log(path, *, format: str = "auto", wheel_radius: float | None = None,
     max_gap : float, s (0.5), also the largest gap of a stream that is interpolated over;
     settle : float, s (0);  smooth : float, s (0)
 
+    Gyro options (see :mod:`skidsteer.calibration.gyro`)
+
+    yaw_source : ``"auto"`` (the pose/twist when the log has one, else the gyro),
+        ``"pose"`` or ``"imu"`` (the gyro's z rate, sign, bias and time offset found)
+    imu : path, optional: a CSV of ``t`` (s), ``gyro_z`` (rad/s) beside a time-series CSV
+        (default ``x_imu.csv`` beside ``x_wheels.csv``)
+    imu_topic : str, optional: the bag's ``sensor_msgs/Imu`` topic (default the only one,
+        or ``/imu/data``)
+    distance : float, m, optional: the log is one straight run of this measured length
+        (the forward gain without a pose)
+    track : float, m, optional: the robot's track, for the check that the gyro is in rad/s
+
     Returns
     -------
     SteadyWindows (m/s, rad/s); for logs with the per-window std, count and time span.
+    With the gyro, ``info["gyro"]`` holds the sign, offset, bias and how the forward gain
+    was found (:func:`skidsteer.calibration.gyro.gyro_windows`).
 
     Raises
     ------
@@ -289,7 +452,21 @@ def load_log(path, *, format: str = "auto", wheel_radius: float | None = None,
     """
     fmt = _format(path, format)
     if fmt == "steady-csv":
-        return load_steady_csv(path, wheel_radius=wheel_radius)
+        return load_steady_csv(path, wheel_radius=wheel_radius, yaw_source=yaw_source)
+    glog = _gyro_log(path, fmt, yaw_source, imu=imu, imu_topic=imu_topic,
+                     wheel_radius=wheel_radius, left_joints=left_joints,
+                     right_joints=right_joints, wheel_topic=wheel_topic, odom_topic=odom_topic,
+                     odom_source=odom_source, stamps=stamps, max_gap=max_gap)
+    if glog is not None:
+        from .gyro import gyro_windows
+
+        if smooth:
+            raise InputError("smooth", "is not used with the gyro (leave it at 0)", smooth)
+        return gyro_windows(glog, track=track, distance=distance, window=window,
+                            max_std=max_std, max_std_yaw=max_std_yaw, settle=settle)
+    if distance is not None:
+        raise InputError("distance", "is used only with the gyro (yaw_source 'imu'): this log "
+                         "has a pose, which gives the forward gain")
     series = load_timeseries(path, format=fmt, wheel_radius=wheel_radius,
                              left_joints=left_joints, right_joints=right_joints,
                              wheel_topic=wheel_topic, odom_topic=odom_topic,

@@ -37,6 +37,19 @@ def log_options(f):
                           "(default 0.05)."),
         click.option("--settle", type=float, default=None, metavar="S",
                      help="Time skipped after each change of command, s (default 0)."),
+        click.option("--yaw-source", default="auto", show_default=True,
+                     type=click.Choice(["auto", "pose", "imu"]),
+                     help="Yaw rate from the pose/twist (lidar, mocap) or from the gyro "
+                          "(imu). auto: the pose if the log has one, else the gyro."),
+        click.option("--imu", "imu", default=None, metavar="FILE",
+                     help="Time-series CSV: a second CSV of t, gyro_z (rad/s) on the same "
+                          "clock. Default: x_imu.csv beside x_wheels.csv."),
+        click.option("--imu-topic", default=None, metavar="TOPIC",
+                     help="Bags: the sensor_msgs/Imu topic. Default: the only one, or "
+                          "/imu/data."),
+        click.option("--distance", type=float, default=None, metavar="M",
+                     help="Gyro logs without a pose: the log is one straight run of this "
+                          "measured length, m (gives the forward gain; else it is held at 1)."),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -44,11 +57,13 @@ def log_options(f):
 
 
 def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, odom_source,
-                window, max_std, max_std_yaw, settle) -> dict:
+                window, max_std, max_std_yaw, settle, yaw_source="auto", imu=None,
+                imu_topic=None, distance=None) -> dict:
     """Keyword arguments of ``load_log`` from the CLI options (unset thresholds keep the
     loader's defaults)."""
     kw = dict(format=log_format, left_joints=left_joints, right_joints=right_joints,
-              wheel_topic=wheel_topic, odom_topic=odom_topic, odom_source=odom_source)
+              wheel_topic=wheel_topic, odom_topic=odom_topic, odom_source=odom_source,
+              yaw_source=yaw_source, imu=imu, imu_topic=imu_topic, distance=distance)
     for name, value in (("window", window), ("max_std", max_std),
                         ("max_std_yaw", max_std_yaw), ("settle", settle)):
         if value is not None:
@@ -129,6 +144,8 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
             check_finite("--" + name.replace("_", "-"), log[name], positive=True)
     if log["settle"] is not None:
         check_finite("--settle", log["settle"], nonnegative=True)
+    if log.get("distance") is not None:
+        check_finite("--distance", log["distance"], positive=True)
     from ..base.io import shipped_name
 
     shipped = shipped_name(data, DATASETS)       # a local file of that name wins
@@ -142,14 +159,21 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
             log["left_joints"] = ",".join(rob_file.left_joints)
         if log.get("right_joints") is None and rob_file.right_joints:
             log["right_joints"] = ",".join(rob_file.right_joints)
-    windows = load_log(data, wheel_radius=wheel_radius, **_log_kwargs(**log))
+    b_check = track if track is not None else (rob_file.track if rob_file is not None else
+                                               None)
+    windows = load_log(data, wheel_radius=wheel_radius, track=b_check, **_log_kwargs(**log))
     if robot is not None:
         rob = rob_file
     elif shipped:
         rob = dataset_robot(shipped)
     else:
         rob = None
-    if model == "all":
+    gyro = (windows.info or {}).get("gyro")
+    if model == "all" and gyro and gyro.get("forward_gain") != "pose":
+        models = ("equivalent",)
+        warn("gyro log without a pose: only the equivalent drive is fitted (b_eq, chi); "
+             "the other models need v_x and v_y")
+    elif model == "all":
         models = MODELS if rob is not None else tuple(m for m in MODELS if m != "dynamic")
         if rob is None:
             warn("no --robot: no prediction from dimensions and no dynamic fit")
