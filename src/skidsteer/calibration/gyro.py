@@ -48,8 +48,8 @@ MAX_GYRO_RATE = 50.0
 #: Defaults of the gyro pipeline (s, m/s): largest lag searched, grid step of the
 #: correlation, shortest standstill, margin around motion, speed below which a side is
 #: still, largest forward jump of a clock before it is called a jump (also >= 20 samples).
-GYRO_DEFAULTS = {"max_lag": 1.0, "grid": 0.01, "min_still": 1.0, "still_margin": 0.5,
-                 "still_speed": 1e-3, "max_jump": 2.0}
+GYRO_DEFAULTS = {"max_lag": 1.0, "grid": 0.01, "min_still": 2.0, "still_margin": 1.0,
+                 "still_speed": 0.02, "max_jump": 2.0}
 
 
 @dataclass(frozen=True)
@@ -223,14 +223,19 @@ def standstill_bias(log: GyroLog, offset: float = 0.0, *,
     """Gyro bias (rad/s) from the times both sides stand still.
 
     A standstill is a stretch of at least ``min_still`` s in which ``|v_l|`` and ``|v_r|``
-    stay below ``speed`` (m/s), trimmed by ``margin`` s at both ends (the robot still
+    (0.3-s moving averages) stay below ``speed`` (m/s), trimmed by ``margin`` s at both ends (the robot still
     rocks after stopping). The gyro stamps are shifted by ``-offset`` first.
 
     Returns ``(bias, sigma, seconds)``: the median rate (rad/s), its standard error (rad/s,
     from the MAD) and the standstill time used (s); ``(0, nan, 0)`` when there is none.
     """
-    still = (np.abs(log.v_left) < speed) & (np.abs(log.v_right) < speed)
     tw = log.t_wheel
+    # encoder noise: test a 0.3-s moving average of each side against ``speed``
+    m = max(1, int(round(0.3 / float(np.median(np.diff(tw))))))
+    ker = np.ones(m) / m
+    sl = np.convolve(log.v_left, ker, mode="same")
+    sr = np.convolve(log.v_right, ker, mode="same")
+    still = (np.abs(sl) < speed) & (np.abs(sr) < speed)
     tg = log.t_gyro - offset
     keep = np.zeros(tg.size, dtype=bool)
     used = 0.0

@@ -1,0 +1,337 @@
+"""Online adaptation of the equivalent drive from encoders and gyro, with a consistency monitor.
+
+:class:`OnlineCalibrator` implements the one algorithm that the C runtime's ``ss_adapt_*``
+implements too (the project's online-adaptation specification; both agree to rounding):
+two scalar Kalman filters with random-walk process noise,
+
+- ``k = 1/b_eq`` (1/m), the yaw-rate gain per side-speed difference: measurement
+  ``yaw_rate = k (v_r - v_l)`` (eq. 3.2), and
+- the forward gain ``g`` (1): measurement ``v_x = g (v_l + v_r)/2`` (eq. 1.1 with a gain),
+
+plus a monitor: the exponential average (time constant ``tau``) of each filter's normalised
+innovation squared (NIS, expected value 1 while the model holds). When either average
+exceeds ``nis_threshold`` the calibration "no longer holds" (``holds`` is False): the ground
+has changed (asphalt to ice) or the prior was wrong.
+
+Every update, in this order (the specification's steps 0-4)::
+
+    0. refuse non-finite v_l, v_r, yaw_rate, dt, dt <= 0, or an infinite v_x (NaN v_x = none)
+    1. P_k += q_k dt;  P_g += q_g dt;  t += dt;  n += 1;  a = min(dt/tau, 1)
+    2. dv = v_r - v_l; if |dv| >= dv_min:
+         e = yaw_rate - k dv;  S = dv^2 P_k + sigma_r^2;  K = P_k dv / S
+         k += K e;  P_k = (1 - K dv) P_k;  m_r += a (e^2/S - m_r)
+    3. vm = (v_l + v_r)/2; if v_x given and |vm| >= v_min:
+         e = v_x - g vm;  S = vm^2 P_g + sigma_v^2;  K = P_g vm / S
+         g += K e;  P_g = (1 - K vm) P_g;  m_v += a (e^2/S - m_v)
+    4. holds = m_r <= nis_threshold and m_v <= nis_threshold
+
+The default configuration values are in one place, :data:`DEFAULT_ONLINE_CONFIG`
+(doc/calibration.md explains each choice); the prior comes from the physics prediction
+(:func:`prior_from_robot`: the equivalent drive of the robot's steady-state map) or from a
+batch fit (:func:`prior_from_fit`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..base.errors import InputError, check_finite
+
+__all__ = ["OnlineConfig", "OnlineState", "OnlineCalibrator", "DEFAULT_ONLINE_CONFIG",
+           "prior_from_fit", "prior_from_robot", "run_online"]
+
+
+@dataclass(frozen=True)
+class OnlineConfig:
+    """Configuration of :class:`OnlineCalibrator` (all finite; units per field).
+
+    Attributes
+    ----------
+    b_prior : m (> 0), prior equivalent track (physics prediction or a batch fit)
+    b_prior_sigma : m (> 0), its 1-sigma
+    gain_prior : 1 (> 0), prior forward gain;  gain_prior_sigma : 1 (> 0), its 1-sigma
+    q_k : 1/(m^2 s) (>= 0), random-walk variance rate of ``k = 1/b_eq``
+    q_g : 1/s (>= 0), random-walk variance rate of the forward gain
+    sigma_r : rad/s (> 0), yaw-rate measurement + model noise per update
+    sigma_v : m/s (> 0), forward-speed measurement + model noise per update
+    dv_min : m/s (>= 0), updates with ``|v_r - v_l| < dv_min`` carry no yaw information
+    v_min : m/s (>= 0), updates with ``|(v_l + v_r)/2| < v_min`` carry no gain information
+    tau : s (> 0), time constant of the monitor's exponential average
+    nis_threshold : 1 (> 0), monitor level above which the calibration no longer holds
+
+    The defaults (:data:`DEFAULT_ONLINE_CONFIG`) were tuned on a 50-100 Hz stream of a
+    Husky-sized robot (tests/test_online.py): ``sigma_r`` 0.05 rad/s covers gyro noise
+    plus the equivalent model's own error at 1 s of averaging; ``q_k`` lets ``b_eq`` drift
+    by about 2 % a minute; ``tau`` 3 s and ``nis_threshold`` 4 flag a change of chi by a
+    third within a few seconds of turning, and stay below threshold on one terrain.
+    """
+
+    b_prior: float = 0.8
+    b_prior_sigma: float = 0.2
+    gain_prior: float = 1.0
+    gain_prior_sigma: float = 0.2
+    q_k: float = 1e-4
+    q_g: float = 1e-5
+    sigma_r: float = 0.05
+    sigma_v: float = 0.05
+    dv_min: float = 0.05
+    v_min: float = 0.05
+    tau: float = 3.0
+    nis_threshold: float = 4.0
+
+    def __post_init__(self) -> None:
+        for name in ("b_prior", "b_prior_sigma", "gain_prior", "gain_prior_sigma", "sigma_r",
+                     "sigma_v", "tau", "nis_threshold"):
+            object.__setattr__(self, name, check_finite(f"online config {name}",
+                                                        getattr(self, name), positive=True))
+        for name in ("q_k", "q_g", "dv_min", "v_min"):
+            object.__setattr__(self, name, check_finite(f"online config {name}",
+                                                        getattr(self, name), nonnegative=True))
+
+    def replace(self, **changes) -> "OnlineConfig":
+        """A copy with ``changes`` (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+#: The default configuration, the single source of the default values (the C runtime's
+#: ``ss_adapt_default_config`` is synchronised with it).
+DEFAULT_ONLINE_CONFIG = OnlineConfig()
+
+
+@dataclass
+class OnlineState:
+    """The filter state (mutable): ``k`` 1/m, ``P_k`` 1/m^2, ``g`` 1, ``P_g`` 1, monitor
+    levels ``m_r``, ``m_v`` (1), time ``t`` s, update count ``n``."""
+
+    k: float
+    P_k: float
+    g: float
+    P_g: float
+    m_r: float
+    m_v: float
+    t: float
+    n: int
+
+
+class OnlineCalibrator:
+    """Recursive ``b_eq`` and forward gain from encoders and gyro (module docstring).
+
+    Parameters
+    ----------
+    config : OnlineConfig, optional (default :data:`DEFAULT_ONLINE_CONFIG`); or keyword
+        overrides of it (``OnlineCalibrator(b_prior=1.02, b_prior_sigma=0.05)``)
+
+    Example
+    -------
+    >>> cal = OnlineCalibrator(b_prior=0.8)
+    >>> cal.update(v_left=0.2, v_right=0.4, yaw_rate=0.25, dt=0.01)
+    True
+    """
+
+    def __init__(self, config: OnlineConfig | None = None, **overrides) -> None:
+        cfg = DEFAULT_ONLINE_CONFIG if config is None else config
+        if not isinstance(cfg, OnlineConfig):
+            raise InputError("config", "must be an OnlineConfig", type(cfg).__name__)
+        self.config = cfg.replace(**overrides) if overrides else cfg
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the prior (the specification's ``init``)."""
+        c = self.config
+        self.state = OnlineState(k=1.0 / c.b_prior, P_k=(c.b_prior_sigma / c.b_prior ** 2) ** 2,
+                                 g=c.gain_prior, P_g=c.gain_prior_sigma ** 2, m_r=1.0, m_v=1.0,
+                                 t=0.0, n=0)
+
+    def update(self, v_left: float, v_right: float, yaw_rate: float, dt: float,
+               v_x: float = math.nan) -> bool:
+        """One update from side speeds ``v_left``, ``v_right`` (m/s), the gyro ``yaw_rate``
+        (rad/s, bias and sign corrected) over ``dt`` (s), and optionally the forward speed
+        ``v_x`` (m/s; NaN = none). Returns :attr:`holds`. An InputError (state unchanged)
+        for a non-finite input, ``dt <= 0`` or an infinite ``v_x``."""
+        vals = (float(v_left), float(v_right), float(yaw_rate), float(dt))
+        for name, v in zip(("v_left", "v_right", "yaw_rate", "dt"), vals):
+            if not math.isfinite(v):
+                raise InputError(name, "must be finite", v)
+        v_l, v_r, r, dt = vals
+        if not dt > 0:
+            raise InputError("dt", "must be > 0", dt)
+        vx = float(v_x)
+        if math.isinf(vx):
+            raise InputError("v_x", "must be finite or NaN (no forward measurement)", vx)
+        c, s = self.config, self.state
+        # step 1
+        s.P_k = s.P_k + c.q_k * dt
+        s.P_g = s.P_g + c.q_g * dt
+        s.t = s.t + dt
+        s.n = s.n + 1
+        a = min(dt / c.tau, 1.0)
+        # step 2
+        dv = v_r - v_l
+        if abs(dv) >= c.dv_min:
+            e = r - s.k * dv
+            S = dv * dv * s.P_k + c.sigma_r * c.sigma_r
+            K = s.P_k * dv / S
+            s.k = s.k + K * e
+            s.P_k = (1.0 - K * dv) * s.P_k
+            s.m_r = s.m_r + a * (e * e / S - s.m_r)
+        # step 3
+        vm = 0.5 * (v_l + v_r)
+        if not math.isnan(vx) and abs(vm) >= c.v_min:
+            e = vx - s.g * vm
+            S = vm * vm * s.P_g + c.sigma_v * c.sigma_v
+            K = s.P_g * vm / S
+            s.g = s.g + K * e
+            s.P_g = (1.0 - K * vm) * s.P_g
+            s.m_v = s.m_v + a * (e * e / S - s.m_v)
+        return self.holds
+
+    # ----- outputs ------------------------------------------------------------------
+    @property
+    def b_eq(self) -> float:
+        """Equivalent track ``1/k``, m."""
+        return 1.0 / self.state.k
+
+    @property
+    def sigma_b(self) -> float:
+        """1-sigma of ``b_eq``, m (first order: ``sqrt(P_k)/k^2``)."""
+        return math.sqrt(self.state.P_k) / (self.state.k * self.state.k)
+
+    @property
+    def gain(self) -> float:
+        """Forward gain, 1."""
+        return self.state.g
+
+    @property
+    def sigma_gain(self) -> float:
+        """1-sigma of the forward gain, 1."""
+        return math.sqrt(self.state.P_g)
+
+    @property
+    def holds(self) -> bool:
+        """False once a monitor level exceeds ``nis_threshold`` (spec step 4)."""
+        c, s = self.config, self.state
+        return (s.m_r <= c.nis_threshold) and (s.m_v <= c.nis_threshold)
+
+    @property
+    def m_r(self) -> float:
+        return self.state.m_r
+
+    @property
+    def m_v(self) -> float:
+        return self.state.m_v
+
+    @property
+    def t(self) -> float:
+        return self.state.t
+
+    @property
+    def n(self) -> int:
+        return self.state.n
+
+    def __repr__(self) -> str:
+        return (f"OnlineCalibrator(b_eq={self.b_eq:.4g} +- {self.sigma_b:.2g} m, gain="
+                f"{self.gain:.4g} +- {self.sigma_gain:.2g}, holds={self.holds}, t={self.t:g} s)")
+
+
+def run_online(calibrator: OnlineCalibrator, t, v_left, v_right, yaw_rate, v_x=None) -> dict:
+    """Feed a recorded stream to ``calibrator``, one update per sample after the first.
+
+    Parameters
+    ----------
+    t : array (T,), s, strictly increasing;  v_left, v_right : arrays (T,), m/s
+    yaw_rate : array (T,), rad/s (gyro, sign and bias corrected)
+    v_x : array (T,), m/s, optional (NaN where unknown)
+
+    Returns a dict of arrays (T-1,) after each update: ``t`` (s), ``b_eq``, ``sigma_b`` (m),
+    ``gain``, ``sigma_gain``, ``m_r``, ``m_v``, ``holds``.
+    """
+    t = np.asarray(t, dtype=float)
+    cols = [np.asarray(a, dtype=float) for a in (v_left, v_right, yaw_rate)]
+    vx = np.full(t.shape, np.nan) if v_x is None else np.asarray(v_x, dtype=float)
+    n = t.size - 1
+    out = {k: np.empty(n) for k in ("t", "b_eq", "sigma_b", "gain", "sigma_gain", "m_r",
+                                    "m_v")}
+    out["holds"] = np.empty(n, dtype=bool)
+    for i in range(n):
+        calibrator.update(cols[0][i + 1], cols[1][i + 1], cols[2][i + 1], t[i + 1] - t[i],
+                          vx[i + 1])
+        out["t"][i] = t[i + 1]
+        out["b_eq"][i] = calibrator.b_eq
+        out["sigma_b"][i] = calibrator.sigma_b
+        out["gain"][i] = calibrator.gain
+        out["sigma_gain"][i] = calibrator.sigma_gain
+        out["m_r"][i] = calibrator.m_r
+        out["m_v"][i] = calibrator.m_v
+        out["holds"][i] = calibrator.holds
+    return out
+
+
+def prior_from_fit(fit, *, inflate: float = 1.0, config: OnlineConfig | None = None
+                   ) -> OnlineConfig:
+    """An :class:`OnlineConfig` whose prior is a batch equivalent fit.
+
+    Parameters
+    ----------
+    fit : a FitResult of the ``equivalent`` model, or a fit JSON dict (``parameters``,
+        ``uncertainty``)
+    inflate : float (>= 1), factor on the fit's 1-sigma (a prior for another day)
+    config : the configuration to start from (default :data:`DEFAULT_ONLINE_CONFIG`)
+    """
+    params = fit["parameters"] if isinstance(fit, dict) else fit.parameters
+    unc = fit["uncertainty"] if isinstance(fit, dict) else fit.uncertainty
+    if "b_eq" not in params:
+        raise InputError("fit", "is not an equivalent fit (no b_eq)")
+    inflate = check_finite("inflate", inflate, positive=True)
+    b = check_finite("b_eq", params["b_eq"], positive=True)
+    sb = unc.get("b_eq") or 0.05 * b
+    g = params.get("forward_gain", 1.0)
+    sg = unc.get("forward_gain") or 0.05
+    base = DEFAULT_ONLINE_CONFIG if config is None else config
+    return base.replace(b_prior=b, b_prior_sigma=max(inflate * sb, 1e-3 * b), gain_prior=g,
+                        gain_prior_sigma=max(inflate * sg, 1e-3))
+
+
+def prior_from_robot(robot, *, speed: float = 0.5, sigma_rel: float = 0.15,
+                     config: OnlineConfig | None = None) -> OnlineConfig:
+    """An :class:`OnlineConfig` whose prior is the physics prediction of ``robot``.
+
+    The prior ``b_eq`` is the least-squares equivalent track of the robot's steady states
+    (eq. 3.2 over a sweep of curvatures at ``speed`` m/s, :func:`skidsteer.kinematic.
+    equivalent.equivalent_drive` of its map) with a relative 1-sigma ``sigma_rel`` (the
+    model's own error on real ground: chi of the DRIVE sets differs from the prediction
+    by 5-15 %); the forward gain prior is the map's, with the same relative sigma.
+    """
+    from ..model.robot import Robot
+    from .prediction import predict
+    from .windows import SteadyWindows
+
+    rob = Robot.load(robot)
+    speed = check_finite("speed", speed, positive=True)
+    sigma_rel = check_finite("sigma_rel", sigma_rel, positive=True)
+    ratio = np.linspace(-1.0, 1.0, 9)
+    ratio = ratio[np.abs(ratio) > 0.05]
+    vl = speed * (1 - ratio)
+    vr = speed * (1 + ratio)
+    w = SteadyWindows(vl, vr, 0 * vl, 0 * vl, 0 * vl)
+    p = predict(rob, w)
+    ok = p.converged & np.isfinite(p.yaw_rate)
+    if np.count_nonzero(ok) < 2:
+        raise InputError("robot", "steady state did not converge: no physics prior",
+                         rob.name)
+    d = (vr - vl)[ok]
+    k = float(d @ p.yaw_rate[ok] / (d @ d))
+    s = (vl + vr)[ok] / 2
+    g = float(s @ p.v_x[ok] / (s @ s))
+    if not k > 0 or not g > 0:
+        raise InputError("robot", "predicts no usable equivalent drive", rob.name)
+    base = DEFAULT_ONLINE_CONFIG if config is None else config
+    b = 1.0 / k
+    return base.replace(b_prior=b, b_prior_sigma=sigma_rel * b, gain_prior=g,
+                        gain_prior_sigma=sigma_rel * g)
