@@ -72,6 +72,28 @@ _FIT = ('{"model": "equivalent", "parameters": {"b_eq": 0.8, "forward_gain": 1.0
         '"uncertainty": {}, "rmse": {}, "robot": null, "data": {}, "track": 0.5}')
 
 
+def _gyro_log(scale: float = 1.0, jump: bool = False, gyro: bool = True) -> str:
+    """A time-series CSV of side speeds (m/s) and gyro z (rad/s): 20 s at 50 Hz, turning
+    with v_r - v_l = 0.4 m/s, yaw rate (v_r - v_l)/0.8 times ``scale`` (57.3: deg/s)."""
+    lines = ["t,v_left,v_right" + (",gyro_z" if gyro else "")]
+    for i in range(1000):
+        t = i * 0.02 - (5.0 if jump and i >= 500 else 0.0)
+        vl, vr = (0.3, 0.7) if (i // 100) % 2 else (0.7, 0.3)
+        row = f"{t:.4f},{vl},{vr}"
+        if gyro:
+            row += f",{scale * (vr - vl) / 0.8:.6f}"
+        lines.append(row)
+    return "\n".join(lines) + "\n"
+
+
+def _imu_file(time_scale: float) -> str:
+    lines = ["t,gyro_z"]
+    for i in range(2000):
+        t = i * 0.01
+        lines.append(f"{t * time_scale:.4f},{(0.5 if (i // 200) % 2 else -0.5):.3f}")
+    return "\n".join(lines) + "\n"
+
+
 CLI_CASES = [
     # --- robot files: missing, extra, misspelled, mistyped keys --------------------------
     _robot_case("missing-mass", "mass = 60.0\n", "", "mass: is missing"),
@@ -314,6 +336,29 @@ CLI_CASES = [
                                     "--controller-name", "a:b"), "ROS 2 node name"),
     Case("grid-not-representable", ("map", "--v1", "999.9999999999:1000:1e-13"),
          "the same double"),
+    # --- issue 20: gyro calibration and the protocol ---------------------------------------
+    Case("calibrate-no-gyro-no-pose", ("calibrate", "{tmp}/w.csv", "-o", "{tmp}/f.json"),
+         "has no yaw ground truth", {"w.csv": _gyro_log(gyro=False)}),
+    Case("calibrate-gyro-degrees", ("calibrate", "{tmp}/g.csv", "-o", "{tmp}/f.json"),
+         "more than 50 rad/s", {"g.csv": _gyro_log(scale=180.0)}),
+    Case("calibrate-gyro-degrees-ratio", ("calibrate", "{tmp}/g.csv", "--track", "0.55",
+                                          "-o", "{tmp}/f.json"),
+         "57.3 would be deg/s", {"g.csv": _gyro_log(scale=57.29578 * 0.55 / 0.8 * 1.2)}),
+    Case("calibrate-gyro-wrong-rate", ("calibrate", "{tmp}/w.csv", "--imu", "{tmp}/i.csv",
+                                       "-o", "{tmp}/f.json"),
+         "gyro stamps: span", {"w.csv": _gyro_log(gyro=False), "i.csv": _imu_file(10.0)}),
+    Case("calibrate-clock-jump", ("calibrate", "{tmp}/g.csv", "-o", "{tmp}/f.json"),
+         "clock jumps back", {"g.csv": _gyro_log(jump=True)}),
+    Case("calibrate-yaw-source-imu-no-gyro", ("calibrate", "warthog_asphalt", "--yaw-source",
+                                              "imu"), "has no gyro"),
+    Case("calibrate-distance", ("calibrate", "{tmp}/g.csv", "--distance", "-3"),
+         "--distance: must be > 0", {"g.csv": _gyro_log()}),
+    Case("protocol-beyond-limits", ("protocol", "--robot", "husky", "--v-max", "5",
+                                    "--csv", "{tmp}/p.csv"), "beyond the robot's limit"),
+    Case("protocol-duration", ("protocol", "--robot", "husky", "--duration", "5",
+                               "--csv", "{tmp}/p.csv"), "duration: must be between"),
+    Case("protocol-robot", ("protocol", "--robot", "nosuch", "--csv", "{tmp}/p.csv"),
+         "nosuch"),
 ]
 
 

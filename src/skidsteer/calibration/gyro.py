@@ -37,7 +37,7 @@ from ..base.errors import InputError, check_finite
 from .windows import STEADY_DEFAULTS, SteadyWindows, detect_steady_windows
 
 __all__ = ["GyroLog", "check_gyro_log", "sign_and_offset", "standstill_bias", "gyro_windows",
-           "window_gyro", "gyro_text", "DEG_PER_RAD", "MAX_GYRO_RATE",
+           "window_gyro", "gyro_text", "aligned_stream", "DEG_PER_RAD", "MAX_GYRO_RATE",
            "GYRO_DEFAULTS"]
 
 #: 180/pi: a gyro read in deg/s but taken for rad/s is this many times too large.
@@ -271,6 +271,41 @@ def _interval_means(t_edges: np.ndarray, t: np.ndarray, x: np.ndarray) -> np.nda
     return np.diff(c) / np.diff(t_edges)
 
 
+def aligned_stream(log: GyroLog, *, track: float | None = None, sign: int | None = None,
+                   offset: float | None = None, min_samples: int = 4):
+    """The gyro on the encoder time base: checked, sign and bias corrected, shifted by the
+    time offset and averaged over each encoder interval (the input of
+    :class:`~skidsteer.calibration.online.OnlineCalibrator` and of :func:`gyro_windows`).
+
+    Returns ``(t, v_left, v_right, yaw_rate, info)``: arrays (T',) in s, m/s, m/s, rad/s
+    at the encoder samples inside the gyro stream, and the dict of sign, offset and bias
+    (keys as in :func:`gyro_windows`).
+    """
+    check_gyro_log(log, track)
+    s_est, off_est, corr = sign_and_offset(log)
+    sgn = s_est if sign is None else (1 if sign >= 0 else -1)
+    off = off_est if offset is None else check_finite("offset", offset)
+    bias, bias_se, still_s = standstill_bias(log, off)
+    g = sgn * (log.gyro_z - bias)
+    tg = log.t_gyro - off
+    tw = log.t_wheel
+    inside = (tw > tg[0]) & (tw < tg[-1])
+    idx = np.flatnonzero(inside)
+    if idx.size < min_samples + 2:
+        raise InputError("gyro", "and wheel speeds overlap at too few encoder samples",
+                         int(idx.size))
+    t = tw[idx]
+    edges = np.concatenate([[t[0] - 0.5 * (t[1] - t[0])], 0.5 * (t[1:] + t[:-1]),
+                            [t[-1] + 0.5 * (t[-1] - t[-2])]])
+    edges = np.clip(edges, tg[0], tg[-1])
+    yaw = _interval_means(edges, tg, g)
+    info = {"sign": int(sgn), "sign_detected": int(s_est), "offset_s": float(off),
+            "offset_estimated_s": float(off_est), "correlation": corr,
+            "bias_rad_s": float(bias), "bias_sigma_rad_s": float(bias_se),
+            "standstill_s": float(still_s)}
+    return t, log.v_left[idx], log.v_right[idx], yaw, info
+
+
 def gyro_windows(log: GyroLog, *, track: float | None = None, distance: float | None = None,
                  sign: int | None = None, offset: float | None = None,
                  window: float = STEADY_DEFAULTS["window"],
@@ -299,30 +334,9 @@ def gyro_windows(log: GyroLog, *, track: float | None = None, distance: float | 
     ``distance_m`` and ``distance_gain``. Without a pose ``v_x`` is the gain times the mean
     side speed (no information: the equivalent fit returns that gain) and ``v_y`` is 0.
     """
-    check_gyro_log(log, track)
-    s_est, off_est, corr = sign_and_offset(log)
-    sgn = s_est if sign is None else (1 if sign >= 0 else -1)
-    off = off_est if offset is None else check_finite("offset", offset)
-    bias, bias_se, still_s = standstill_bias(log, off)
-    g = sgn * (log.gyro_z - bias)
-    tg = log.t_gyro - off
-    tw = log.t_wheel
-    inside = (tw > tg[0]) & (tw < tg[-1])
-    idx = np.flatnonzero(inside)
-    if idx.size < min_samples + 2:
-        raise InputError("gyro", "and wheel speeds overlap at too few encoder samples",
-                         int(idx.size))
-    t = tw[idx]
-    edges = np.concatenate([[t[0] - 0.5 * (t[1] - t[0])], 0.5 * (t[1:] + t[:-1]),
-                            [t[-1] + 0.5 * (t[-1] - t[-2])]])
-    edges = np.clip(edges, tg[0], tg[-1])
-    yaw = _interval_means(edges, tg, g)
-    vl, vr = log.v_left[idx], log.v_right[idx]
+    t, vl, vr, yaw, info = aligned_stream(log, track=track, sign=sign, offset=offset,
+                                          min_samples=min_samples)
     vm = 0.5 * (vl + vr)
-    info = {"sign": int(sgn), "sign_detected": int(s_est), "offset_s": float(off),
-            "offset_estimated_s": float(off_est), "correlation": corr,
-            "bias_rad_s": float(bias), "bias_sigma_rad_s": float(bias_se),
-            "standstill_s": float(still_s)}
     if log.t_pose is not None and log.v_x_pose is not None and log.t_pose.size >= 2:
         vx = np.interp(t, log.t_pose, log.v_x_pose)
         vy = np.interp(t, log.t_pose, log.v_y_pose) if log.v_y_pose is not None else 0 * t

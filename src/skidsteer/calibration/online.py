@@ -42,7 +42,7 @@ import numpy as np
 from ..base.errors import InputError, check_finite
 
 __all__ = ["OnlineConfig", "OnlineState", "OnlineCalibrator", "DEFAULT_ONLINE_CONFIG",
-           "prior_from_fit", "prior_from_robot", "run_online"]
+           "prior_from_fit", "prior_from_robot", "run_online", "residual_sigma"]
 
 
 @dataclass(frozen=True)
@@ -63,25 +63,29 @@ class OnlineConfig:
     tau : s (> 0), time constant of the monitor's exponential average
     nis_threshold : 1 (> 0), monitor level above which the calibration no longer holds
 
-    The defaults (:data:`DEFAULT_ONLINE_CONFIG`) were tuned on a 50-100 Hz stream of a
-    Husky-sized robot (tests/test_online.py): ``sigma_r`` 0.05 rad/s covers gyro noise
-    plus the equivalent model's own error at 1 s of averaging; ``q_k`` lets ``b_eq`` drift
-    by about 2 % a minute; ``tau`` 3 s and ``nis_threshold`` 4 flag a change of chi by a
-    third within a few seconds of turning, and stay below threshold on one terrain.
+    The defaults (:data:`DEFAULT_ONLINE_CONFIG`) were tuned on simulated 50 Hz protocol
+    runs of the Husky (dynamic model, gyro noise 0.02 rad/s at 100 Hz, encoder noise 0.01
+    m/s; tests/test_online.py): ``sigma_r`` 0.04 rad/s covers noise plus the transients
+    after each change of command; ``q_k`` 1e-6 1/(m^2 s) lets ``k`` drift by 0.008 1/m a
+    minute (about 1 % of a Husky's), slow enough that a terrain change shows in the
+    innovations before the filter follows it; ``tau`` 5 s averages the short transients
+    away; ``nis_threshold`` 4.5 is 1.25 times the largest monitor level in 10 minutes of
+    one terrain. For a slower stream or another robot set ``sigma_r`` near the RMS
+    yaw-rate residual of a batch fit at that rate (:func:`residual_sigma`).
     """
 
     b_prior: float = 0.8
     b_prior_sigma: float = 0.2
     gain_prior: float = 1.0
     gain_prior_sigma: float = 0.2
-    q_k: float = 1e-4
-    q_g: float = 1e-5
-    sigma_r: float = 0.05
+    q_k: float = 1e-6
+    q_g: float = 1e-6
+    sigma_r: float = 0.04
     sigma_v: float = 0.05
     dv_min: float = 0.05
     v_min: float = 0.05
-    tau: float = 3.0
-    nis_threshold: float = 4.0
+    tau: float = 5.0
+    nis_threshold: float = 4.5
 
     def __post_init__(self) -> None:
         for name in ("b_prior", "b_prior_sigma", "gain_prior", "gain_prior_sigma", "sigma_r",
@@ -271,6 +275,21 @@ def run_online(calibrator: OnlineCalibrator, t, v_left, v_right, yaw_rate, v_x=N
         out["m_v"][i] = calibrator.m_v
         out["holds"][i] = calibrator.holds
     return out
+
+
+def residual_sigma(v_left, v_right, yaw_rate, b_eq: float, *, dv_min: float | None = None
+                   ) -> float:
+    """RMS yaw-rate residual ``yaw_rate - (v_r - v_l)/b_eq`` (rad/s) over the samples
+    with ``|v_r - v_l| >= dv_min`` (m/s; default the default config's): a value for
+    ``sigma_r`` at the rate of the samples given (arrays (T,), m/s, rad/s)."""
+    vl, vr, y = (np.asarray(a, dtype=float) for a in (v_left, v_right, yaw_rate))
+    b = check_finite("b_eq", b_eq, positive=True)
+    dmin = DEFAULT_ONLINE_CONFIG.dv_min if dv_min is None else dv_min
+    d = vr - vl
+    m = np.abs(d) >= dmin
+    if np.count_nonzero(m) < 2:
+        raise InputError("v_left, v_right", "have fewer than 2 turning samples", int(m.sum()))
+    return float(np.sqrt(np.mean((y[m] - d[m] / b) ** 2)))
 
 
 def prior_from_fit(fit, *, inflate: float = 1.0, config: OnlineConfig | None = None

@@ -28,7 +28,7 @@ import numpy as np
 from ..base.errors import InputError, check_finite
 
 __all__ = ["Protocol", "make_protocol", "simulate_protocol", "write_recording_bag", "RECORD_HINT",
-           "PROTOCOL_DEFAULTS"]
+           "PROTOCOL_DEFAULTS", "PRESET_SPEED_LIMITS"]
 
 #: Defaults: step length s, total duration s, Twist rate Hz, standstill s, default speed
 #: limit m/s when the robot has no ``max_wheel_speed``.
@@ -40,6 +40,12 @@ RECORD_HINT = ("record while it plays: ros2 bag record /joint_states /imu/data /
                "one: it gives the forward gain); keep the robot on one terrain, in an open "
                "area of about 6 x 6 m times the speed limit; then: skidsteer calibrate "
                "<bag> --robot R")
+
+#: Vendor top speeds of the presets, m/s, used as the limit when the robot file has no
+#: ``max_wheel_speed``: Clearpath Husky A200 1.0 m/s, Jackal 2.0 m/s, Warthog 18 km/h
+#: (about 5 m/s; Clearpath product pages), Pioneer 3-AT 0.7 m/s (Adept MobileRobots
+#: datasheet). Other robots: 1 m/s unless the robot file says more.
+PRESET_SPEED_LIMITS = {"husky": 1.0, "jackal": 2.0, "warthog": 5.0, "pioneer3at": 0.7}
 
 # side-speed ratios (v_r - v_l)/(v_r + v_l)... as (v_l, v_r) directions on the unit square:
 # straight, gentle/medium/tight arcs, pivot on one side, spin; both turning directions.
@@ -162,7 +168,8 @@ def make_protocol(robot, *, duration: float = PROTOCOL_DEFAULTS["duration"],
     duration : float, s, about this long (whole steps; 30 s to 30 min)
     step : float, s, length of each constant command (>= 3; DRIVE: 6)
     v_max : float, m/s, largest side speed asked for; default the robot's
-        ``max_wheel_speed``, else 1 m/s. Beyond the robot's limit it is refused.
+        ``max_wheel_speed``, else the preset's vendor top speed
+        (:data:`PRESET_SPEED_LIMITS`), else 1 m/s; beyond that limit it is refused.
     rest : float, s, each standstill (start, middle, end)
     seed : int, order of the moving steps after the first sweep (reproducible)
     """
@@ -176,15 +183,20 @@ def make_protocol(robot, *, duration: float = PROTOCOL_DEFAULTS["duration"],
         raise InputError("step", "must be >= 3 s (a step needs time to settle)", step)
     if not 30.0 <= duration <= 1800.0:
         raise InputError("duration", "must be between 30 and 1800 s", duration)
+    from .provenance import preset_of
+
     limit = rob.max_wheel_speed
+    why = "max_wheel_speed"
+    if limit is None:
+        limit = PRESET_SPEED_LIMITS.get(preset_of(rob) or "", PROTOCOL_DEFAULTS["v_max"])
+        why = "the vendor top speed" if preset_of(rob) in PRESET_SPEED_LIMITS else \
+            "the default limit without max_wheel_speed in the robot file"
     if v_max is None:
-        v_max = limit if limit is not None else PROTOCOL_DEFAULTS["v_max"]
+        v_max = limit
     v_max = check_finite("v_max", v_max, positive=True)
-    if limit is not None and v_max > limit * (1 + 1e-9):
-        raise InputError("v_max", f"is beyond the robot's limit max_wheel_speed = {limit:g} m/s",
-                         v_max)
-    if v_max > 10.0:
-        raise InputError("v_max", "is beyond 10 m/s, no skid-steer robot's limit", v_max)
+    if v_max > limit * (1 + 1e-9):
+        raise InputError("v_max", f"is beyond the robot's limit ({why}: {limit:g} m/s)", v_max,
+                         hint="a protocol must stay within the robot's limits")
     b = rob.track
     n_rest = 3 if rest > 0 else 0
     n_move = int(round((duration - n_rest * rest) / step))

@@ -27,6 +27,7 @@ COMMANDS = {
     "equivalent": "skidsteer.cli.core:equivalent_cmd",
     "calibrate": "skidsteer.cli.calibrate:calibrate",
     "predict": "skidsteer.cli.predict:predict",
+    "protocol": "skidsteer.cli.protocol:protocol",
     "export": "skidsteer.cli.export:export",
     "report": "skidsteer.cli.report:report_cmd",
     "track": "skidsteer.cli.track:track",
