@@ -120,7 +120,20 @@ class CalibrationReport:
         gy = self.windows.info.get("gyro") if self.windows.info else None
         if gy:
             head["gyro"] = _clean(gy)
+        cov = self.covariance()
+        if cov is not None:
+            head["twist_covariance"] = _clean(cov.to_dict())
         return head
+
+    def covariance(self):
+        """:class:`~skidsteer.calibration.covariance.TwistCovariance` of the equivalent fit's
+        residuals (the model ``diff_drive_controller`` runs), or None without one."""
+        eq = self.fits.get("equivalent")
+        if eq is None or len(self.windows) < 4:
+            return None
+        from .covariance import twist_covariance
+
+        return twist_covariance(self.windows, eq)
 
     def to_dict(self, model: str | None = None) -> dict:
         """The JSON document of one fit (``model``), or of all fits (``model=None``)."""
@@ -196,6 +209,10 @@ class CalibrationReport:
         if self.adequacy is not None:
             lines.append("")
             lines.append(self.adequacy.text())
+        cov = self.covariance()
+        if cov is not None:
+            lines.append("")
+            lines.append(cov.text())
         if self.cv is not None:
             lines.append("")
             lines.append(self.cv.text())

@@ -65,7 +65,12 @@ def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **
     with progress_bar() as progress:
         ev = evaluate_fit(doc, windows, model=model, n_boot=n_boot, seed=seed,
                           progress=progress)
-    click.echo(json.dumps(ev.to_dict(), indent=2) if fmt == "json" else ev.text())
-    for line in ev.warnings:
+    # v_x, v_y and yaw judged against the fit's uncertainty, and its covariance's coverage
+    from ..calibration.departure import judge_departure
+
+    dep = judge_departure(*fit_document(doc, model), windows)
+    click.echo(json.dumps({**ev.to_dict(), "departure": dep.to_dict()}, indent=2)
+               if fmt == "json" else ev.text() + "\n" + dep.text())
+    for line in ev.warnings + dep.warnings:
         warn(line)
     return 0

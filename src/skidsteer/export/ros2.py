@@ -284,6 +284,7 @@ def _ros2_control(robot, fit, wheel_radius, left_wheels, right_wheels, controlle
         "open_loop": False,
         "enable_odom_tf": True,
     }
+    params.update(_covariance_keys(fit))
     doc: dict[str, Any] = {}
     if with_manager:
         doc["controller_manager"] = {"ros__parameters": {
@@ -291,6 +292,26 @@ def _ros2_control(robot, fit, wheel_radius, left_wheels, right_wheels, controlle
             controller_name: {"type": CONTROLLER_TYPE}}}
     doc[controller_name] = {"ros__parameters": params}
     return doc, m
+
+
+def _covariance_keys(fit) -> dict[str, list[float]]:
+    """``pose_covariance_diagonal`` and ``twist_covariance_diagonal`` from a fit document's
+    ``twist_covariance`` (:mod:`skidsteer.calibration.covariance`: the 1-sigma of the fit's
+    residuals per manoeuvre bin; SI units squared), or nothing (a robot, or an older fit)."""
+    if fit is None:
+        return {}
+    doc = read_fit_document(fit)
+    d = doc.get("twist_covariance")
+    if not isinstance(d, dict):
+        return {}
+    out = {}
+    for key in ("pose_covariance_diagonal", "twist_covariance_diagonal"):
+        v = d.get(key)
+        if not isinstance(v, list) or len(v) != 6:
+            raise InputError(f"twist_covariance.{key}", "must be a list of 6 variances", v)
+        vals = [check_finite(f"twist_covariance.{key}", x, nonnegative=True) for x in v]
+        out[key] = vals
+    return out
 
 
 def ros2_control_yaml(robot=None, fit=None, **options) -> str:
