@@ -8,8 +8,8 @@ windows three ways:
    ``z = (new - old) / sqrt(sigma_old^2 + sigma_new^2)``; a change beyond
    :data:`Z_MOVED` sigma *and* :data:`REL_MOVED` (5 %) says that quantity moved (the ice
    case: ``forward_gain`` 0.56 against 1.02, ``chi`` 2.14 against 1.55);
-2. **v_y**: the RMS of the new ``v_y`` residual against the fit's residual 1-sigma (its
-   twist covariance): beyond :data:`VY_RATIO` times means the robot side-slips as it did not;
+2. **v_y**: the robust 1-sigma (1.4826 MAD) of the new ``v_y`` residual against the fit's
+   residual 1-sigma (its twist covariance, robust too): beyond :data:`VY_RATIO` times means the robot side-slips as it did not;
 3. **coverage**: the fraction of new windows within the fit's 1-sigma twist covariance per
    channel (:func:`skidsteer.calibration.covariance.coverage`; 68 % expected).
 
@@ -67,7 +67,7 @@ class Departure:
                              f"({100 * c['relative']:+.1f} %)"
                              + ("  MOVED" if c["moved"] else ""))
             else:
-                lines.append(f"  {q:<14} residual RMS {c['rms']:.3g} m/s against the fit's "
+                lines.append(f"  {q:<14} residual 1-sigma {c['rms']:.3g} m/s against the fit's "
                              f"1-sigma {c['fit_sigma']:.3g} m/s" + ("  MOVED" if c["moved"]
                                                                     else ""))
         if self.coverage is not None:
@@ -133,12 +133,13 @@ def judge_departure(fit: dict, head: dict, windows: SteadyWindows) -> Departure:
         pred = model_twist(fit["model"], params, w.v_left, w.v_right, None) \
             if fit.get("model") != "dynamic" else None
         if pred is not None:
-            rms = float(np.sqrt(np.mean((w.v_y - pred.v_y) ** 2)))
+            # robust (1.4826 MAD), like the covariance it is compared with
+            rms = float(1.4826 * np.median(np.abs(w.v_y - pred.v_y)))
             moved = rms > VY_RATIO * cov.overall[1]
             changes["v_y"] = {"rms": rms, "fit_sigma": float(cov.overall[1]), "moved": moved}
             if moved:
                 warnings.append(f"the data depart from the fit beyond its uncertainty: v_y "
-                                f"moved (side slip RMS {rms:.3g} m/s against the fit's "
+                                f"moved (side slip 1-sigma {rms:.3g} m/s against the fit's "
                                 f"1-sigma {cov.overall[1]:.3g} m/s)")
     cvg = None
     if cov is not None and fit.get("model") != "dynamic" and len(w):

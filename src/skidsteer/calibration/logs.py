@@ -308,6 +308,10 @@ def _gyro_log(path, fmt, yaw_source, *, imu, imu_topic, wheel_radius, **bag):
     from .bags import bag_has, read_bag_gyro
 
     has_pose, has_gyro = bag_has(path, bag.get("odom_topic"), imu_topic)
+    if not has_pose and not has_gyro and yaw_source == "auto":
+        raise InputError("odom_topic", "no ground-truth (nav_msgs/Odometry or geometry_msgs/"
+                         "PoseStamped) topic in the bag, and no sensor_msgs/Imu gyro: no yaw "
+                         "ground truth", str(path))
     if _yaw_source(yaw_source, has_pose, has_gyro, str(path)) != "imu":
         return None
     return read_bag_gyro(path, wheel_radius=wheel_radius, imu_topic=imu_topic, **bag)

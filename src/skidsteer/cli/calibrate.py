@@ -93,6 +93,10 @@ def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, 
               help="Plain least squares instead of the robust fit.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               metavar="FIT.json", help="Write the fit (JSON, see doc/calibration.md).")
+@click.option("--robot-localization", "rl_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FILE.yaml", help="Write a robot_localization EKF snippet that fuses "
+                                        "the odometry twist and the gyro (covariance from "
+                                        "the equivalent fit's residuals).")
 @click.option("--plot", type=click.Path(dir_okay=False), default=None, metavar="FILE.png",
               help="Write predicted-against-measured scatter plots.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
@@ -104,8 +108,8 @@ def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, 
               help="Fit even data that fail the sanity checks (reversed joints, swapped "
                    "sides, a wrong wheel radius).")
 @log_options
-def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot, fmt, cv,
-              no_check, **log):
+def calibrate(data, robot, wheel_radius, track, model, free, plain, output, rl_path, plot, fmt,
+              cv, no_check, **log):
     """Fit the equivalent differential drive, ICR, linear and dynamic models to DATA.
 
     DATA is a log file (steady-window or time-series CSV, ROS 1 .bag, ROS 2 bag folder or
@@ -139,6 +143,7 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
         check_finite("--track", track, positive=True)
     check_output(output)
     check_output(plot)
+    check_output(rl_path)
     for name in ("window", "max_std", "max_std_yaw"):
         if log[name] is not None:
             check_finite("--" + name.replace("_", "-"), log[name], positive=True)
@@ -191,6 +196,12 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
     if output is not None:
         report.save(output, one)
         click.echo(f"wrote {output}", err=True)
+    if rl_path is not None:
+        from ..base.io import atomic_write
+        from ..calibration.covariance import robot_localization_yaml
+
+        atomic_write(rl_path, robot_localization_yaml(report.covariance()))
+        click.echo(f"wrote {rl_path}", err=True)
     if plot is not None:
         plot_calibration(report, plot)
         click.echo(f"wrote {plot}", err=True)
