@@ -377,7 +377,10 @@ def gyro_text(info: dict) -> list[str]:
                      f"the encoders; correlation {info.get('correlation', float('nan')):.3f})")
     elif "offset_note" in info:
         lines.append("gyro time offset: " + info["offset_note"])
-    if info.get("standstill_s", 0) > 0:
+    if info.get("standstill_windows", 0) > 0:
+        lines.append(f"gyro bias: {info['bias_rad_s']:+.5f} rad/s from "
+                     f"{info['standstill_windows']} windows at rest (removed)")
+    elif info.get("standstill_s", 0) > 0:
         lines.append(f"gyro bias: {info['bias_rad_s']:+.5f} +- "
                      f"{info['bias_sigma_rad_s']:.2g} rad/s from {info['standstill_s']:.1f} s "
                      "of standstill (removed)")
@@ -395,7 +398,7 @@ def gyro_text(info: dict) -> list[str]:
     return lines
 
 
-def window_gyro(v_left, v_right, gyro, *, still_speed: float = GYRO_DEFAULTS["still_speed"]
+def window_gyro(v_left, v_right, gyro, *, still_speed: float = 1e-3
                 ) -> tuple[np.ndarray, dict]:
     """Sign- and bias-corrected gyro rates of steady windows (window means, rad/s).
 
@@ -439,5 +442,5 @@ def window_gyro(v_left, v_right, gyro, *, still_speed: float = GYRO_DEFAULTS["st
     info = {"sign": sign, "sign_detected": sign, "offset_s": None,
             "offset_note": "not estimated from window means (steady windows do not see it)",
             "correlation": corr, "bias_rad_s": bias, "bias_sigma_rad_s": bias_se,
-            "standstill_s": float(np.count_nonzero(rest))}
+            "standstill_s": 0.0, "standstill_windows": int(np.count_nonzero(rest))}
     return sign * (g - bias), info
