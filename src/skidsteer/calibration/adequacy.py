@@ -9,8 +9,11 @@ refits the equivalent model (eq. 3.2, ``chi = b_eq / track``) in bins of
 - the **speed**, the faster side's ``max(|v_left|, |v_right|)``, in terciles;
 
 each with its block-sandwich standard error (:mod:`skidsteer.calibration.robust`). It warns
-when ``chi`` varies between bins by more than :data:`CHI_SPREAD` (10 %) of ``chi`` *and* by
-more than twice the standard error of the difference, or when the forward gain is below
+when ``chi`` varies between bins by more than :data:`CHI_SPREAD` (10 %) of ``chi``, by
+more than twice the standard error of the difference, *and* the constant ``chi`` predicts
+the yaw rate worse than the best regressor tried by more than :data:`RMSE_TOLERANCE` (5 %)
+of that regressor's RMSE (the threshold relative to the data's noise: chi per curvature
+bin, chi per speed bin, the other fitted models), or when the forward gain is below
 :data:`MIN_GAIN` (0.8): then a constant ``wheel_separation_multiplier`` is the wrong model,
 and the warning says what the data show and which fitted model does better.
 
@@ -36,7 +39,7 @@ from .fits import fit_equivalent
 from .windows import SteadyWindows
 
 __all__ = ["Adequacy", "adequacy", "curvature_ratio", "K_EDGES", "CHI_SPREAD", "MIN_GAIN",
-           "MIN_BIN"]
+           "MIN_BIN", "RMSE_TOLERANCE"]
 
 #: Edges of the curvature-ratio bins: spin, tight turns, arcs, nearly straight.
 K_EDGES = (0.0, 0.25, 1.0, 4.0, math.inf)
@@ -46,6 +49,10 @@ CHI_SPREAD = 0.10
 MIN_GAIN = 0.8
 #: Fewest windows in a bin (smaller bins are merged into their neighbour).
 MIN_BIN = 12
+#: The threshold relative to the data's noise: a variation of chi between bins is not a
+#: warning when the constant chi predicts the yaw rate within this fraction of the RMSE of
+#: the best regressor tried (chi per curvature bin, chi per speed bin, the other fits).
+RMSE_TOLERANCE = 0.05
 
 
 def curvature_ratio(w: SteadyWindows) -> np.ndarray:
@@ -92,6 +99,16 @@ class Adequacy:
         if self.adequate:
             sig = [f"{self.quantity} varies by {100 * v['relative']:.1f} % with the {k} "
                    f"({v['z']:.1f} sigma)" for k, v in self.spread.items() if v["z"] > 2.0]
+            rm = self.extra.get("yaw_rmse")
+            if sig and rm and rm["equivalent"] > 0 and any(
+                    v["relative"] > CHI_SPREAD for v in self.spread.values()):
+                return ("adequacy: " + ", ".join(sig) + f", but a constant {self.quantity} "
+                        f"predicts the yaw rate within "
+                        f"{100 * (rm['equivalent'] / rm['best'] - 1):.1f} % of the best "
+                        f"regressor's RMSE ({rm['best']:.3g} rad/s; tolerance "
+                        f"{100 * RMSE_TOLERANCE:.0f} %): the variation is within the data's "
+                        f"noise; forward gain {self.overall['forward_gain']:.3f}: a constant "
+                        "multiplier is adequate")
             if sig:
                 return ("adequacy: " + ", ".join(sig) + f", within the {100 * CHI_SPREAD:.0f} % "
                         f"tolerance; forward gain {self.overall['forward_gain']:.3f}: a "
@@ -109,8 +126,10 @@ class Adequacy:
                        "spread": self.spread, "model_form_sigma_b_eq": self.model_form_sigma,
                        "tau_b_eq": self.extra.get("tau_b_eq"),
                        "better_model": self.better_model,
+                       "yaw_rmse": self.extra.get("yaw_rmse"),
                        "thresholds": {"chi_spread": CHI_SPREAD, "min_forward_gain": MIN_GAIN,
-                                      "min_windows_per_bin": MIN_BIN}})
+                                      "min_windows_per_bin": MIN_BIN,
+                                      "rmse_tolerance": RMSE_TOLERANCE}})
 
     def text(self) -> str:
         q = self.quantity
@@ -236,7 +255,9 @@ def adequacy(windows: SteadyWindows, fit, track: float | None = None, *, fits=No
                          f"{lo['range'][1]:.2g}{unit}, {hi['value']:.3f} +- {hi['sigma']:.3f} at "
                          f"{hi['range'][0]:.2g}-{hi['range'][1]:.2g}{unit}; "
                          f"{big['z']:.1f} sigma)")
-    if shows:
+    rm = _regressor_rmse(w, fit, track, k, speed, fits)
+    noise_ok = rm["equivalent"] <= (1 + RMSE_TOLERANCE) * rm["best"]
+    if shows and not noise_ok:
         warnings.append("; ".join(shows) + ": a constant wheel_separation_multiplier is the "
                         "wrong model for these data")
     g = fit.parameters["forward_gain"]
@@ -252,7 +273,35 @@ def adequacy(windows: SteadyWindows, fit, track: float | None = None, *, fits=No
             "with a robot)"
     tau, sigma_mf = _model_form(cbins)
     return Adequacy(not warnings, warnings, key, overall, cbins, sbins, spread,
-                    sigma_mf, better, {"tau_b_eq": tau})
+                    sigma_mf, better, {"tau_b_eq": tau, "yaw_rmse": rm,
+                                       "within_noise": bool(noise_ok)})
+
+
+def _regressor_rmse(w, fit, track, k, speed, fits) -> dict:
+    """Yaw-rate RMSE (rad/s) of the constant equivalent fit and of the regressors it is
+    compared with: ``b_eq`` per curvature bin, per speed bin (each refitted by least squares
+    on its windows), and the other fitted models; ``best`` is the smallest."""
+    d = w.v_right - w.v_left
+    y = w.yaw_rate
+
+    def rmse(pred):
+        return float(np.sqrt(np.mean((y - pred) ** 2)))
+
+    out = {"equivalent": rmse(d / fit.parameters["b_eq"])}
+    q = np.quantile(speed, [0.0, 1 / 3, 2 / 3]).tolist() + [math.inf]
+    for label, values, edges in (("chi_per_curvature_bin", k, K_EDGES),
+                                 ("chi_per_speed_bin", speed, q)):
+        pred = d / fit.parameters["b_eq"]
+        for g in _bins(values, edges):
+            dd = d[g]
+            if dd @ dd > 0:
+                pred[g] = dd * (dd @ y[g]) / (dd @ dd)
+        out[label] = rmse(pred)
+    for m, f in (fits or {}).items():
+        if m != "equivalent" and np.isfinite(f.rmse.get("yaw_rate", math.nan)):
+            out[m] = float(f.rmse["yaw_rate"])
+    out["best"] = min(v for kk, v in out.items())
+    return out
 
 
 def _better_model(eq, fits, cv) -> str | None:
