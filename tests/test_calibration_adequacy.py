@@ -83,8 +83,10 @@ def test_report_json_and_one_warning_line(run_cli, tmp_path):
     d = rep.to_dict("equivalent")
     assert d["adequacy"]["adequate"] is False and d["adequacy"]["warnings"]
     parts = d["info"]["uncertainty_parts"]["b_eq"]
+    # issue 20: sampling (+) the larger of the drift term and half the model-form term
+    assert parts["added"] == max(parts["drift"], 0.5 * parts["model_form"])
     assert d["uncertainty"]["b_eq"] == pytest.approx(np.hypot(parts["sampling"],
-                                                             parts["model_form"]))
+                                                             parts["added"]))
     csv = tmp_path / "w.csv"
     w.to_csv(csv)
     status, out, err = run_cli("calibrate", csv, "--track", "0.5", "--format", "json")

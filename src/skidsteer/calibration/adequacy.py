@@ -39,7 +39,7 @@ from .fits import fit_equivalent
 from .windows import SteadyWindows
 
 __all__ = ["Adequacy", "adequacy", "curvature_ratio", "K_EDGES", "CHI_SPREAD", "MIN_GAIN",
-           "MIN_BIN", "RMSE_TOLERANCE"]
+           "MIN_BIN", "RMSE_TOLERANCE", "drift_sigma", "DRIFT_BLOCKS"]
 
 #: Edges of the curvature-ratio bins: spin, tight turns, arcs, nearly straight.
 K_EDGES = (0.0, 0.25, 1.0, 4.0, math.inf)
@@ -275,6 +275,33 @@ def adequacy(windows: SteadyWindows, fit, track: float | None = None, *, fits=No
     return Adequacy(not warnings, warnings, key, overall, cbins, sbins, spread,
                     sigma_mf, better, {"tau_b_eq": tau, "yaw_rmse": rm,
                                        "within_noise": bool(noise_ok)})
+
+
+#: Contiguous time blocks of :func:`drift_sigma`.
+DRIFT_BLOCKS = 6
+
+
+def drift_sigma(windows: SteadyWindows, key: str = "b_eq",
+                blocks: int = DRIFT_BLOCKS) -> float:
+    """The drift term of a pooled equivalent-fit parameter (``b_eq`` m or ``forward_gain``):
+    the DerSimonian-Laird random-effects inflation over ``blocks`` contiguous time blocks
+    of the windows (in recording order), ``1/sum 1/(s_g^2 + tau^2) - 1/sum 1/s_g^2``, as
+    for the model-form term but between stretches of the run instead of manoeuvres. It is
+    what two halves of one recording disagree by beyond their sampling errors (tyres warming,
+    battery, patches of ground); 0 without drift or with fewer than 2 blocks of
+    :data:`MIN_BIN` windows."""
+    n = len(windows)
+    g = min(blocks, n // MIN_BIN)
+    if g < 2:
+        return 0.0
+    bins = []
+    for idx in np.array_split(np.arange(n), g):
+        sub = windows.subset(idx)
+        if key == "b_eq" and np.max(np.abs(sub.v_right - sub.v_left)) < 1e-3:
+            continue
+        f = fit_equivalent(sub)
+        bins.append({"b_eq": f.parameters[key], "b_eq_sigma": f.uncertainty.get(key, math.inf)})
+    return _model_form(bins)[1] if len(bins) >= 2 else 0.0
 
 
 def _regressor_rmse(w, fit, track, k, speed, fits) -> dict:

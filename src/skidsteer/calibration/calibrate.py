@@ -22,7 +22,15 @@ from .fits import MODELS, _check_windows, _clean, fit_equivalent, fit_icr, fit_l
 from .prediction import Prediction, ideal_drive, predict
 from .windows import SteadyWindows
 
-__all__ = ["CalibrationReport", "calibrate", "read_fit", "MODELS"]
+__all__ = ["CalibrationReport", "calibrate", "read_fit", "MODELS", "MODEL_FORM_SHARE"]
+
+#: Share of the model-form term (adequacy's between-curvature-bin random effect) kept in
+#: b_eq's uncertainty as a floor under the drift term. The full term treats the four
+#: curvature bins as random draws and double-counts the manoeuvre mix the block sandwich
+#: already sees: with it, 71 % of half-vs-half differences of the real DRIVE sets fell
+#: within 1 sigma but with median |z| 0.49 (too wide), and 83 % on other real runs (issue
+#: 20); sampling + drift + half the model-form term gives 67 % with median |z| 0.73.
+MODEL_FORM_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -203,9 +211,10 @@ class CalibrationReport:
                     lines.append(f"  not fitted: {name}: {why}")
             parts = f.info.get("uncertainty_parts", {}).get("b_eq")
             if parts:
-                lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + model "
-                             f"form {parts['model_form']:.3g}^2) m (block sandwich; spread "
-                             "between manoeuvre bins)")
+                lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + "
+                             f"max(drift {parts['drift']:.3g}, model form "
+                             f"{parts['model_form']:.3g}/2)^2) m (block sandwich; spread "
+                             "between time blocks; between manoeuvre bins)")
         if self.adequacy is not None:
             lines.append("")
             lines.append(self.adequacy.text())
@@ -243,8 +252,11 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
 
     With an ``equivalent`` fit the report carries its adequacy check
     (:mod:`skidsteer.calibration.adequacy`), and ``b_eq``'s (and ``chi``'s) uncertainty
-    adds its model-form term ``sigma_mf`` to the sampling error (block sandwich):
-    ``sigma = sqrt(sigma_sampling^2 + sigma_mf^2)``, the parts in ``info["uncertainty_parts"]``.
+    adds to the sampling error (block sandwich) the larger of the drift term between time
+    blocks (:func:`~skidsteer.calibration.adequacy.drift_sigma`) and half the model-form
+    term ``sigma_mf`` (:data:`MODEL_FORM_SHARE`):
+    ``sigma = sqrt(sigma_sampling^2 + max(sigma_drift, sigma_mf/2)^2)``; the forward gain's
+    adds its drift term. The parts are in ``info["uncertainty_parts"]``.
     """
     import dataclasses
     import math
@@ -311,15 +323,27 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     if "equivalent" in fits:
         eq = fits["equivalent"]
         ade = check_adequacy(w, eq, b, fits=fits, cv=cvres)
+        from .adequacy import drift_sigma
+
         tau = ade.model_form_sigma
         unc = dict(eq.uncertainty)
+        parts = {}
         if "b_eq" in unc:
             samp = unc["b_eq"]
-            unc["b_eq"] = math.hypot(samp, tau)
+            drift = drift_sigma(w, "b_eq")
+            extra = max(drift, MODEL_FORM_SHARE * tau)
+            unc["b_eq"] = math.hypot(samp, extra)
             if "chi" in unc and b is not None:
                 unc["chi"] = unc["b_eq"] / b
-            info = {**eq.info, "uncertainty_parts": {"b_eq": {"sampling": samp,
-                                                              "model_form": tau}}}
+            parts["b_eq"] = {"sampling": samp, "model_form": tau, "drift": drift,
+                             "added": extra}
+        if "forward_gain" in unc:
+            samp = unc["forward_gain"]
+            drift = drift_sigma(w, "forward_gain")
+            unc["forward_gain"] = math.hypot(samp, drift)
+            parts["forward_gain"] = {"sampling": samp, "drift": drift, "added": drift}
+        if parts:
+            info = {**eq.info, "uncertainty_parts": parts}
             fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc, info=info)
     tick("adequacy")
     if no_twist and "equivalent" in fits:
