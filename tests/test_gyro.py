@@ -153,3 +153,20 @@ def test_distance_gives_the_forward_gain():
     assert abs(g - 0.9 * 20.0 * (1 - 1e-3) / 19.98) < 1e-9
     rep = calibrate(w, track=0.55, models=("equivalent",))
     assert rep.fits["equivalent"].parameters["forward_gain"] == pytest.approx(g)
+
+
+def test_pose_lag_behind_the_gyro_is_reported():
+    # a lidar that lags (issue 20: 0.18-0.65 s in the DRIVE runs): 0.4 s here
+    import dataclasses
+
+    from skidsteer.calibration.protocol import make_protocol, simulate_protocol
+
+    log = simulate_protocol("husky", make_protocol("husky", duration=60), seed=1)
+    tr = log.info["truth"]
+    tp = np.arange(0.0, tr["t"][-1], 0.1)                      # 10-Hz pose
+    lagged = dataclasses.replace(
+        log, t_pose=tp, v_x_pose=np.interp(tp - 0.4, tr["t"], tr["V_F"]),
+        v_y_pose=0 * tp, yaw_rate_pose=np.interp(tp - 0.4, tr["t"], tr["yaw_rate"]))
+    w = gyro_windows(lagged)
+    assert w.info["gyro"]["forward_gain"] == "pose"
+    assert abs(w.info["gyro"]["pose_lag_s"] - 0.4) < 0.03

@@ -167,12 +167,6 @@ def check_gyro_log(log: GyroLog, track: float | None = None, *,
                                  hint="the gyro must be in rad/s")
 
 
-def _grid(log: GyroLog, step: float):
-    a = max(log.t_wheel[0], log.t_gyro[0])
-    b = min(log.t_wheel[-1], log.t_gyro[-1])
-    return np.arange(a, b, step)
-
-
 def sign_and_offset(log: GyroLog, *, max_lag: float = GYRO_DEFAULTS["max_lag"],
                     step: float = GYRO_DEFAULTS["grid"]) -> tuple[int, float, float]:
     """The gyro's sign and its lag behind the encoders, from a cross-correlation.
@@ -189,12 +183,20 @@ def sign_and_offset(log: GyroLog, *, max_lag: float = GYRO_DEFAULTS["max_lag"],
     corr : float, the peak's absolute correlation (0..1; near 0: no turning, the sign is
         not determined)
     """
-    tg = _grid(log, step)
+    return _xcorr(log.t_wheel, log.v_right - log.v_left, log.t_gyro, log.gyro_z, max_lag,
+                  step)
+
+
+def _xcorr(ta, a_sig, tb, b_sig, max_lag, step) -> tuple[int, float, float]:
+    """Sign, lag (s: ``b`` lags ``a``) and |correlation| of the largest normalised
+    cross-correlation of two signals, each on its own stamps (see :func:`sign_and_offset`)."""
+    lo, hi = max(ta[0], tb[0]), min(ta[-1], tb[-1])
+    tg = np.arange(lo, hi, step)
     if tg.size < 20:
-        raise InputError("gyro", "overlaps the wheel speeds for too short a time to align",
+        raise InputError("gyro", "overlaps the other stream for too short a time to align",
                          float(tg.size * step))
-    dv = np.interp(tg, log.t_wheel, log.v_right - log.v_left)
-    g = np.interp(tg, log.t_gyro, log.gyro_z)
+    dv = np.interp(tg, ta, a_sig)
+    g = np.interp(tg, tb, b_sig)
     dv = dv - dv.mean()
     g = g - g.mean()
     n_lag = int(round(max_lag / step))
@@ -303,6 +305,12 @@ def aligned_stream(log: GyroLog, *, track: float | None = None, sign: int | None
             "offset_estimated_s": float(off_est), "correlation": corr,
             "bias_rad_s": float(bias), "bias_sigma_rad_s": float(bias_se),
             "standstill_s": float(still_s)}
+    if log.t_pose is not None and log.yaw_rate_pose is not None and log.t_pose.size >= 20:
+        # how far the pose (lidar, GNSS) lags the gyro: for aligning it, and to report
+        _, lag, c = _xcorr(tg, g, log.t_pose, log.yaw_rate_pose, GYRO_DEFAULTS["max_lag"],
+                           GYRO_DEFAULTS["grid"])
+        info["pose_lag_s"] = float(lag)
+        info["pose_correlation"] = float(c)
     return t, log.v_left[idx], log.v_right[idx], yaw, info
 
 
@@ -338,8 +346,11 @@ def gyro_windows(log: GyroLog, *, track: float | None = None, distance: float | 
                                           min_samples=min_samples)
     vm = 0.5 * (vl + vr)
     if log.t_pose is not None and log.v_x_pose is not None and log.t_pose.size >= 2:
-        vx = np.interp(t, log.t_pose, log.v_x_pose)
-        vy = np.interp(t, log.t_pose, log.v_y_pose) if log.v_y_pose is not None else 0 * t
+        # the pose on the encoders' clock: it lags the gyro by pose_lag_s, which lags the
+        # encoders by offset_s
+        tp = log.t_pose - info["offset_s"] - info.get("pose_lag_s", 0.0)
+        vx = np.interp(t, tp, log.v_x_pose)
+        vy = np.interp(t, tp, log.v_y_pose) if log.v_y_pose is not None else 0 * t
         info["forward_gain"] = "pose"
     elif distance is not None:
         dist = check_finite("distance", distance, positive=True)
@@ -377,6 +388,9 @@ def gyro_text(info: dict) -> list[str]:
                      f"the encoders; correlation {info.get('correlation', float('nan')):.3f})")
     elif "offset_note" in info:
         lines.append("gyro time offset: " + info["offset_note"])
+    if info.get("pose_lag_s") is not None:
+        lines.append(f"pose yaw rate lags the gyro by {info['pose_lag_s']:+.3f} s (correlation "
+                     f"{info['pose_correlation']:.3f})")
     if info.get("standstill_windows", 0) > 0:
         lines.append(f"gyro bias: {info['bias_rad_s']:+.5f} rad/s from "
                      f"{info['standstill_windows']} windows at rest (removed)")
