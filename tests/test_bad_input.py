@@ -338,7 +338,7 @@ CLI_CASES = [
          "the same double"),
     # --- issue 20: gyro calibration and the protocol ---------------------------------------
     Case("calibrate-no-gyro-no-pose", ("calibrate", "{tmp}/w.csv", "-o", "{tmp}/f.json"),
-         "has no yaw ground truth", {"w.csv": _gyro_log(gyro=False)}),
+         "no yaw ground truth", {"w.csv": _gyro_log(gyro=False)}),
     Case("calibrate-gyro-degrees", ("calibrate", "{tmp}/g.csv", "-o", "{tmp}/f.json"),
          "more than 50 rad/s", {"g.csv": _gyro_log(scale=180.0)}),
     Case("calibrate-gyro-degrees-ratio", ("calibrate", "{tmp}/g.csv", "--track", "0.55",

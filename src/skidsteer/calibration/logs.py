@@ -127,8 +127,9 @@ def _yaw_source(yaw_source: str, has_pose: bool, has_gyro: bool, where: str) -> 
             return "pose"
         if has_gyro:
             return "imu"
-        raise InputError(where, "has no yaw ground truth: neither a pose or body twist "
-                         "(v_x, v_y, yaw_rate or x, y, yaw) nor a gyro (gyro_z, yaw_rate_imu)")
+        raise InputError(where, "needs the columns of a body twist (v_x, v_y, yaw_rate), a "
+                         "pose (x, y, yaw) or a gyro (gyro_z or yaw_rate_imu, rad/s): no yaw "
+                         "ground truth")
     if yaw_source == "imu" and not has_gyro:
         raise InputError(where, "has no gyro (columns gyro_z or yaw_rate_imu, a sensor_msgs/Imu "
                          "topic, or --imu FILE) for yaw_source 'imu'")
