@@ -1,5 +1,5 @@
-"""1-sigma coverage of the equivalent fit's b_eq and forward gain on held-out halves of the
-real DRIVE sets (issue 20: 58-78 %): the difference of two disjoint halves' estimates over
+"""1-sigma coverage of the equivalent fit's b_eq and forward gain, and of every icr and
+linear parameter, on held-out halves of the real DRIVE sets (issue 20: 58-78 %): the difference of two disjoint halves' estimates over
 the combined sigma, ``z = (x_A - x_B) / sqrt(s_A^2 + s_B^2)``, should be within 1 in about
 68 % of the comparisons."""
 
@@ -20,19 +20,27 @@ SETS = [("warthog_asphalt_2024_8_7_11h30s30_steady.csv", 1.13642),
 
 
 def test_half_vs_half_coverage():
-    z = {"b_eq": [], "forward_gain": []}
+    z = {"b_eq": [], "forward_gain": [], "icr and linear": []}
     for name, track in SETS:
         for source in ("pose", "imu"):
             w = load_steady_csv(DATA / name, yaw_source=source).moving()
             i = np.arange(len(w))
+            models = ("equivalent", "icr", "linear") if source == "pose" else ("equivalent",)
             # three ways to halve a run: in time, and in alternating blocks of 20 and 50
             for mask in (i < len(w) // 2, (i // 20) % 2 == 0, (i // 50) % 2 == 0):
-                a, b = (calibrate(w.subset(m), track=track, models=("equivalent",))
-                        .fits["equivalent"] for m in (mask, ~mask))
+                ra, rb = (calibrate(w.subset(m), track=track, models=models)
+                          for m in (mask, ~mask))
+                a, b = ra.fits["equivalent"], rb.fits["equivalent"]
                 keys = ("b_eq", "forward_gain") if source == "pose" else ("b_eq",)
                 for k in keys:
                     z[k].append((a.parameters[k] - b.parameters[k]) /
                                 math.hypot(a.uncertainty[k], b.uncertainty[k]))
+                for m in models[1:]:          # every fitted (and derived) parameter
+                    fa, fb = ra.fits[m], rb.fits[m]
+                    for k in fa.uncertainty.keys() & fb.uncertainty.keys():
+                        z["icr and linear"].append(
+                            (fa.parameters[k] - fb.parameters[k]) /
+                            math.hypot(fa.uncertainty[k], fb.uncertainty[k]))
     for k, v in z.items():
         v = np.abs(np.array(v))
         assert 0.58 <= np.mean(v < 1) <= 0.78, (k, np.round(v, 2))

@@ -345,6 +345,9 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
         if parts:
             info = {**eq.info, "uncertainty_parts": parts}
             fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc, info=info)
+    for m in ("icr", "linear"):
+        if m in fits:
+            fits[m] = _with_drift(fits[m], w, b, robust)
     tick("adequacy")
     if no_twist and "equivalent" in fits:
         eq = fits["equivalent"]
@@ -358,6 +361,46 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
                              None if b is None else ideal_drive(w, b),
                              None if rob is None else predict(rob, w), fits, ade, cvres,
                              provenance(windows, wheel_radius=wheel_radius), sanity)
+
+
+def _with_drift(fit, w: SteadyWindows, track, robust: bool):
+    """``fit`` (icr or linear) with each uncertainty widened by its drift term: the
+    DerSimonian-Laird inflation between :data:`~skidsteer.calibration.adequacy.DRIFT_BLOCKS`
+    contiguous time blocks, refitted one by one (as
+    :func:`~skidsteer.calibration.adequacy.drift_sigma` for b_eq). Half-vs-half coverage of
+    the icr and linear parameters on the DRIVE sets was 53 % without it (median |z| 0.98)."""
+    import dataclasses
+    import math
+
+    import numpy as np
+
+    from .adequacy import DRIFT_BLOCKS, MIN_BIN, _model_form
+
+    n = len(w)
+    g = min(DRIFT_BLOCKS, n // MIN_BIN)
+    if g < 2 or not fit.success:
+        return fit
+    blocks = []
+    for idx in np.array_split(np.arange(n), g):
+        sub = w.subset(idx)
+        try:
+            blocks.append(fit_icr(sub, track, robust=robust) if fit.model == "icr"
+                          else fit_linear(sub, robust=robust))
+        except InputError:
+            continue
+    if len(blocks) < 2:
+        return fit
+    unc = dict(fit.uncertainty)
+    drift = {}
+    for k, se in fit.uncertainty.items():
+        pts = [{"b_eq": f.parameters[k], "b_eq_sigma": f.uncertainty.get(k, math.inf)}
+               for f in blocks if k in f.parameters and math.isfinite(f.parameters[k])]
+        d = _model_form(pts)[1] if len(pts) >= 2 else 0.0
+        drift[k] = d
+        unc[k] = math.hypot(se, d)
+    info = {**fit.info, "uncertainty_parts": {k: {"sampling": fit.uncertainty[k],
+                                                   "drift": drift[k]} for k in drift}}
+    return dataclasses.replace(fit, uncertainty=unc, info=info)
 
 
 def read_fit(path) -> dict:
