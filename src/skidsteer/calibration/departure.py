@@ -9,7 +9,8 @@ windows three ways:
    :data:`Z_MOVED` sigma *and* :data:`REL_MOVED` (5 %) says that quantity moved (the ice
    case: ``forward_gain`` 0.56 against 1.02, ``chi`` 2.14 against 1.55);
 2. **v_y**: the robust 1-sigma (1.4826 MAD) of the new ``v_y`` residual against the fit's
-   residual 1-sigma (its twist covariance, robust too): beyond :data:`VY_RATIO` times means the robot side-slips as it did not;
+   residual 1-sigma (its twist covariance, robust too): beyond :data:`VY_RATIO` times, the
+   robot side-slips as it did not;
 3. **coverage**: the fraction of new windows within the fit's 1-sigma twist covariance per
    channel (:func:`skidsteer.calibration.covariance.coverage`; 68 % expected).
 

@@ -225,8 +225,8 @@ def standstill_bias(log: GyroLog, offset: float = 0.0, *,
     """Gyro bias (rad/s) from the times both sides stand still.
 
     A standstill is a stretch of at least ``min_still`` s in which ``|v_l|`` and ``|v_r|``
-    (0.3-s moving averages) stay below ``speed`` (m/s), trimmed by ``margin`` s at both ends (the robot still
-    rocks after stopping). The gyro stamps are shifted by ``-offset`` first.
+    (0.3-s moving averages) stay below ``speed`` (m/s), trimmed by ``margin`` s at both
+    ends (the robot still rocks after stopping). The gyro stamps are shifted by ``-offset`` first.
 
     Returns ``(bias, sigma, seconds)``: the median rate (rad/s), its standard error (rad/s,
     from the MAD) and the standstill time used (s); ``(0, nan, 0)`` when there is none.
