@@ -1,7 +1,8 @@
 """1-sigma coverage of the equivalent fit's b_eq and forward gain, and of every icr and
 linear parameter, on held-out halves of the real DRIVE sets (issue 20: 58-78 %): the
-difference of two disjoint halves' estimates over the combined sigma, ``z = (x_A - x_B) / sqrt(s_A^2 + s_B^2)``, should be within 1 in about
-68 % of the comparisons."""
+difference of two disjoint halves' estimates over the combined sigma,
+``z = (x_A - x_B) / sqrt(s_A^2 + s_B^2)``, should be within 1 in about 68 % of the
+comparisons."""
 
 from __future__ import annotations
 
