@@ -15,7 +15,8 @@ Exports:
   m^2/s^2 and rad^2/s^2: the overall variance of each channel, since the controller has
   one constant; unobserved axes, and channels the log did not measure, 1e6) and
   ``pose_covariance_diagonal`` (``[x, y, z, roll, pitch, yaw]``: the twist variance
-  accumulated over 1 s, m^2 and rad^2, unobserved axes 1e6) via :meth:`TwistCovariance.ros2_diagonals`
+  accumulated over 1 s, m^2 and rad^2, unobserved axes 1e6) via
+  :meth:`TwistCovariance.ros2_diagonals`
   (:func:`skidsteer.export.ros2.ros2_control_params` writes them when the fit has one);
 - a ``robot_localization`` EKF snippet that fuses the odometry twist (``vx, vy, vyaw``) and
   the gyro (:func:`robot_localization_yaml`).
