@@ -22,7 +22,15 @@ from .fits import MODELS, _check_windows, _clean, fit_equivalent, fit_icr, fit_l
 from .prediction import Prediction, ideal_drive, predict
 from .windows import SteadyWindows
 
-__all__ = ["CalibrationReport", "calibrate", "read_fit", "MODELS"]
+__all__ = ["CalibrationReport", "calibrate", "read_fit", "MODELS", "MODEL_FORM_SHARE"]
+
+#: Share of the model-form term (adequacy's between-curvature-bin random effect) kept in
+#: b_eq's uncertainty as a floor under the drift term. The full term treats the four
+#: curvature bins as random draws and double-counts the manoeuvre mix the block sandwich
+#: already sees: with it, 71 % of half-vs-half differences of the real DRIVE sets fell
+#: within 1 sigma but with median |z| 0.49 (too wide), and 83 % on other real runs (issue
+#: 20); sampling + drift + half the model-form term gives 67 % with median |z| 0.73.
+MODEL_FORM_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -117,7 +125,23 @@ class CalibrationReport:
             head["adequacy"] = self.adequacy.to_dict()
         if self.cv is not None:
             head["cross_validation"] = self.cv.to_dict()
+        gy = self.windows.info.get("gyro") if self.windows.info else None
+        if gy:
+            head["gyro"] = _clean(gy)
+        cov = self.covariance()
+        if cov is not None:
+            head["twist_covariance"] = _clean(cov.to_dict())
         return head
+
+    def covariance(self):
+        """:class:`~skidsteer.calibration.covariance.TwistCovariance` of the equivalent fit's
+        residuals (the model ``diff_drive_controller`` runs), or None without one."""
+        eq = self.fits.get("equivalent")
+        if eq is None or len(self.windows) < 4:
+            return None
+        from .covariance import twist_covariance
+
+        return twist_covariance(self.windows, eq)
 
     def to_dict(self, model: str | None = None) -> dict:
         """The JSON document of one fit (``model``), or of all fits (``model=None``)."""
@@ -154,6 +178,12 @@ class CalibrationReport:
             if pb is not None:
                 lines.append(f"b_eq predicted from the dimensions: {pb:.4f} m "
                              f"(chi {pb / r.track:.4f} for track {r.track:g} m)")
+        gy = self.windows.info.get("gyro") if self.windows.info else None
+        if gy:
+            from .gyro import gyro_text
+
+            lines.append("yaw rate from the gyro (no lidar or mocap)")
+            lines += ["  " + ln for ln in gyro_text(gy)]
         lines.append("")
         lines.append("RMSE over the moving windows")
         lines.append(f"  {'model':<34} {'v_x [m/s]':>10} {'v_y [m/s]':>10} "
@@ -181,12 +211,17 @@ class CalibrationReport:
                     lines.append(f"  not fitted: {name}: {why}")
             parts = f.info.get("uncertainty_parts", {}).get("b_eq")
             if parts:
-                lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + model "
-                             f"form {parts['model_form']:.3g}^2) m (block sandwich; spread "
-                             "between manoeuvre bins)")
+                lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + "
+                             f"max(drift {parts['drift']:.3g}, model form "
+                             f"{parts['model_form']:.3g}/2)^2) m (block sandwich; spread "
+                             "between time blocks; between manoeuvre bins)")
         if self.adequacy is not None:
             lines.append("")
             lines.append(self.adequacy.text())
+        cov = self.covariance()
+        if cov is not None:
+            lines.append("")
+            lines.append(cov.text())
         if self.cv is not None:
             lines.append("")
             lines.append(self.cv.text())
@@ -217,8 +252,11 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
 
     With an ``equivalent`` fit the report carries its adequacy check
     (:mod:`skidsteer.calibration.adequacy`), and ``b_eq``'s (and ``chi``'s) uncertainty
-    adds its model-form term ``sigma_mf`` to the sampling error (block sandwich):
-    ``sigma = sqrt(sigma_sampling^2 + sigma_mf^2)``, the parts in ``info["uncertainty_parts"]``.
+    adds to the sampling error (block sandwich) the larger of the drift term between time
+    blocks (:func:`~skidsteer.calibration.adequacy.drift_sigma`) and half the model-form
+    term ``sigma_mf`` (:data:`MODEL_FORM_SHARE`):
+    ``sigma = sqrt(sigma_sampling^2 + max(sigma_drift, sigma_mf/2)^2)``; the forward gain's
+    adds its drift term. The parts are in ``info["uncertainty_parts"]``.
     """
     import dataclasses
     import math
@@ -228,6 +266,15 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     from .provenance import provenance
 
     rob = None if robot is None else Robot.load(robot)
+    gyro = (windows.info or {}).get("gyro") if isinstance(windows, SteadyWindows) else None
+    no_twist = gyro is not None and gyro.get("forward_gain") != "pose"
+    if no_twist:
+        # without a pose there is no v_x, v_y to fit: the icr, linear and dynamic models
+        # would fit the placeholders (v_x = gain * mean side speed, v_y = 0)
+        models = tuple(m for m in models if m == "equivalent")
+        if not models:
+            raise InputError("model", "must be 'equivalent' for a gyro log without a pose "
+                             "(the other models need v_x and v_y)")
     for m in models:
         if m not in MODELS:
             from ..base.errors import suggest
@@ -276,21 +323,84 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     if "equivalent" in fits:
         eq = fits["equivalent"]
         ade = check_adequacy(w, eq, b, fits=fits, cv=cvres)
+        from .adequacy import drift_sigma
+
         tau = ade.model_form_sigma
         unc = dict(eq.uncertainty)
+        parts = {}
         if "b_eq" in unc:
             samp = unc["b_eq"]
-            unc["b_eq"] = math.hypot(samp, tau)
+            drift = drift_sigma(w, "b_eq")
+            extra = max(drift, MODEL_FORM_SHARE * tau)
+            unc["b_eq"] = math.hypot(samp, extra)
             if "chi" in unc and b is not None:
                 unc["chi"] = unc["b_eq"] / b
-            info = {**eq.info, "uncertainty_parts": {"b_eq": {"sampling": samp,
-                                                              "model_form": tau}}}
+            parts["b_eq"] = {"sampling": samp, "model_form": tau, "drift": drift,
+                             "added": extra}
+        if "forward_gain" in unc:
+            samp = unc["forward_gain"]
+            drift = drift_sigma(w, "forward_gain")
+            unc["forward_gain"] = math.hypot(samp, drift)
+            parts["forward_gain"] = {"sampling": samp, "drift": drift, "added": drift}
+        if parts:
+            info = {**eq.info, "uncertainty_parts": parts}
             fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc, info=info)
+    for m in ("icr", "linear"):
+        if m in fits:
+            fits[m] = _with_drift(fits[m], w, b, robust)
     tick("adequacy")
+    if no_twist and "equivalent" in fits:
+        eq = fits["equivalent"]
+        g = float(gyro.get("distance_gain", 1.0))
+        params = {**eq.parameters, "forward_gain": g}
+        unc = {k: v for k, v in eq.uncertainty.items() if k != "forward_gain"}
+        fixed = {**eq.fixed, "forward_gain": g}
+        fits["equivalent"] = dataclasses.replace(eq, parameters=params, uncertainty=unc,
+                                                 fixed=fixed)
     return CalibrationReport(w, len(windows), rob, b,
                              None if b is None else ideal_drive(w, b),
                              None if rob is None else predict(rob, w), fits, ade, cvres,
                              provenance(windows, wheel_radius=wheel_radius), sanity)
+
+
+def _with_drift(fit, w: SteadyWindows, track, robust: bool):
+    """``fit`` (icr or linear) with each uncertainty widened by its drift term: the
+    DerSimonian-Laird inflation between :data:`~skidsteer.calibration.adequacy.DRIFT_BLOCKS`
+    contiguous time blocks, refitted one by one (as
+    :func:`~skidsteer.calibration.adequacy.drift_sigma` for b_eq). Half-vs-half coverage of
+    the icr and linear parameters on the DRIVE sets was 53 % without it (median |z| 0.98)."""
+    import dataclasses
+    import math
+
+    import numpy as np
+
+    from .adequacy import DRIFT_BLOCKS, MIN_BIN, _model_form
+
+    n = len(w)
+    g = min(DRIFT_BLOCKS, n // MIN_BIN)
+    if g < 2 or not fit.success:
+        return fit
+    blocks = []
+    for idx in np.array_split(np.arange(n), g):
+        sub = w.subset(idx)
+        try:
+            blocks.append(fit_icr(sub, track, robust=robust) if fit.model == "icr"
+                          else fit_linear(sub, robust=robust))
+        except InputError:
+            continue
+    if len(blocks) < 2:
+        return fit
+    unc = dict(fit.uncertainty)
+    drift = {}
+    for k, se in fit.uncertainty.items():
+        pts = [{"b_eq": f.parameters[k], "b_eq_sigma": f.uncertainty.get(k, math.inf)}
+               for f in blocks if k in f.parameters and math.isfinite(f.parameters[k])]
+        d = _model_form(pts)[1] if len(pts) >= 2 else 0.0
+        drift[k] = d
+        unc[k] = math.hypot(se, d)
+    info = {**fit.info, "uncertainty_parts": {k: {"sampling": fit.uncertainty[k],
+                                                   "drift": drift[k]} for k in drift}}
+    return dataclasses.replace(fit, uncertainty=unc, info=info)
 
 
 def read_fit(path) -> dict:
