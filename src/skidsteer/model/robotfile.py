@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..base.errors import InputError, check_finite, suggest
+from ..base.errors import InputError, check_finite, printable, suggest
 from .layout import Track, Wheel, check_layout, layout_points, with_default_points
 from .loads import equal_stiffness_loads
 from .tyres import TYRE_LAWS
@@ -273,6 +273,15 @@ def _toml_escape(text: str) -> str:
     import json
 
     return json.dumps(text, ensure_ascii=False)[1:-1].replace("\x7f", "\\u007f")
+
+
+def toml_comment(text: object) -> str:
+    """``text`` as one TOML comment line (``# ...``): every character a TOML comment may
+    not hold (newlines, control characters, DEL) and every one a terminal would act on is
+    written as a visible escape (:func:`skidsteer.base.errors.printable`), so a user
+    string (a file name, a link name) can neither end the comment and add a key nor drive
+    the terminal that shows the file."""
+    return "# " + printable(text)
 
 
 def _toml_value(v) -> str:

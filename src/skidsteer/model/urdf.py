@@ -18,8 +18,12 @@ What is read, all at the joints' zero positions:
 
 Friction and slip stiffness are not in a URDF: the importer writes the presets'
 assumptions (``mu0 = 0.61``, ``C = 83.33 N s/m per kg``, see :mod:`skidsteer.model.presets`)
-for you to replace with a calibration. xacro files are expanded with the ``xacro``
-package (pure Python, no ROS needed; ``$(find pkg)`` needs ROS and is refused).
+for you to replace with a calibration. xacro files are expanded by the confined expander
+of :mod:`skidsteer.model.xacro_safe`: xacro's macro engine, but no code of the file runs
+(``${...}`` is arithmetic over properties only), ``$(find PKG)`` resolves only through
+``packages`` (``--package PKG=DIR``), ``$(arg X)`` through ``args`` (``--arg X=VALUE``)
+and ``xacro:arg`` defaults, and no file outside the description's folder and those
+package folders is read (doc/urdf.md).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..base.errors import InputError, check_finite
+from ..base.errors import InputError, check_finite, printable
 
 __all__ = ["read_urdf", "robot_from_urdf", "UrdfModel"]
 
@@ -68,35 +72,63 @@ def _origin(elem, where):
     return xyz, _rot(rpy)
 
 
-def read_urdf(path) -> ET.Element:
-    """The ``<robot>`` element of a URDF, or of a xacro file expanded with ``xacro``."""
+#: Largest description read, bytes; most links and joints in one description.
+MAX_URDF_BYTES = 10_000_000
+MAX_URDF_ELEMENTS = 10_000
+#: Centre of gravity this far off the wheels' centreline (m) draws a warning.
+COG_OFFSET_WARN = 0.02
+
+
+def read_urdf(path, *, packages=None, args=None, messages=None) -> ET.Element:
+    """The ``<robot>`` element of a URDF, or of a xacro file expanded by the confined
+    expander :func:`skidsteer.model.xacro_safe.expand_xacro` (no code runs, no file
+    outside the description's folder and ``packages`` is read).
+
+    Parameters
+    ----------
+    packages : mapping package name -> folder, for ``$(find NAME)`` (``--package``)
+    args : mapping xacro argument name -> value (``--arg``)
+    messages : list, optional; xacro's warnings are appended to it (printable lines)
+    """
     p = Path(path)
     if not p.is_file():
         raise InputError(str(p), "is not a file")
+    if p.stat().st_size > MAX_URDF_BYTES:
+        raise InputError(str(p), f"is larger than {MAX_URDF_BYTES} bytes")
     if p.name.endswith(".xacro"):
-        text = p.read_text(encoding="utf-8", errors="replace")
-        if "$(find" in text:
-            raise InputError(str(p), "uses $(find ...), which needs a ROS workspace; "
-                             "expand it there (xacro FILE > robot.urdf) or include by "
-                             "relative path")
-        try:
-            import xacro
-        except ImportError:
-            raise InputError(str(p), "needs the xacro package (pip install xacro)") from None
-        try:
-            doc = xacro.process_file(str(p))
-        except Exception as exc:       # xacro raises its own errors and others
-            msg = " ".join(str(exc).split()) or type(exc).__name__
-            raise InputError(str(p), f"xacro could not expand it: {msg}") from None
-        root = ET.fromstring(doc.toxml())
+        from .xacro_safe import expand_xacro
+
+        text, notes = expand_xacro(p, packages=packages, args=args)
+        if messages is not None:
+            messages.extend(notes)
     else:
-        try:
-            root = ET.parse(p).getroot()
-        except ET.ParseError as exc:
-            raise InputError(str(p), f"is not valid XML: {exc}") from None
+        if packages or args:
+            raise InputError("--package" if packages else "--arg",
+                             "applies to xacro files only (the file is a URDF)")
+        text = p.read_text(encoding="utf-8", errors="replace")
+    if "<!DOCTYPE" in text or "<!ENTITY" in text:
+        raise InputError(str(p), "declares a DOCTYPE or entities, which a URDF does not "
+                         "need (refused: entities can expand without bound)")
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise InputError(str(p), f"is not valid XML: {exc}") from None
     if root.tag != "robot":
         raise InputError(str(p), "is not a URDF (its root element is not <robot>)", root.tag)
     return root
+
+
+def _number(text, where, *, nonnegative=False, positive=False, default=None):
+    """One finite number from an attribute (InputError naming ``where`` otherwise)."""
+    if text is None:
+        if default is None:
+            raise InputError(where, "is missing")
+        return default
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        raise InputError(where, "must be a number", text) from None
+    return check_finite(where, v, nonnegative=nonnegative, positive=positive)
 
 
 class UrdfModel:
@@ -105,44 +137,75 @@ class UrdfModel:
     def __init__(self, root: ET.Element, where: str = "urdf"):
         self.where = where
         self.name = root.get("name") or "robot"
-        self.links = {l.get("name"): l for l in root.findall("link")}
+        links, joints = root.findall("link"), root.findall("joint")
+        if len(links) + len(joints) > MAX_URDF_ELEMENTS:
+            raise InputError(f"{where}: link", f"and joints number more than "
+                             f"{MAX_URDF_ELEMENTS}", len(links) + len(joints))
+        self.links = {}
+        for l in links:
+            name = l.get("name")
+            if not name:
+                raise InputError(f"{where}: link", "has no name")
+            if name in self.links:
+                raise InputError(f"{where}: link {printable(name)}", "is defined twice "
+                                 "(link names must be unique)")
+            self.links[name] = l
         if not self.links:
             raise InputError(f"{where}: link", "is missing (the description has no <link>)")
         self.joints = {}
-        for j in root.findall("joint"):
+        for j in joints:
             name = j.get("name")
             parent, child = j.find("parent"), j.find("child")
+            if not name:
+                raise InputError(f"{where}: joint", "has no name")
+            if name in self.joints:
+                raise InputError(f"{where}: joint {printable(name)}", "is defined twice "
+                                 "(joint names must be unique)")
             if parent is None or child is None:
-                raise InputError(f"{where}: joint {name}", "needs <parent> and <child>")
+                raise InputError(f"{where}: joint {printable(name)}",
+                                 "needs <parent> and <child>")
+            for what, el in (("parent", parent), ("child", child)):
+                if el.get("link") not in self.links:
+                    raise InputError(f"{where}: joint {printable(name)}",
+                                     f"has an unknown {what} link", el.get("link"))
             xyz, rot = _origin(j, f"{where}: joint {name}")
             ax = j.find("axis")
             axis = np.array([1.0, 0, 0]) if ax is None else _floats(
                 ax.get("xyz", "1 0 0"), 3, f"{where}: joint {name} axis")
             self.joints[name] = dict(type=j.get("type"), parent=parent.get("link"),
                                      child=child.get("link"), xyz=xyz, rot=rot, axis=axis)
-        self.parent_joint = {j["child"]: n for n, j in self.joints.items()}
+        self.parent_joint = {}
+        for n, j in self.joints.items():
+            if j["child"] in self.parent_joint:
+                raise InputError(f"{where}: link {printable(j['child'])}", "is the child of "
+                                 "two joints", f"{self.parent_joint[j['child']]}, {n}")
+            self.parent_joint[j["child"]] = n
         self.pose = {}
         for link in self.links:
-            self._pose(link, set())
+            self._pose(link)
 
-    def _pose(self, link, seen):
-        if link in self.pose:
-            return self.pose[link]
-        if link in seen:
-            raise InputError(f"{self.where}: link {link}", "is in a loop of joints")
-        seen.add(link)
-        jn = self.parent_joint.get(link)
-        if jn is None:
-            pose = (np.zeros(3), np.eye(3))
-        else:
-            j = self.joints[jn]
-            if j["parent"] not in self.links:
-                raise InputError(f"{self.where}: joint {jn}", "has an unknown parent link",
-                                 j["parent"])
-            pp, pr = self._pose(j["parent"], seen)
-            pose = (pp + pr @ j["xyz"], pr @ j["rot"])
-        self.pose[link] = pose
-        return pose
+    def _pose(self, link):
+        """Pose of ``link`` from the root, walking its chain of joints without recursion
+        (a chain of thousands of links is fine; a loop is refused)."""
+        chain, seen = [], set()
+        cur = link
+        while cur not in self.pose:
+            if cur in seen:
+                raise InputError(f"{self.where}: link {printable(cur)}",
+                                 "is in a loop of joints")
+            seen.add(cur)
+            chain.append(cur)
+            jn = self.parent_joint.get(cur)
+            if jn is None:
+                self.pose[cur] = (np.zeros(3), np.eye(3))
+                chain.pop()
+                break
+            cur = self.joints[jn]["parent"]
+        for l in reversed(chain):
+            j = self.joints[self.parent_joint[l]]
+            pp, pr = self.pose[j["parent"]]
+            self.pose[l] = (pp + pr @ j["xyz"], pr @ j["rot"])
+        return self.pose[link]
 
     def in_frame(self, link, base):
         """Position (3,) and rotation (3, 3) of ``link`` in the frame of ``base``."""
@@ -162,14 +225,13 @@ class UrdfModel:
             m_el = inert.find("mass")
             if m_el is None:
                 raise InputError(where, "has no <mass>")
-            mass = check_finite(f"{where} mass", float(m_el.get("value", "nan")),
-                                nonnegative=True)
+            mass = _number(m_el.get("value"), f"{where} mass", nonnegative=True)
             xyz, rot = _origin(inert, where)
             i_el = inert.find("inertia")
             comp = {k: 0.0 for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
             if i_el is not None:
                 for k in comp:
-                    comp[k] = float(i_el.get(k, "0"))
+                    comp[k] = _number(i_el.get(k), f"{where} inertia {k}", default=0.0)
             tensor = np.array([[comp["ixx"], comp["ixy"], comp["ixz"]],
                                [comp["ixy"], comp["iyy"], comp["iyz"]],
                                [comp["ixz"], comp["iyz"], comp["izz"]]])
@@ -189,7 +251,8 @@ class UrdfModel:
                 for shape in ("cylinder", "sphere"):
                     s = g.find(shape)
                     if s is not None and s.get("radius") is not None:
-                        return float(s.get("radius"))
+                        return _number(s.get("radius"), f"{self.where}: link "
+                                       f"{printable(link)} {shape} radius", positive=True)
         return None
 
 
@@ -225,7 +288,8 @@ def _wheel_joints(model, base, left, right):
 
 
 def robot_from_urdf(path, *, base_link: str | None = None, left_joints=(), right_joints=(),
-                    wheel_radius: float | None = None, name: str | None = None):
+                    wheel_radius: float | None = None, name: str | None = None,
+                    packages=None, args=None):
     """A :class:`~skidsteer.model.robot.Robot` from a URDF or xacro file (module docstring).
 
     Parameters
@@ -236,17 +300,29 @@ def robot_from_urdf(path, *, base_link: str | None = None, left_joints=(), right
     left_joints, right_joints : sequences of joint names, optional (guessed if empty)
     wheel_radius : float, m, optional
         Needed when the wheels' geometry is a mesh; overrides the cylinders otherwise.
+    packages : mapping package name -> folder, optional
+        Resolves ``$(find NAME)`` of a xacro file (``--package NAME=DIR``).
+    args : mapping name -> value, optional
+        xacro arguments (``--arg NAME=VALUE``).
+
+    Warns (:class:`UserWarning`, one line each) with xacro's own warnings and when the
+    centre of gravity lies more than :data:`COG_OFFSET_WARN` off the wheels' centreline.
     """
+    import warnings
+
     from .robot import Robot
 
     where = str(path)
-    model = UrdfModel(read_urdf(path), where)
+    notes: list[str] = []
+    model = UrdfModel(read_urdf(path, packages=packages, args=args, messages=notes), where)
+    for note in notes:
+        warnings.warn(f"{where}: xacro: {note}", UserWarning, stacklevel=2)
     if base_link is None:
-        base_link = "base_link" if "base_link" in model.links else next(
-            l for l in model.links if l not in model.parent_joint)
+        roots = [l for l in model.links if l not in model.parent_joint]
+        base_link = "base_link" if "base_link" in model.links else roots[0]
     elif base_link not in model.links:
         raise InputError("--base-link", "names no link of the description", base_link,
-                         hint="links: " + ", ".join(sorted(model.links)))
+                         hint="links: " + ", ".join(sorted(model.links)[:20]))
     joints = _wheel_joints(model, base_link, tuple(left_joints), tuple(right_joints))
     inert = model.inertials(base_link)
     mass = sum(m for m, _c, _i in inert)
@@ -270,10 +346,21 @@ def robot_from_urdf(path, *, base_link: str | None = None, left_joints=(), right
                              "has no cylinder or sphere geometry (a mesh?)")
         if max(radii) - min(radii) > 1e-6 * max(radii):
             raise InputError("--wheel-radius", "is needed: the wheels' cylinders differ",
-                             sorted(set(radii)))
+                             sorted(set(radii))[:6])
         wheel_radius = radii[0]
     wheel_radius = check_finite("--wheel-radius", wheel_radius, positive=True)
     ground = min(zs) - wheel_radius
+    left_y = [w["y"] for w in wheels if w["side"] == "left"]
+    right_y = [w["y"] for w in wheels if w["side"] == "right"]
+    if left_y and right_y:
+        # wheels' y are measured from the COG: the centreline lies at their mid-side mean
+        off = (sum(left_y) / len(left_y) + sum(right_y) / len(right_y)) / 2
+        if abs(off) > COG_OFFSET_WARN:
+            side = "left" if off < 0 else "right"
+            warnings.warn(f"{where}: the centre of gravity lies {abs(off):.3f} m {side} of "
+                          "the wheels' centreline (the robot file keeps it: the "
+                          f"{side} wheels carry more load); check the <inertial> origins",
+                          UserWarning, stacklevel=2)
     order = np.lexsort(([-w["y"] for w in wheels], [-w["x"] for w in wheels]))
     wheels = [wheels[i] for i in order]
     names = [joints[i] for i in order]
