@@ -568,3 +568,180 @@ def test_inverse_proven_infeasible_is_not_not_found(utar):
     inv = inverse_steady_state(utar, [5.0, 0.1], [3.0, 0.2])
     assert inv.infeasible.tolist() == [True, False]
     assert "1 proven infeasible" in inv.message and "not solved" not in inv.message
+
+
+# ----- 11. a description is data: importing a xacro file runs none of its code (issue 21) --
+# Each hostile description has a control beside it that must import. A case is
+# (id, files {name: text}, extra kwargs, expected refusal regex or None for a control).
+_XH = '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="{name}">{body}</robot>'
+_WHEELS = "".join(
+    f'<link name="{n}"><collision><geometry><cylinder radius="0.1" length="0.05"/>'
+    f'</geometry></collision><inertial><mass value="1"/></inertial></link>'
+    f'<joint name="{n}_joint" type="continuous"><parent link="base_link"/>'
+    f'<child link="{n}"/><origin xyz="{x} {y} 0"/><axis xyz="0 1 0"/></joint>'
+    for n, x, y in (("fl_wheel", 0.2, 0.25), ("fr_wheel", 0.2, -0.25),
+                    ("rl_wheel", -0.2, 0.25), ("rr_wheel", -0.2, -0.25)))
+_BODY = ('<link name="base_link"><inertial><mass value="20"/><inertia izz="1"/></inertial>'
+         '</link>' + _WHEELS)
+#: The payload of issue 21, verbatim: xacro's own eval runs it (touch PWNED).
+PWN = ("${[[c for c in y.__class__.__base__.__subclasses__() if c.__name__=='_wrap_close']"
+       "[0].__init__.__globals__['system']('touch PWNED') for y in [()]][0]}")
+
+
+def _xacro(name="r", body=_BODY, head=""):
+    return _XH.format(name=name, body=head + body)
+
+
+XACRO_CASES = [
+    ("exec-payload", {"r.urdf.xacro": _xacro(name=PWN)}, {}, r"which the importer does not "
+     r"run.*xacro FILE > robot\.urdf"),
+    ("exec-control", {"r.urdf.xacro": _xacro(name="r${1+2}")}, {}, None),
+    ("dunder-import", {"r.urdf.xacro": _xacro(name="${__import__('os').getcwd()}")}, {},
+     "does not run"),
+    ("python-namespace", {"r.urdf.xacro": _xacro(name="${python.str(1)}")}, {},
+     "does not run"),
+    ("lambda", {"r.urdf.xacro": _xacro(name="${(lambda: 1)()}")}, {}, "does not run"),
+    ("math-control", {"r.urdf.xacro": _xacro(
+        name="r${int(round(degrees(pi) + math.sqrt(4) + radians(0)))}")}, {}, None),
+    ("huge-power", {"r.urdf.xacro": _xacro(name="${10**10**10}")}, {}, "exponent beyond"),
+    ("power-control", {"r.urdf.xacro": _xacro(name="r${2**10}")}, {}, None),
+    ("load-yaml", {"r.urdf.xacro": _xacro(name="${xacro.load_yaml('secret.txt')}"),
+                   "secret.txt": "TOKEN-CONTENT"}, {}, "does not run"),
+    ("yaml-control", {"r.urdf.xacro": _xacro(
+        head='<xacro:property name="n" value="robot"/><link name="${n}_extra"/>')}, {},
+     None),
+    ("env", {"r.urdf.xacro": _xacro(name="$(env SKIDSTEER_TEST_TOKEN)")}, {},
+     r"substitution \$\(env SKIDSTEER_TEST_TOKEN\) is not run"),
+    ("optenv-control", {"r.urdf.xacro": _xacro(name="$(optenv SKIDSTEER_TEST_TOKEN dflt)")},
+     {}, None),
+    ("eval-substitution", {"r.urdf.xacro": _xacro(name="$(eval 1+1)")}, {}, "is not run"),
+    ("message-esc", {"r.urdf.xacro": _xacro(name="${xacro.message('\\x1b[2J')}")}, {},
+     "does not run"),
+    ("include-outside", {"d/r.urdf.xacro": _xacro(
+        body='<xacro:include filename="../outside.xacro"/>' + _BODY),
+        "outside.xacro": _xacro(body="")}, {}, "reads outside the description's folder"),
+    ("include-absolute", {"r.urdf.xacro": _xacro(
+        body='<xacro:include filename="/etc/hostname"/>' + _BODY)}, {},
+     "reads outside the description's folder"),
+    ("include-control", {"d/r.urdf.xacro": _xacro(
+        body='<xacro:include filename="inside.xacro"/><xacro:part/>' + _BODY),
+        "d/inside.xacro": _xacro(body='<xacro:macro name="part"><link name="x"/>'
+                                      '</xacro:macro>')}, {}, None),
+    ("find-missing", {"r.urdf.xacro": _xacro(
+        body='<xacro:include filename="$(find pkg)/x.xacro"/>' + _BODY)}, {},
+     r"\$\(find pkg\) needs the package's folder: pass --package pkg=DIR"),
+    ("find-in-included-file", {"r.urdf.xacro": _xacro(
+        body='<xacro:include filename="inc.xacro"/>' + _BODY),
+        "inc.xacro": _xacro(body='<xacro:include filename="$(find other)/x.xacro"/>')}, {},
+     r"pass --package other=DIR"),
+    ("find-in-false-if-control", {"r.urdf.xacro": _xacro(
+        body='<xacro:if value="false"><xacro:include filename="$(find pkg)/x.xacro"/>'
+             '</xacro:if>' + _BODY)}, {}, None),
+    ("find-package-control", {"r.urdf.xacro": _xacro(
+        body='<xacro:include filename="$(find pkg)/x.xacro"/>' + _BODY),
+        "pkg/x.xacro": _xacro(body='<link name="extra"/>')}, {"packages": {"pkg": "pkg"}},
+     None),
+    ("arg-missing", {"r.urdf.xacro": _xacro(name="$(arg robot_name)")}, {},
+     r"\$\(arg robot_name\) has no value.*--arg robot_name=VALUE"),
+    ("arg-control", {"r.urdf.xacro": _xacro(name="$(arg robot_name)")},
+     {"args": {"robot_name": "given"}}, None),
+    ("macro-recursion", {"r.urdf.xacro": _xacro(
+        body='<xacro:macro name="m"><xacro:m/></xacro:macro><xacro:m/>' + _BODY)}, {},
+     "too deep"),
+    ("string-doubling", {"r.urdf.xacro": _xacro(head="".join(
+        f'<xacro:property name="s{i + 1}" value="${{s{i} + s{i}}}"/>' for i in range(20))
+        .replace("${s0 + s0}", "xxxxxxxxxx") + '<link name="${s20}"/>')}, {},
+     "longer than 100000 characters"),
+    ("macro-twice-control", {"r.urdf.xacro": _xacro(
+        body='<xacro:macro name="m" params="n"><link name="${n}"/></xacro:macro>'
+             '<xacro:m n="a"/><xacro:m n="b"/>' + _BODY)}, {}, None),
+    ("doctype-entities", {"r.urdf.xacro": '<!DOCTYPE r [<!ENTITY a "aaaa">]>' + _xacro()},
+     {}, "DOCTYPE"),
+]
+
+
+def _write(tmp_path, files):
+    for name, text in files.items():
+        p = tmp_path / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text, encoding="utf-8")
+    main = next(n for n in files if n.endswith("r.urdf.xacro"))
+    return tmp_path / main
+
+
+@pytest.mark.parametrize("cid, files, kw, match", XACRO_CASES,
+                         ids=[c[0] for c in XACRO_CASES])
+def test_xacro_runs_no_code_and_reads_nothing_outside(cid, files, kw, match, tmp_path,
+                                                      monkeypatch):
+    from skidsteer.model.urdf import robot_from_urdf
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("SKIDSTEER_TEST_TOKEN", "ENV-SECRET")
+    path = _write(tmp_path, files)
+    if "packages" in kw:
+        kw = dict(kw, packages={k: tmp_path / v for k, v in kw["packages"].items()})
+    if match is None:
+        rob = robot_from_urdf(path, **kw)
+        assert len(rob.wheels) == 4 and rob.mass == pytest.approx(24.0, abs=1e-12)
+        text = rob.to_toml() + rob.name
+        assert "ENV-SECRET" not in text and "TOKEN-CONTENT" not in text
+        if cid == "exec-control":
+            assert rob.name == "r3"
+        if cid == "math-control":      # 180 + 2 + 0 (degrees(pi) = 180)
+            assert rob.name == "r182"
+        if cid == "optenv-control":    # the default: the environment is never read
+            assert rob.name == "dflt"
+        if cid == "arg-control":
+            assert rob.name == "given"
+    else:
+        with pytest.raises(InputError, match=match) as exc:
+            robot_from_urdf(path, **kw)
+        text = str(exc.value)
+        assert "\n" not in text and "\x1b" not in text
+        assert "ENV-SECRET" not in text and "TOKEN-CONTENT" not in text
+    assert not (tmp_path / "PWNED").exists()
+
+
+def test_xacro_exec_payload_cli_creates_no_file(tmp_path):
+    """The payload of issue 21 through the real command, in a subprocess: exit 2, one
+    line, and no file PWNED in the working folder."""
+    (tmp_path / "r.urdf.xacro").write_text(_xacro(name=PWN))
+    status, out, err = _cli("robot", "from-urdf", "r.urdf.xacro", "-o", "out.toml",
+                            cwd=tmp_path)
+    assert status == 2 and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "PWNED").exists() and not (tmp_path / "out.toml").exists()
+
+
+def test_xacro_warnings_are_one_printable_line_each(tmp_path, run_cli):
+    """xacro's warning (an unknown attribute) becomes one 'skidsteer: warning:' line, not
+    xacro's three lines (message, 'when processing file', location)."""
+    p = tmp_path / "r.urdf.xacro"
+    p.write_text(_xacro(head='<xacro:property name="n" value="1" bogus="2"/>'))
+    status, out, err = run_cli("robot", "from-urdf", p)
+    assert status == 0, err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("skidsteer: warning: "), err
+    assert "unknown attribute" in lines[0] and "bogus" in lines[0]
+
+
+@pytest.mark.parametrize("where", ["link", "file"])
+def test_names_in_the_source_comment_add_no_key(where, tmp_path, run_cli):
+    """A root link named 'body\\nmax_wheel_speed = 0.0001\\n#' (or a file name with a
+    newline) reaches the '# imported from ...' comment escaped: no key is added."""
+    evil = "body\nmax_wheel_speed = 0.0001\n#"
+    body = _BODY.replace("base_link", "body&#10;max_wheel_speed = 0.0001&#10;#") \
+        if where == "link" else _BODY
+    name = "r.urdf" if where == "link" else "r\nmax_wheel_speed = 0.0001\n#.urdf"
+    p = tmp_path / name
+    p.write_text(_XH.format(name="r", body=body))
+    out = tmp_path / "out.toml"
+    status, _o, err = run_cli("robot", "from-urdf", p, "-o", out)
+    assert status == 0, err
+    from skidsteer import Robot
+
+    rob = Robot.from_toml(out)
+    assert rob.max_wheel_speed is None and len(rob.wheels) == 4
+    text = out.read_text()
+    assert "\nmax_wheel_speed" not in text
+    shown = evil if where == "link" else "r" + evil[4:] + ".urdf"
+    assert shown.replace("\n", "\\n") in text.splitlines()[0]
