@@ -74,7 +74,7 @@ def _origin(elem, where):
 
 #: Largest description read, bytes; most links and joints in one description.
 MAX_URDF_BYTES = 10_000_000
-MAX_URDF_ELEMENTS = 10_000
+MAX_URDF_ELEMENTS = 20_000
 #: Centre of gravity this far off the wheels' centreline (m) draws a warning.
 COG_OFFSET_WARN = 0.02
 
@@ -139,8 +139,8 @@ class UrdfModel:
         self.name = root.get("name") or "robot"
         links, joints = root.findall("link"), root.findall("joint")
         if len(links) + len(joints) > MAX_URDF_ELEMENTS:
-            raise InputError(f"{where}: link", f"and joints number more than "
-                             f"{MAX_URDF_ELEMENTS}", len(links) + len(joints))
+            raise InputError(where, f"has more than {MAX_URDF_ELEMENTS} links and joints",
+                             len(links) + len(joints))
         self.links = {}
         for l in links:
             name = l.get("name")
