@@ -202,3 +202,123 @@ def test_linear_time_constant_sums_the_contact_stiffnesses():
     assert utar.linear_time_constant() == 60.0 / (4 * 5000.0)
     assert bunker.linear_time_constant() == pytest.approx(bunker.mass / (2 * bunker.slip_stiffness),
                                                           rel=1e-12)
+
+
+# ----- limits before work (issue 21): each hostile layout beside a control that builds ----
+_BASE = dict(name="r", mass=60.0, yaw_inertia=2.0, friction=0.61, slip_stiffness=5000.0)
+
+
+def _four(x=0.2, y=0.25, loads=None):
+    rows = [(x, y, "left"), (x, -y, "right"), (-x, y, "left"), (-x, -y, "right")]
+    return [dict(x=a, y=b, side=s, **({} if loads is None else {"load": loads[i]}))
+            for i, (a, b, s) in enumerate(rows)]
+
+
+def _tracks(y_left, y_right, x=0.3, **kw):
+    return [dict(side="left", x_front=x, x_rear=-x, y=y_left, **kw),
+            dict(side="right", x_front=x, x_rear=-x, y=y_right, **kw)]
+
+
+_W = 60.0 * 9.81
+
+
+def _row(n):
+    """n wheels in two rows 0.3 m either side, 0.011 m apart (just beyond the overlap
+    distance 0.01 m), centred on the COG."""
+    return [dict(x=0.011 * (i // 2 - (n // 2 - 1) / 2), y=0.3 if i % 2 == 0 else -0.3,
+                 side="left" if i % 2 == 0 else "right") for i in range(n)]
+
+
+LAYOUT_CASES = [
+    # (id, layout kwargs, refusal regex or None for a control)
+    ("wheel-x-1e308", {"wheels": _four(x=1e308)}, r"wheel\[0\]\.x: must be within \+-500 m"),
+    ("wheel-x-1e200", {"wheels": _four(x=1e200)}, r"wheel\[0\]\.x: must be within \+-500 m"),
+    ("wheels-10-km-apart", {"wheels": _four(x=5000.0)}, r"must be within \+-500 m"),
+    ("wheels-500-m-control", {"wheels": _four(x=499.0)}, None),
+    ("track-length-2e20", {"tracks": _tracks(0.3, -0.3, x=1e20)},
+     r"track\[0\]\.x_front: must be within \+-500 m"),
+    ("tracks-same-y", {"tracks": _tracks(0.0, 0.0)}, r"at least 0\.001 m apart"),
+    ("tracks-2e-5-apart", {"tracks": _tracks(1e-5, -1e-5)}, r"at least 0\.001 m apart"),
+    ("tracks-control", {"tracks": _tracks(0.3, -0.3)}, None),
+    # 2 tracks x 11 L / B = 2 x 11 x 600 m / 0.0012 m = 11,000,000 points
+    ("tracks-narrow-long", {"tracks": _tracks(0.0006, -0.0006, x=300.0)},
+     r"needs 11000000 contact points .* at most 10000"),
+    ("loads-5e-324", {"wheels": _four(loads=[5e-324, _W / 2, _W / 2, 5e-324])},
+     r"load: must be at least 1e-06 of the mean load"),
+    ("loads-control", {"wheels": _four(loads=[_W / 4] * 4)}, None),
+    ("wheels-8000", {"wheels": _row(8000)}, None),          # the overlap check is linear
+    ("wheels-12000", {"wheels": _row(12000)}, r"12000 contact points; at most 10000"),
+    ("wheels-overlap", {"wheels": _four() + [dict(x=0.205, y=0.25, side="left")]},
+     r"wheel\[4\]: overlaps wheel\[0\]"),
+]
+
+
+@pytest.mark.parametrize("cid, layout, match", LAYOUT_CASES, ids=[c[0] for c in LAYOUT_CASES])
+def test_layout_limits_before_work(cid, layout, match):
+    if match is None:
+        r = Robot(**_BASE, **layout)
+        loads = r.wheel_loads()
+        # eq. of the loads: they carry the weight M g
+        assert loads.sum() == pytest.approx(_W, rel=1e-9) and np.all(loads > 0)
+        return
+    with pytest.raises(InputError, match=match):
+        Robot(**_BASE, **layout)
+
+
+def test_cog_outside_support_is_a_support_error():
+    """A distinct type (an InputError) that a fit catches for its trial steps."""
+    from skidsteer.base.errors import SupportError
+
+    with pytest.raises(SupportError, match="outside the contact points' support"):
+        Robot(**_BASE, wheels=[dict(x=x + 1.0, y=y, side=s) for x, y, s in
+                                ((0.2, 0.25, "left"), (0.2, -0.25, "right"),
+                                 (-0.2, 0.25, "left"), (-0.2, -0.25, "right"))])
+
+
+def test_dynamic_fit_treats_a_trial_outside_the_support_as_infeasible():
+    """The bunker preset's fit: a trial step at cog_position = 0.99 moves the COG off its
+    tracks' support; the model returns that trial as not converged (penalised) instead
+    of raising bad input (issue 21)."""
+    from skidsteer.calibration.dynamic import _DynamicModel
+    from skidsteer.calibration.windows import SteadyWindows
+
+    rob = Robot.preset("bunker")
+    v = np.array([0.2, -0.3, 0.4])
+    w = SteadyWindows(v, -v, 0 * v, 0 * v, v, source="three spins")
+    m = _DynamicModel(rob, w, ["cog_position"])
+    with pytest.raises(InputError):
+        rob.replace(cog_position=0.99)          # the robot itself: refused
+    _pred, ok = m.solve(m.to_theta([0.99])[None])
+    assert ok.shape == (1, 3) and not ok.any()
+    _pred, ok = m.solve(m.to_theta([rob.cog_position])[None])
+    assert ok.all()                              # control: the preset's own p
+
+
+def test_free_lateral_parameters_of_an_anisotropic_robot_are_accepted(monkeypatch):
+    """doc/robots.md's example --free ...,friction_lateral,slip_stiffness_lateral: accepted
+    for an anisotropic robot whose lateral values are unset (they start at friction and
+    slip_stiffness); refused for the paper's coulomb law. The fit itself is stopped where
+    it would start (its model is built), to keep this test fast."""
+    import skidsteer.calibration.dynamic as dyn
+    from skidsteer.calibration.windows import SteadyWindows
+
+    class Started(Exception):
+        pass
+
+    def start(robot, w, names):
+        raise Started(robot, list(names))
+
+    monkeypatch.setattr(dyn, "_DynamicModel", start)
+    v = np.array([0.2, -0.3, 0.4, -0.5, 0.6, -0.7])
+    w = SteadyWindows(v, -v, 0 * v, 0 * v, 0 * v, source="six spins")
+    free = ("wheelbase", "cog_position", "friction", "friction_lateral",
+            "slip_stiffness_lateral")
+    aniso = Robot.preset("husky").replace(tyre_law="anisotropic")
+    with pytest.raises(Started) as exc:
+        dyn.fit_dynamic(w, aniso, free=free)
+    rob, names = exc.value.args
+    assert names == list(free)
+    assert rob.friction_lateral == aniso.friction                  # doc/robots.md default
+    assert rob.slip_stiffness_lateral == aniso.slip_stiffness
+    with pytest.raises(InputError, match="the robot's tyre_law is 'coulomb'"):
+        dyn.fit_dynamic(w, Robot.preset("husky"), free=free)

@@ -79,7 +79,8 @@ def test_real_husky_imports_as_it_is():
     assert h.mass == pytest.approx(r.mass, abs=0.005)
     # the same robot as the fixture, except the wheels' own izz (0.02467 kg m^2 each),
     # which the fixture leaves out
-    fixture = robot_from_urdf(DATA / "husky.urdf.xacro")
+    with pytest.warns(UserWarning, match="centreline"):
+        fixture = robot_from_urdf(DATA / "husky.urdf.xacro")
     assert r.yaw_inertia == pytest.approx(fixture.yaw_inertia + 4 * 0.02467, abs=1e-9)
     np.testing.assert_allclose(r.contact_positions(), fixture.contact_positions(),
                                atol=1e-12)

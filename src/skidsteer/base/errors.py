@@ -13,7 +13,8 @@ from collections.abc import Iterable
 
 __all__ = ["SkidsteerError", "InputError", "SolverError", "check_finite", "check_int",
            "check_range", "check_speeds", "check_speed_pair", "check_body_state", "printable",
-           "suggest", "MAX_SPEED", "MAX_YAW_RATE", "MAX_POSITION"]
+           "suggest", "MAX_SPEED", "MAX_YAW_RATE", "MAX_POSITION", "MAX_TIME_SAMPLES",
+           "MAX_DRAWS", "MAX_SEED", "check_seed", "check_time_samples", "SupportError"]
 
 #: Largest side speed or body speed accepted anywhere, m/s. Ground robots move at a few
 #: m/s; beyond this the inputs are a typo (and squares of speeds near 1e150 overflow).
@@ -25,6 +26,16 @@ MAX_YAW_RATE = 1e4
 #: Largest position or heading accepted in a state given by the user (m, rad): beyond
 #: 1e9 the spacing of doubles exceeds a micrometre and a pose loses its meaning.
 MAX_POSITION = 1e9
+
+
+#: Most time samples one simulation or log holds (``duration / sample_dt``): 1e7 samples
+#: of a few states are a few hundred MB; beyond that a command would run out of memory.
+MAX_TIME_SAMPLES = 10_000_000
+#: Most random draws of a Monte-Carlo band (``--samples``); each draw is one solve.
+MAX_DRAWS = 100_000
+#: Largest seed accepted (numpy's generators take any non-negative integer; a seed is a
+#: label, and 2**63 - 1 keeps it one machine integer in files and C).
+MAX_SEED = 2 ** 63 - 1
 
 
 class SkidsteerError(Exception):
@@ -59,6 +70,12 @@ class InputError(SkidsteerError, ValueError):
         if hint:
             msg += f"; {hint}"
         super().__init__(msg)
+
+
+class SupportError(InputError):
+    """The centre of gravity lies outside the contact points' support (a load is not
+    positive). An :class:`InputError` for a robot the user gave; a fit that moves the
+    geometry catches this type to treat the trial step as infeasible instead."""
 
 
 def _short(value: object) -> str:
@@ -103,6 +120,27 @@ def check_finite(field: str, value: object, *, positive: bool = False,
     if nonnegative and not x >= 0:
         raise InputError(field, "must be >= 0", value)
     return x
+
+
+def check_seed(field: str, value: object) -> int:
+    """A random seed: a whole number in ``[0, MAX_SEED]`` (numpy refuses negative seeds
+    with its own error; this names the field and the rule instead)."""
+    return check_int(field, value, minimum=0, maximum=MAX_SEED)
+
+
+def check_time_samples(field: str, duration: object, sample_dt: object, *,
+                       max_samples: int = MAX_TIME_SAMPLES, dt_field: str = "sample_dt"
+                       ) -> float:
+    """Check ``duration`` (s, > 0) against the samples it asks for: ``duration /
+    sample_dt`` at most ``max_samples`` (default :data:`MAX_TIME_SAMPLES`), so the limit
+    is met before any array is made. Returns the duration."""
+    d = check_finite(field, duration, positive=True)
+    dt = check_finite(dt_field, sample_dt, positive=True)
+    if d / dt > max_samples:
+        raise InputError(field, f"asks for {d / dt:.3g} samples of {dt:g} s; at most "
+                         f"{max_samples:,} (a duration of at most {max_samples * dt:g} s "
+                         "at this sampling)", d)
+    return d
 
 
 def check_int(field: str, value: object, *, minimum: int | None = None,

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..base.errors import InputError
+from ..base.errors import InputError, SupportError
 from ..model.robot import Robot
 from .fits import DYN_FREE as _DYN_FREE
 from .fits import FitResult, _check_windows, _measured, _result
@@ -26,6 +26,8 @@ _DYN_UNITS = {"track": "m", "wheelbase": "m", "cog_position": "1", "friction": "
               "slip_stiffness_lateral": "N s/m"}
 #: Candidates that only the ``anisotropic`` tyre law has (doc/robots.md).
 _LATERAL = ("friction_lateral", "slip_stiffness_lateral")
+#: The value an unset lateral parameter takes (doc/robots.md: default friction, C).
+_LATERAL_DEFAULT = {"friction_lateral": "friction", "slip_stiffness_lateral": "slip_stiffness"}
 #: Parameters fitted by default.
 _DYN_DEFAULT_FREE = ("wheelbase", "cog_position", "friction")
 #: Why a candidate left out of ``free`` is held.
@@ -127,11 +129,21 @@ class _DynamicModel:
         from ..solve.steady import solve_steady_state
 
         nat = self.from_theta(theta)
-        robots = [self.robot.replace(**dict(zip(self.names, map(float, row)))) for row in nat]
+        robots, feasible = [], []
+        for row in nat:
+            try:
+                robots.append(self.robot.replace(**dict(zip(self.names, map(float, row)))))
+                feasible.append(True)
+            except SupportError:
+                # a trial step put the COG outside the contact points' support: that
+                # trial is infeasible (penalised like a failed point), not bad input
+                robots.append(self.robot)
+                feasible.append(False)
         fleet = Chassis.stack([r.chassis() for r in robots])
         st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None])
         pred = np.stack([st.V_F.T, st.V_S.T, st.yaw_rate.T], axis=1)    # (k, 3, N)
-        return pred, np.asarray(st.converged).T                          # (k, N)
+        ok = np.asarray(st.converged).T & np.asarray(feasible)[:, None]
+        return pred, ok                                                  # (k, N)
 
     def resid(self, theta):
         pred, ok = self.solve(theta)
@@ -178,19 +190,22 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     rob = Robot.load(robot)
     w = _check_windows(windows, 6)
     names = list(_DYN_DEFAULT_FREE if free is None else free)
+    if rob.tyre_law != "coulomb":   # a free lateral value unset: start at its default
+        rob = rob.replace(**{k: getattr(rob, _LATERAL_DEFAULT[k]) for k in _LATERAL
+                             if k in names and getattr(rob, k) is None})
     for k in names:
         if k not in _DYN_FREE:
             raise InputError("free", "is not a dynamic-model parameter the steady state can "
                              "identify", k, hint="choose from " + ", ".join(_DYN_FREE))
-        if k in _LATERAL and getattr(rob, k, None) is None:
-            raise InputError("free", f"{k} is a parameter of the 'anisotropic' tyre law only; "
-                             f"the robot's tyre_law is '{rob.tyre_law}' (set tyre_law = "
-                             "'anisotropic' in its robot file)", k)
+        if k in _LATERAL and rob.tyre_law == "coulomb":
+            raise InputError("free", f"{k} is a parameter of the 'anisotropic' and "
+                             "'janosi-hanamoto' tyre laws only; the robot's tyre_law is "
+                             "'coulomb' (set tyre_law = 'anisotropic' in its robot file)", k)
     if not names:
         raise InputError("free", "must name at least one parameter", names)
     reasons = dict(_DYN_NOT_IDENTIFIABLE)
     for k in _DYN_FREE:
-        if k in _LATERAL and getattr(rob, k, None) is None:
+        if k in _LATERAL and rob.tyre_law == "coulomb":
             reasons[k] = f"not a parameter of the robot's tyre law '{rob.tyre_law}'"
         elif k not in names:
             reasons[k] = _DYN_HELD.get(k, "held at the robot's value (not in free)")

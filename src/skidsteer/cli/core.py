@@ -179,13 +179,13 @@ def simulate_cmd(robot, v1, v2, duration, model, dt, output, plot):
 
     Writes the samples as CSV to -o FILE or standard output. With --plot and no -o, it
     prints a short summary instead of the samples."""
-    from ..base.errors import check_finite
+    from ..base.errors import check_finite, check_time_samples
     from ..kinematic.models import simulate_model
 
     check_finite("--v1", v1)
     check_finite("--v2", v2)
-    check_finite("--duration", duration, positive=True)
     check_finite("--dt", dt, positive=True)
+    check_time_samples("--duration", duration, dt, dt_field="--dt")
     check_output(output)
     check_output(plot)
     if plot is not None and not str(plot).lower().endswith(".png"):
@@ -295,8 +295,11 @@ def equivalent_cmd(robot, spin_speed, fmt, vary, distribution, samples, seed):
     --vary, their median and 90 % band when parameters are uncertain.
 
     JSON: every number in SI units, named in its "units" object ("1" for dimensionless)."""
+    from ..base.errors import MAX_DRAWS, check_int, check_seed
     from ..kinematic.equivalent import equivalent_drive
 
+    check_int("--samples", samples, minimum=10, maximum=MAX_DRAWS)
+    check_seed("--seed", seed)
     rob = load_robot(robot)
     if vary:
         from ..kinematic.bands import equivalent_band, parse_vary

@@ -45,7 +45,7 @@ def track(robot, path_spec, speed, radius, lookahead, feedback, wheel_speed_limi
     Prints RMS and maximum cross-track error, final pose error and odometry drift per
     metre travelled for each way. Exit status 1 if a run failed numerically.
     """
-    from ..base.errors import check_finite
+    from ..base.errors import check_finite, check_time_samples
 
     check_finite("--speed", speed, positive=True)
     check_finite("--radius", radius, positive=True)
@@ -53,8 +53,9 @@ def track(robot, path_spec, speed, radius, lookahead, feedback, wheel_speed_limi
     check_finite("--wheel-speed-limit", wheel_speed_limit, nonnegative=True)
     check_finite("--motor-lag", motor_lag, nonnegative=True)
     check_finite("--control-rate", control_rate, positive=True)
-    if duration is not None:
-        check_finite("--duration", duration, positive=True)
+    if duration is not None:       # one controller step a sample (at --control-rate)
+        check_time_samples("--duration", duration, 1.0 / control_rate,
+                           dt_field="--control-rate")
     check_output(plot)
     _check_png("--plot", plot)
     from ..control.tracking import track_path
@@ -97,9 +98,11 @@ def deadreckon(robot, duration, seed, v_max, fmt, output, plot):
     """Dead reckoning: pose error growth of each odometry model (ideal differential drive,
     constant multiplier, quasi-kinematic) against the dynamic model, under a seeded random
     sequence of side-speed commands held 1-4 s each. Reports the error at 10, 30, 60 s."""
-    from ..base.errors import check_finite
+    from ..base.errors import check_finite, check_seed, check_time_samples
+    from ..kinematic.odometry import DEADRECKON_MAX_SAMPLES
 
-    check_finite("--duration", duration, positive=True)
+    check_time_samples("--duration", duration, 0.02, max_samples=DEADRECKON_MAX_SAMPLES)
+    check_seed("--seed", seed)
     check_finite("--v-max", v_max, positive=True)
     check_output(output)
     check_output(plot)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..base.errors import InputError, check_finite, check_int
+from ..base.errors import MAX_DRAWS, InputError, check_finite, check_int, check_seed
 from ..model.robot import ROBOT_KEYS, Robot
 
 __all__ = ["equivalent_band", "EquivalentBand", "parse_vary", "DISTRIBUTIONS"]
@@ -115,7 +115,8 @@ def equivalent_band(robot, vary: dict, *, n: int = 2000, distribution: str = "un
     from ..solve.steady import solve_steady_state
 
     rob = Robot.load(robot)
-    n = check_int("samples", n, minimum=10)
+    n = check_int("samples", n, minimum=10, maximum=MAX_DRAWS)
+    seed = check_seed("seed", seed)
     spin_speed = check_finite("spin_speed", spin_speed, positive=True)
     level = check_finite("level", level, positive=True)
     if not level < 1:

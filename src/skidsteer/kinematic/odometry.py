@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..base.errors import InputError, check_finite
+from ..base.errors import InputError, check_finite, check_seed, check_time_samples
 from .diffdrive import DiffDrive, integrate_twist
 
 __all__ = ["OdometryResult", "odometry", "Odometer", "DeadReckoningResult",
@@ -299,6 +299,12 @@ def random_commands(duration: float, *, seed: int = 0, hold=(1.0, 4.0), v_max: f
     return Schedule(times, v1, v2)
 
 
+#: Most encoder samples of one dead-reckoning run (``duration / sample_dt``): four
+#: odometry models and the dynamic truth keep about 40 numbers a sample, 200 MB here
+#: (10,000 s at the default 0.02 s).
+DEADRECKON_MAX_SAMPLES = 500_000
+
+
 def dead_reckoning(robot="utar", *, duration: float = 60.0, seed: int = 0,
                    v_max: float = 0.5, sample_dt: float = 0.02, models=None,
                    dt: float | None = None) -> DeadReckoningResult:
@@ -328,8 +334,10 @@ def dead_reckoning(robot="utar", *, duration: float = 60.0, seed: int = 0,
     from ..solve.simulate import simulate_batch
 
     rob = Robot.load(robot)
-    duration = check_finite("duration", duration, positive=True)
     sample_dt = check_finite("sample_dt", sample_dt, positive=True)
+    duration = check_time_samples("duration", duration, sample_dt,
+                                  max_samples=DEADRECKON_MAX_SAMPLES)
+    seed = check_seed("seed", seed)
     cmds = random_commands(duration, seed=seed, v_max=v_max)
     truth = simulate_batch(rob, cmds, duration, sample_dt=sample_dt, dt=dt)
     if models is None:

@@ -21,7 +21,20 @@ import numpy as np
 from ..base.errors import InputError, check_finite, check_int
 
 __all__ = ["Wheel", "Track", "DEFAULT_TRACK_POINTS", "SIDES", "layout_points",
-           "check_layout", "default_track_points", "with_default_points"]
+           "check_layout", "default_track_points", "with_default_points", "MAX_COORDINATE",
+           "MAX_CONTACT_POINTS", "MIN_GEAR_WIDTH"]
+
+#: Largest contact-point coordinate |x|, |y| accepted, m (from the COG): the robot
+#: limits allow a track and wheelbase up to 1 km (``ROBOT_LIMITS``), so no point of a
+#: valid robot lies farther than 500 m from its COG. Checked before any arithmetic (at
+#: 1e200 the load solve's SVD fails, at 1e308 LAPACK does not return).
+MAX_COORDINATE = 500.0
+#: Most contact points of one robot (wheels plus track points), before any is made.
+MAX_CONTACT_POINTS = 10_000
+#: Least distance between the mean y of the left and of the right running gear, m
+#: (``ROBOT_LIMITS["track"]``'s lower bound); closer, a track's default point count
+#: ``11 L / B`` would explode (two tracks at the same y ask for 1e10 points).
+MIN_GEAR_WIDTH = 1e-3
 
 #: Side names in robot files, and their side index (0 left, driven at v1; 1 right, v2).
 SIDES = {"left": 0, "right": 1}
@@ -37,6 +50,14 @@ def default_track_points(length: float, width: float) -> int:
 
 #: Two wheels closer than this (m) are the same contact point: an error.
 MIN_WHEEL_DISTANCE = 0.01
+
+
+def _coordinate(field: str, value) -> float:
+    v = check_finite(field, value)
+    if abs(v) > MAX_COORDINATE:
+        raise InputError(field, f"must be within +-{MAX_COORDINATE:g} m of the centre of "
+                         "gravity", v)
+    return v
 
 
 def _side(field: str, value) -> str:
@@ -56,8 +77,8 @@ class Wheel:
     load: float | None = None
 
     def check(self, field: str) -> "Wheel":
-        x = check_finite(f"{field}.x", self.x)
-        y = check_finite(f"{field}.y", self.y)
+        x = _coordinate(f"{field}.x", self.x)
+        y = _coordinate(f"{field}.y", self.y)
         load = None if self.load is None else check_finite(f"{field}.load", self.load,
                                                            positive=True)
         return Wheel(x, y, _side(f"{field}.side", self.side), load)
@@ -83,12 +104,12 @@ class Track:
     loads: tuple[float, ...] | None = None
 
     def check(self, field: str) -> "Track":
-        xf = check_finite(f"{field}.x_front", self.x_front)
-        xr = check_finite(f"{field}.x_rear", self.x_rear)
+        xf = _coordinate(f"{field}.x_front", self.x_front)
+        xr = _coordinate(f"{field}.x_rear", self.x_rear)
         if not xf > xr:
             raise InputError(f"{field}.x_front", "must be greater than x_rear (the front "
                              "end of the ground run ahead of its rear end)", xf)
-        y = check_finite(f"{field}.y", self.y)
+        y = _coordinate(f"{field}.y", self.y)
         loads = None
         if self.loads is not None:
             if isinstance(self.loads, (str, bytes)) or not hasattr(self.loads, "__len__"):
@@ -99,7 +120,7 @@ class Track:
             n = len(loads)
         if n is None:       # set by the robot from the track width (default_track_points)
             return Track(_side(f"{field}.side", self.side), xf, xr, y, None, None)
-        n = check_int(f"{field}.contact_points", n, minimum=1, maximum=10_000)
+        n = check_int(f"{field}.contact_points", n, minimum=1, maximum=MAX_CONTACT_POINTS)
         if loads is not None and len(loads) != n:
             raise InputError(f"{field}.loads", f"must hold one load per contact point "
                              f"({n})", len(loads))
@@ -154,18 +175,30 @@ def layout_points(wheels, tracks):
 
 
 def check_layout(wheels, tracks) -> None:
-    """Refuse a layout with an empty side or two wheels at the same place."""
+    """Refuse a layout with an empty side, too many contact points, or two wheels at the
+    same place (in linear time: wheels hashed into cells of MIN_WHEEL_DISTANCE)."""
     sides = {w.side for w in wheels} | {t.side for t in tracks}
     for s in SIDES:
         if s not in sides:
             raise InputError("wheel", f"the {s} side has no wheel or track (a skid-steered "
                              "robot drives on both sides)")
+    given = len(wheels) + sum(t.contact_points or DEFAULT_TRACK_POINTS for t in tracks)
+    if given > MAX_CONTACT_POINTS:
+        raise InputError("wheel", f"the robot has {given} contact points; at most "
+                         f"{MAX_CONTACT_POINTS}", given)
+    cells: dict[tuple[int, int], list[int]] = {}
+    h = MIN_WHEEL_DISTANCE
     for i, a in enumerate(wheels):
-        for j in range(i):
-            b = wheels[j]
-            if np.hypot(a.x - b.x, a.y - b.y) < MIN_WHEEL_DISTANCE:
-                raise InputError(f"wheel[{i}]", f"overlaps wheel[{j}] (contact points "
-                                 f"closer than {MIN_WHEEL_DISTANCE} m)", (a.x, a.y))
+        cx, cy = int(np.floor(a.x / h)), int(np.floor(a.y / h))
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for j in cells.get((cx + dx, cy + dy), ()):
+                    b = wheels[j]
+                    if np.hypot(a.x - b.x, a.y - b.y) < MIN_WHEEL_DISTANCE:
+                        raise InputError(f"wheel[{i}]", f"overlaps wheel[{j}] (contact "
+                                         f"points closer than {MIN_WHEEL_DISTANCE} m)",
+                                         (a.x, a.y))
+        cells.setdefault((cx, cy), []).append(i)
 
 
 def with_default_points(wheels, tracks):
@@ -179,6 +212,15 @@ def with_default_points(wheels, tracks):
     for t in tracks:
         ys[SIDES[t.side]].append(t.y)
     width = abs(np.mean(ys[0]) - np.mean(ys[1])) if ys[0] and ys[1] else 1.0
-    return tuple(t if t.contact_points is not None else
-                 Track(t.side, t.x_front, t.x_rear, t.y,
-                       default_track_points(t.length, width), None) for t in tracks)
+    if not width >= MIN_GEAR_WIDTH:
+        raise InputError("track", f"the left and right running gear must lie at least "
+                         f"{MIN_GEAR_WIDTH:g} m apart (mean y of each side)", float(width))
+    out = tuple(t if t.contact_points is not None else
+                Track(t.side, t.x_front, t.x_rear, t.y,
+                      default_track_points(t.length, width), None) for t in tracks)
+    total = len(wheels) + sum(t.contact_points for t in out)
+    if total > MAX_CONTACT_POINTS:
+        raise InputError("track", f"needs {total} contact points (11 L / B per track, "
+                         f"doc/robots.md); at most {MAX_CONTACT_POINTS}: set contact_points",
+                         total)
+    return out

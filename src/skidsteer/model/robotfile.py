@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..base.errors import InputError, check_finite, printable, suggest
+from ..base.errors import InputError, SupportError, check_finite, printable, suggest
 from .layout import Track, Wheel, check_layout, layout_points, with_default_points
 from .loads import equal_stiffness_loads
 from .tyres import TYRE_LAWS
@@ -158,10 +158,10 @@ def check_robot(rob) -> None:
             loads = equal_stiffness_loads(x, y, weight, stiff)
             if not np.all(loads > 0):
                 i = int(np.argmin(loads))
-                raise InputError("wheel", "the centre of gravity lies outside the contact "
-                                 "points' support: the equal-stiffness load of point "
-                                 f"{i} is not positive (positions are from the COG)",
-                                 float(loads[i]))
+                raise SupportError("wheel", "the centre of gravity lies outside the contact "
+                                   "points' support: the equal-stiffness load of point "
+                                   f"{i} is not positive (positions are from the COG)",
+                                   float(loads[i]))
         for arr in (x, y, side, loads):
             arr.setflags(write=False)
         put(rob, "_layout", (x, y, side, stiff, loads))
@@ -187,7 +187,19 @@ def check_robot(rob) -> None:
     _check_options(rob, put)
 
 
+#: A given load below this fraction of the mean load (M g / n) is refused: the friction
+#: limit mu0 W of such a point underflows against the others' (5e-324 N loads pass the
+#: balance and then fail to converge).
+MIN_LOAD_FRACTION = 1e-6
+
+
 def _check_given_loads(x, y, loads, weight):
+    floor = MIN_LOAD_FRACTION * weight / loads.size
+    if float(loads.min()) < floor:
+        i = int(np.argmin(loads))
+        raise InputError("load", f"must be at least {MIN_LOAD_FRACTION:g} of the mean load "
+                         f"M g / n = {weight / loads.size:.6g} N (point {i})",
+                         float(loads[i]))
     total = float(loads.sum())
     if abs(total - weight) > LOAD_TOLERANCE * weight:
         raise InputError("load", f"must balance the weight M g = {weight:.6g} N (the loads "
