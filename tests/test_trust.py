@@ -745,3 +745,38 @@ def test_names_in_the_source_comment_add_no_key(where, tmp_path, run_cli):
     assert "\nmax_wheel_speed" not in text
     shown = evil if where == "link" else "r" + evil[4:] + ".urdf"
     assert shown.replace("\n", "\\n") in text.splitlines()[0]
+
+
+# ----- 12. atomic_open in a plain Python process (doc/guarantees.md, section 2) -------------
+_SIGTERM_SCRIPT = """
+import os, signal, sys
+sys.path.insert(0, {src!r})
+from skidsteer.base.io import atomic_open
+with atomic_open({target!r}) as fh:
+    fh.write("new half")
+    if {kill}:
+        os.kill(os.getpid(), signal.{sig})
+    fh.write(" and the rest")
+"""
+
+
+@pytest.mark.parametrize("sig, kill", [("SIGTERM", True), ("SIGHUP", True),
+                                       ("SIGTERM", False)])
+def test_atomic_open_cleans_up_on_sigterm_with_default_handling(sig, kill, tmp_path):
+    """A library user's process, default signal handling: SIGTERM (SIGHUP) during the
+    write removes the temporary file, leaves the old file, and still ends the process by
+    that signal; the control (no signal) replaces the file."""
+    import signal
+
+    target = tmp_path / "out.txt"
+    target.write_text("old")
+    src = str(Path(__file__).resolve().parents[1] / "src")
+    code = _SIGTERM_SCRIPT.format(src=src, target=str(target), kill=kill, sig=sig)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=60)
+    if kill:
+        assert proc.returncode == -getattr(signal, sig), proc.stderr
+        assert target.read_text() == "old"
+    else:
+        assert proc.returncode == 0 and target.read_text() == "new half and the rest"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]

@@ -230,12 +230,61 @@ def check_not_input(output: str | os.PathLike, inputs, field: str = "output") ->
                              "it would be overwritten. Give another output file")
 
 
+class _Terminated(BaseException):
+    """SIGTERM or SIGHUP during an atomic write in a process that had left them at their
+    default action: raised so that the temporary file is removed, then the signal's
+    default action (the process ends) is carried out."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+_DEFAULT_STOP = ("SIGTERM", "SIGHUP")
+
+
+def _raise_terminated(signum, frame):
+    raise _Terminated(signum)
+
+
+@contextlib.contextmanager
+def _clean_stop() -> Iterator[None]:
+    """While writing: SIGTERM and SIGHUP that still have their default action (a plain
+    Python process; the CLI installs its own handlers, which raise) raise
+    :class:`_Terminated` instead of ending the process at once, so the ``finally`` of the
+    write removes its temporary file; the signal is then re-sent with its default action
+    restored, and the process ends as it would have. Only the main thread can set
+    handlers: elsewhere nothing changes (and a SIGTERM there can leave the file)."""
+    import signal
+    import threading
+
+    saved = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in _DEFAULT_STOP:
+            sig = getattr(signal, name, None)
+            if sig is not None and signal.getsignal(sig) is signal.SIG_DFL:
+                saved[sig] = signal.signal(sig, _raise_terminated)
+    try:
+        yield
+    except _Terminated as exc:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+        saved = {}
+        os.kill(os.getpid(), exc.signum)      # the default action, now that we cleaned up
+        raise                                  # (not reached where the signal ends us)
+    finally:
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
 @contextlib.contextmanager
 def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO[Any]]:
     """Open a temporary file beside ``path``; on success rename it over ``path``.
 
     On any exception (including KeyboardInterrupt and the CLI's SIGTERM and SIGHUP) the
-    temporary file is removed and ``path`` is left as it was. What ``path`` may be is
+    temporary file is removed and ``path`` is left as it was. In a process that leaves
+    SIGTERM and SIGHUP at their default action, they too remove it (main thread only;
+    :func:`_clean_stop`) before the process ends. What ``path`` may be is
     :func:`output_target`'s: a regular file is replaced atomically (through a symlink,
     its target), ``-``, a character device or a FIFO is written as a stream.
     """
@@ -247,6 +296,12 @@ def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO
         with _stream(kind, target, mode, kwargs) as fh:
             yield fh
         return
+    with _clean_stop():
+        yield from _write_replace(p, target, mode, kwargs)
+
+
+def _write_replace(p, target, mode, kwargs):
+    """The body of :func:`atomic_open` for a regular file (a generator: one yield)."""
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as exc:
