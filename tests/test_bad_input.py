@@ -39,6 +39,7 @@ class Case:
 _V2_HEAD = "".join(l + "\n" for l in GOOD_ROBOT.splitlines()
                    if not l.startswith(("track", "wheelbase", "cog_position")))
 _URDF = Path(__file__).parent / "data" / "urdf"
+_XACRO = '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="{name}">{body}</robot>'
 
 
 def _wheels(*rows) -> str:
@@ -314,6 +315,66 @@ CLI_CASES = [
                                     "--controller-name", "a:b"), "ROS 2 node name"),
     Case("grid-not-representable", ("map", "--v1", "999.9999999999:1000:1e-13"),
          "the same double"),
+    # --- issue 21: a description is data; limits before work (more in test_trust.py) ---
+    Case("from-urdf-exec", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"), "does not run",
+         {"r.urdf.xacro": _XACRO.format(name="${[c for c in ().__class__.__bases__]}",
+                                        body="")}),
+    Case("from-urdf-load-yaml", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "does not run", {"r.urdf.xacro": _XACRO.format(
+             name="${xacro.load_yaml('s.txt')}", body=""), "s.txt": "secret"}),
+    Case("from-urdf-env", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "$(env HOME) is not run", {"r.urdf.xacro": _XACRO.format(name="$(env HOME)",
+                                                                  body="")}),
+    Case("from-urdf-include-outside", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "reads outside the description's folder", {"r.urdf.xacro": _XACRO.format(
+             name="r", body='<xacro:include filename="/etc/hostname"/>')}),
+    Case("from-urdf-find", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "pass --package pkg=DIR", {"r.urdf.xacro": _XACRO.format(
+             name="r", body='<xacro:include filename="$(find pkg)/x.xacro"/>')}),
+    Case("from-urdf-package-form", ("robot", "from-urdf", "{tmp}/r.urdf.xacro",
+                                    "--package", "pkg"), "--package: must be NAME=VALUE",
+         {"r.urdf.xacro": _XACRO.format(name="r", body="")}),
+    Case("from-urdf-package-folder", ("robot", "from-urdf", "{tmp}/r.urdf.xacro",
+                                      "--package", "pkg={tmp}/nosuch"),
+         "--package: pkg: is not a folder", {"r.urdf.xacro": _XACRO.format(name="r",
+                                                                          body="")}),
+    Case("from-urdf-arg-form", ("robot", "from-urdf", "{tmp}/r.urdf.xacro", "--arg",
+                                "=1"), "--arg: must be NAME=VALUE",
+         {"r.urdf.xacro": _XACRO.format(name="r", body="")}),
+    Case("from-urdf-arg-on-urdf", ("robot", "from-urdf", "{tmp}/r.urdf", "--arg", "a=1"),
+         "applies to xacro files only", {"r.urdf": '<robot name="r"><link name="b"/>'
+                                                   '</robot>'}),
+    Case("from-urdf-mass-text", ("robot", "from-urdf", "{tmp}/r.urdf"),
+         "mass: must be a number", {"r.urdf": '<robot name="r"><link name="b"><inertial>'
+                                              '<mass value="ten"/></inertial></link></robot>'}),
+    Case("from-urdf-duplicate-link", ("robot", "from-urdf", "{tmp}/r.urdf"),
+         "link b: is defined twice", {"r.urdf": '<robot name="r"><link name="b"/>'
+                                                '<link name="b"/></robot>'}),
+    Case("from-urdf-unknown-child", ("robot", "from-urdf", "{tmp}/r.urdf"),
+         "has an unknown child link", {"r.urdf": '<robot name="r"><link name="b"/><joint '
+                                                 'name="j" type="fixed"><parent link="b"/>'
+                                                 '<child link="c"/></joint></robot>'}),
+    Case("v2-wheel-1e308", ("robot", "show", "{tmp}/r.toml"), "must be within +-500 m",
+         {"r.toml": _V2_HEAD + _wheels((1e308, 0.25, "left"), (0.2, -0.25, "right"),
+                                       (-0.2, 0.25, "left"), (-0.2, -0.25, "right"))}),
+    Case("v2-tracks-same-y", ("robot", "show", "{tmp}/r.toml"), "at least 0.001 m apart",
+         {"r.toml": _V2_HEAD + '[[track]]\nside = "left"\nx_front = 0.3\nx_rear = -0.3\n'
+          'y = 0.0\n[[track]]\nside = "right"\nx_front = 0.3\nx_rear = -0.3\ny = 0.0\n'}),
+    Case("v2-load-5e-324", ("robot", "show", "{tmp}/r.toml"), "must be at least 1e-06",
+         {"r.toml": _V2_HEAD + _wheels((0.2, 0.25, "left", 5e-324),
+                                       (0.2, -0.25, "right", 294.3),
+                                       (-0.2, 0.25, "left", 294.3),
+                                       (-0.2, -0.25, "right", 5e-324))}),
+    Case("equivalent-samples-huge", ("equivalent", "--vary", "friction=0.4:0.9",
+                                     "--samples", "1000000000"), "--samples: must be <="),
+    Case("equivalent-seed-negative", ("equivalent", "--vary", "friction=0.4:0.9",
+                                      "--seed", "-1"), "--seed: must be >= 0"),
+    Case("deadreckon-duration-huge", ("deadreckon", "--duration", "1e9"),
+         "--duration: asks for 5e+10 samples"),
+    Case("deadreckon-seed-negative", ("deadreckon", "--seed", "-1"), "--seed: must be >= 0"),
+    Case("simulate-duration-huge", ("simulate", "--v1", "0.1", "--v2", "0.2", "--duration",
+                                    "1e9"), "at most 10,000,000"),
+    Case("track-duration-huge", ("track", "--duration", "1e9"), "--duration: asks for"),
 ]
 
 

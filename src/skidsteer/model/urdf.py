@@ -323,8 +323,8 @@ def robot_from_urdf(path, *, base_link: str | None = None, left_joints=(), right
     elif base_link not in model.links:
         raise InputError("--base-link", "names no link of the description", base_link,
                          hint="links: " + ", ".join(sorted(model.links)[:20]))
+    inert = model.inertials(base_link)          # every number checked before the guess
     joints = _wheel_joints(model, base_link, tuple(left_joints), tuple(right_joints))
-    inert = model.inertials(base_link)
     mass = sum(m for m, _c, _i in inert)
     if not inert or mass <= 0:
         raise InputError(f"{where}: inertial", "is missing (no link has an <inertial> with "
