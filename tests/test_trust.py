@@ -623,6 +623,18 @@ XACRO_CASES = [
     ("include-absolute", {"r.urdf.xacro": _xacro(
         body='<xacro:include filename="/etc/hostname"/>' + _BODY)}, {},
      "reads outside the description's folder"),
+    ("include-glob-outside", {"d/r.urdf.xacro": _xacro(
+        body='<xacro:include filename="/etc/*.conf"/>' + _BODY)}, {},
+     "lists files outside the description's folder"),
+    ("include-glob-control", {"d/r.urdf.xacro": _xacro(
+        body='<xacro:include filename="parts/*.xacro"/><xacro:part/>' + _BODY),
+        "d/parts/a.xacro": _xacro(body='<xacro:macro name="part"><link name="x"/>'
+                                       '</xacro:macro>')}, {}, None),
+    ("include-symlink-outside", {"d/r.urdf.xacro": _xacro(
+        body='<xacro:include filename="link.xacro"/>' + _BODY),
+        "outside.xacro": _xacro(body='<link name="x"/>')}, {"symlink": ("d/link.xacro",
+                                                                       "outside.xacro")},
+     "reads outside the description's folder"),
     ("include-control", {"d/r.urdf.xacro": _xacro(
         body='<xacro:include filename="inside.xacro"/><xacro:part/>' + _BODY),
         "d/inside.xacro": _xacro(body='<xacro:macro name="part"><link name="x"/>'
@@ -678,6 +690,10 @@ def test_xacro_runs_no_code_and_reads_nothing_outside(cid, files, kw, match, tmp
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("SKIDSTEER_TEST_TOKEN", "ENV-SECRET")
     path = _write(tmp_path, files)
+    if "symlink" in kw:
+        link, target = kw["symlink"]
+        (tmp_path / link).symlink_to(tmp_path / target)
+        kw = {k: v for k, v in kw.items() if k != "symlink"}
     if "packages" in kw:
         kw = dict(kw, packages={k: tmp_path / v for k, v in kw["packages"].items()})
     if match is None:

@@ -415,6 +415,27 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
     def eval_extension(s):
         return session.extension(s, xacro.filestack)
 
+    def get_include_files(filename_spec, symbols):
+        """xacro's, with a glob confined to the allowed folders (a pattern outside them
+        is refused before it lists anything)."""
+        import glob
+
+        spec = xacro.abs_filename_spec(str(eval_text(filename_spec, symbols)))
+        m = re.search(r"[*[?]", spec)
+        if m:
+            folder = os.path.dirname(spec[:m.start()]) or "."
+            if not session.allowed(Path(folder)):
+                raise Refused(f"<xacro:include> of {_short(spec)} lists files outside the "
+                              "description's folder and the --package folders")
+            names = [f for f in sorted(glob.glob(spec)) if session.allowed(Path(f))]
+            if not names:
+                collect(f"include pattern {spec} matched no files")
+        else:
+            names = [spec]
+        for f in names:
+            xacro.all_includes.append(f)
+            yield f
+
     def collect(*args, **kwargs):
         text = " ".join(str(a) for a in args)
         session.messages.append(printable(" ".join(text.split())))
@@ -426,7 +447,7 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
         raise Refused(f"xacro.load_yaml reads a file; {HOW_TO_EXPAND}")
 
     names = ["parse", "eval_text", "eval_extension", "safe_eval", "warning", "message",
-             "error", "print_location", "load_yaml"]
+             "error", "print_location", "load_yaml", "get_include_files"]
     with _LOCK:
         orig = {n: getattr(xacro, n) for n in names}
         old_root, old_verbosity = xacro.root_dir, xacro.verbosity
@@ -436,6 +457,7 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
             xacro.warning = xacro.message = xacro.error = collect
             xacro.print_location = no_location
             xacro.load_yaml = load_yaml
+            xacro.get_include_files = get_include_files
             xacro.root_dir = os.sep
             xacro.verbosity = 0
             try:
