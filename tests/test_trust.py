@@ -672,7 +672,7 @@ XACRO_CASES = [
 ]
 
 
-def _write(tmp_path, files):
+def _write_files(tmp_path, files):
     for name, text in files.items():
         p = tmp_path / name
         p.parent.mkdir(parents=True, exist_ok=True)
@@ -689,7 +689,7 @@ def test_xacro_runs_no_code_and_reads_nothing_outside(cid, files, kw, match, tmp
 
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("SKIDSTEER_TEST_TOKEN", "ENV-SECRET")
-    path = _write(tmp_path, files)
+    path = _write_files(tmp_path, files)
     if "symlink" in kw:
         link, target = kw["symlink"]
         (tmp_path / link).symlink_to(tmp_path / target)
