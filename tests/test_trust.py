@@ -664,6 +664,14 @@ XACRO_CASES = [
         f'<xacro:property name="s{i + 1}" value="${{s{i} + s{i}}}"/>' for i in range(20))
         .replace("${s0 + s0}", "xxxxxxxxxx") + '<link name="${s20}"/>')}, {},
      "longer than 100000 characters"),
+    ("macro-doubling", {"r.urdf.xacro": _xacro(body="".join(
+        f'<xacro:macro name="m{i}"><xacro:m{i - 1}/><xacro:m{i - 1}/></xacro:macro>'
+        for i in range(1, 30)) + '<xacro:macro name="m0"><link name="l" a="${1}"/>'
+        '</xacro:macro><xacro:m29/>' + _BODY)}, {}, r"more than 2000 macro calls"),
+    ("include-repeated", {"r.urdf.xacro": _xacro(
+        body='<xacro:include filename="big.xacro"/>' * 60 + _BODY),
+        "big.xacro": _xacro(body="<!-- " + "x" * 1_000_000 + " -->")}, {},
+     r"exceed 50000000 bytes together"),
     ("macro-twice-control", {"r.urdf.xacro": _xacro(
         body='<xacro:macro name="m" params="n"><link name="${n}"/></xacro:macro>'
              '<xacro:m n="a"/><xacro:m n="b"/>' + _BODY)}, {}, None),

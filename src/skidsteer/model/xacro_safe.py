@@ -23,8 +23,10 @@ four places where a description reaches outside itself:
   :data:`MAX_FILE_BYTES` each, no ``<!DOCTYPE>`` (no entities);
 - **messages**: xacro's warnings are collected and returned, one printable line each.
 
-Work is bounded: :data:`MAX_EVALUATIONS` text evaluations, :data:`MAX_TEXT` characters
-per value, :data:`MAX_SECONDS` of time, Python's recursion limit for nested macros.
+Work is bounded: :data:`MAX_MACRO_CALLS` macro calls, :data:`MAX_EVALUATIONS`
+evaluations (elements, texts), :data:`MAX_TEXT` characters
+per value, :data:`MAX_TOTAL_BYTES` read, :data:`MAX_SECONDS` of time, Python's recursion
+limit for nested macros.
 
 A trusted file that needs more (a YAML file, an environment variable, Python) is
 expanded by you: ``xacro FILE > robot.urdf`` (with ROS sourced), then the URDF is read.
@@ -44,12 +46,18 @@ from pathlib import Path
 from ..base.errors import InputError, printable
 
 __all__ = ["expand_xacro", "FUNCTIONS", "MAX_FILE_BYTES", "MAX_EVALUATIONS", "MAX_TEXT",
-           "MAX_SECONDS"]
+           "MAX_MACRO_CALLS", "MAX_TOTAL_BYTES", "MAX_SECONDS"]
 
 #: Largest description file (and each included file) read, bytes.
 MAX_FILE_BYTES = 10_000_000
-#: Most text evaluations (attributes, text nodes, expressions) in one expansion.
-MAX_EVALUATIONS = 2_000_000
+#: Most text evaluations (attributes, text nodes, expressions) in one expansion: a real
+#: description needs a few thousand; this bounds the expanded document's size too.
+MAX_EVALUATIONS = 500_000
+#: Most macro calls in one expansion: real descriptions make tens to hundreds; xacro's
+#: DOM inserts each expansion among its siblings in time proportional to their number.
+MAX_MACRO_CALLS = 2_000
+#: Most bytes read by one expansion, all files together (an include repeated many times).
+MAX_TOTAL_BYTES = 50_000_000
 #: Longest value (a string property, an expanded attribute) allowed, characters.
 MAX_TEXT = 100_000
 #: Longest expansion, seconds of wall time.
@@ -286,6 +294,8 @@ class _Session:
         self.args = args
         self.messages: list[str] = []
         self.evaluations = 0
+        self.bytes_read = 0
+        self.macro_calls = 0
         self.deadline = time.monotonic() + MAX_SECONDS
 
     def allowed(self, path: Path) -> bool:
@@ -307,6 +317,10 @@ class _Session:
             raise Refused(f"{_short(filename)} is not a file")
         if size > MAX_FILE_BYTES:
             raise Refused(f"{_short(filename)} is larger than {MAX_FILE_BYTES} bytes")
+        self.bytes_read += size
+        if self.bytes_read > MAX_TOTAL_BYTES:
+            raise Refused(f"the description and its includes exceed {MAX_TOTAL_BYTES} "
+                          "bytes together (a file included over and over?)")
         text = p.read_text(encoding="utf-8", errors="replace")
         if "<!DOCTYPE" in text or "<!ENTITY" in text:
             raise Refused(f"{_short(filename)} declares a DOCTYPE or entities, which a "
@@ -317,8 +331,8 @@ class _Session:
         self.evaluations += 1
         if self.evaluations > MAX_EVALUATIONS:
             raise Refused(f"the expansion needs more than {MAX_EVALUATIONS} evaluations "
-                          "(a macro that expands itself?)")
-        if self.evaluations % 1024 == 0 and time.monotonic() > self.deadline:
+                          "(elements, macro calls, texts; a macro that doubles itself?)")
+        if self.evaluations % 64 == 0 and time.monotonic() > self.deadline:
             raise Refused(f"the expansion takes longer than {MAX_SECONDS:g} s")
 
     def extension(self, text: str, filestack) -> str:
@@ -415,6 +429,19 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
     def eval_extension(s):
         return session.extension(s, xacro.filestack)
 
+    def eval_all(node, macros, symbols):
+        session.tick()
+        return orig["eval_all"](node, macros, symbols)
+
+    def handle_macro_call(node, macros, symbols):
+        session.tick()
+        if node.tagName.startswith("xacro:"):
+            session.macro_calls += 1
+            if session.macro_calls > MAX_MACRO_CALLS:
+                raise Refused(f"the expansion makes more than {MAX_MACRO_CALLS} macro calls "
+                              "(a macro that doubles itself?)")
+        return orig["handle_macro_call"](node, macros, symbols)
+
     def get_include_files(filename_spec, symbols):
         """xacro's, with a glob confined to the allowed folders (a pattern outside them
         is refused before it lists anything)."""
@@ -447,7 +474,8 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
         raise Refused(f"xacro.load_yaml reads a file; {HOW_TO_EXPAND}")
 
     names = ["parse", "eval_text", "eval_extension", "safe_eval", "warning", "message",
-             "error", "print_location", "load_yaml", "get_include_files"]
+             "error", "print_location", "load_yaml", "get_include_files", "eval_all",
+             "handle_macro_call"]
     with _LOCK:
         orig = {n: getattr(xacro, n) for n in names}
         old_root, old_verbosity = xacro.root_dir, xacro.verbosity
@@ -458,6 +486,7 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
             xacro.print_location = no_location
             xacro.load_yaml = load_yaml
             xacro.get_include_files = get_include_files
+            xacro.eval_all, xacro.handle_macro_call = eval_all, handle_macro_call
             xacro.root_dir = os.sep
             xacro.verbosity = 0
             try:
