@@ -748,6 +748,24 @@ def test_xacro_warnings_are_one_printable_line_each(tmp_path, run_cli):
     assert "unknown attribute" in lines[0] and "bogus" in lines[0]
 
 
+def test_c1_controls_in_names_are_escaped_in_the_robot_file(tmp_path, run_cli):
+    """XML allows U+009B (a terminal may read it as CSI) and U+2028 in a robot's name; the
+    robot file writes them as TOML escapes (the name reads back exactly); control: a
+    printable non-ASCII name is written as it is."""
+    from skidsteer import Robot
+
+    for name, raw in (("r\u009b2J\u2028x", False), ("Roboter für Gelände", True)):
+        p = tmp_path / "r.urdf"
+        p.write_text(_XH.format(name=name, body=_BODY), encoding="utf-8")
+        out = tmp_path / "out.toml"
+        status, _o, err = run_cli("robot", "from-urdf", p, "-o", out)
+        assert status == 0, err
+        text = out.read_text(encoding="utf-8")
+        assert (name in text) == raw
+        assert all(ch.isprintable() or ch == "\n" for ch in text)
+        assert Robot.from_toml(out).name == name
+
+
 @pytest.mark.parametrize("where", ["link", "file"])
 def test_names_in_the_source_comment_add_no_key(where, tmp_path, run_cli):
     """A root link named 'body\\nmax_wheel_speed = 0.0001\\n#' (or a file name with a

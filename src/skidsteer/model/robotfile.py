@@ -281,10 +281,19 @@ def _toml_escape(text: str) -> str:
     """Escape ``text`` for a TOML basic string (between double quotes). JSON's escapes
     are valid TOML: the quote and the backslash are escaped, a newline, tab or carriage
     return becomes ``\\n``, ``\\t``, ``\\r``, any other control character a ``\\u``
-    escape; DEL (U+007F), which JSON leaves as it is, is escaped too."""
+    escape; DEL and every other character that is not printable (C1 controls, line and
+    paragraph separators, invisible format characters), which JSON leaves as they are,
+    are escaped too, so the file shows on a terminal as text."""
     import json
 
-    return json.dumps(text, ensure_ascii=False)[1:-1].replace("\x7f", "\\u007f")
+    out = json.dumps(text, ensure_ascii=False)[1:-1]
+    if out.isprintable():
+        return out
+    # DEL, C1 controls (U+0080-U+009F: a terminal may read U+009B as CSI), line and
+    # paragraph separators, other invisible format characters: TOML \u / \U escapes
+    return "".join(ch if ch.isprintable() else
+                   (f"\\u{ord(ch):04x}" if ord(ch) < 0x10000 else f"\\U{ord(ch):08x}")
+                   for ch in out)
 
 
 def toml_comment(text: object) -> str:
