@@ -311,4 +311,7 @@ def read_fit(path) -> dict:
     missing = [k for k in need if k not in d]
     if missing:
         raise InputError(str(p), "is not a skidsteer fit: missing " + ", ".join(missing))
+    from ..base.fitschema import check_fit_document
+
+    check_fit_document(d, str(p))        # the schema export applies (issue 21)
     return d

@@ -14,12 +14,9 @@ tampered ``b_eq = 1e-300`` is refused instead of exported.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Literal, Optional
-
-from pydantic import BaseModel, ConfigDict, field_validator
 
 from ..base.errors import InputError, check_range
-from ..base.schema import STRICT, validate
+from ..base.fitschema import FitDocument, FitEntry, check_fit_document
 from ..model.robot import ROBOT_KEYS, ROBOT_LIMITS, Robot
 
 __all__ = ["FitEntry", "FitDocument", "FIT_LIMITS", "FIT_PREFERENCE", "read_fit_document",
@@ -46,49 +43,6 @@ FIT_LIMITS = {
     "vy_left": (1e-12, 1e3, "", True), "vy_right": (1e-12, 1e3, "", True),
     "yaw_left": (1e-6, 1e3, "1/m", True), "yaw_right": (1e-6, 1e3, "1/m", True),
 }
-_MODELS = Literal["equivalent", "icr", "linear", "dynamic"]
-
-
-class _FitData(BaseModel):
-    """Where a fit's data came from: what export reads of it (its joints)."""
-
-    model_config = ConfigDict(**{**STRICT, "extra": "allow"})
-    left_joints: Optional[list[str]] = None
-    right_joints: Optional[list[str]] = None
-
-
-class FitEntry(BaseModel):
-    """One fit: its model, parameters (finite numbers or null), and where it came from."""
-
-    model_config = ConfigDict(**STRICT)
-    model: Optional[_MODELS] = None
-    parameters: dict[str, Optional[float]]
-    fixed: Optional[dict[str, Optional[float]]] = None
-    track: Optional[float] = None
-    robot: Optional[dict] = None
-    wheel_radius: Optional[float] = None        # m, of the logged wheels (issue 14)
-    data: Optional[_FitData] = None
-
-
-class FitDocument(BaseModel):
-    """A multi-fit document (``"model": "all"``): its fits, and the shared robot and track."""
-
-    model_config = ConfigDict(**STRICT)
-    model: Literal["all"]
-    fits: dict[str, FitEntry]
-    track: Optional[float] = None
-    robot: Optional[dict] = None
-    wheel_radius: Optional[float] = None
-    data: Optional[_FitData] = None
-
-    @field_validator("fits")
-    @classmethod
-    def _not_empty(cls, v):
-        if not v:
-            raise ValueError("has model 'all' but no fits")
-        return v
-
-
 def read_fit_document(fit) -> dict:
     """A fit JSON (path) or an already parsed dict, checked against its schema, as a dict
     (with ``_where``, the name used in messages)."""
@@ -99,17 +53,7 @@ def read_fit_document(fit) -> dict:
 
         where = str(Path(fit))
         doc = read_json(fit, "fit JSON file")
-    if not isinstance(doc, dict):
-        raise InputError(where, "is not a fit (a JSON object is expected)", type(doc).__name__)
-    if doc.get("model") == "all":
-        if not isinstance(doc.get("fits"), dict) or not doc["fits"]:
-            raise InputError(where, "has model 'all' but no fits")
-        validate(FitDocument, doc, where)
-    else:
-        if not isinstance(doc.get("parameters"), dict):
-            raise InputError(where, "is not a fit: it has no 'parameters' object",
-                             sorted(doc)[:8])
-        validate(FitEntry, doc, where)
+    check_fit_document(doc, where)
     return {**doc, "_where": where}
 
 
