@@ -4,8 +4,8 @@ Classes: 1 outputs, 2 injection, 3 shadowed local files, 4 plausibility of every
 5 file schemas, 6 one stderr line, 7 library checks as strict as simulate's, 8 grid specs
 honoured exactly, 9 stability of steady states (the sweep is in test_stability.py),
 10 the inverse at high yaw rates; issue 21: 11 a description is data (xacro runs no code,
-reads nothing outside), 12 atomic_open under SIGTERM. Exit-2 CLI cases of classes 1, 4 and 5 are also in
-test_bad_input.CLI_CASES.
+reads nothing outside), 12 atomic_open under SIGTERM. Exit-2 CLI cases of classes 1, 4
+and 5 are also in test_bad_input.CLI_CASES.
 """
 
 from __future__ import annotations
