@@ -375,6 +375,10 @@ CLI_CASES = [
     Case("simulate-duration-huge", ("simulate", "--v1", "0.1", "--v2", "0.2", "--duration",
                                     "1e9"), "at most 10,000,000"),
     Case("track-duration-huge", ("track", "--duration", "1e9"), "--duration: asks for"),
+    Case("predict-seed-negative", ("predict", "husky_deflated_tile", "--fit", "{tmp}/f.json",
+                                   "--seed", "-1"), "--seed: must be >= 0",
+         {"f.json": '{"model": "equivalent", "parameters": {"b_eq": 0.9}, "uncertainty": '
+                    '{}, "rmse": {}, "robot": null, "data": {}}'}),
     Case("predict-fit-b-eq-string", ("predict", "husky_deflated_tile", "--fit",
                                      "{tmp}/f.json"), "parameters.b_eq: must be a finite real",
          {"f.json": '{"model": "equivalent", "parameters": {"b_eq": "0.9"}, "uncertainty": '

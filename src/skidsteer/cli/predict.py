@@ -36,7 +36,7 @@ def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **
     holds only for the conditions it was taken in. Exit status 2 for bad input or data
     that fail the sanity checks.
     """
-    from ..base.errors import InputError, check_finite, check_int
+    from ..base.errors import InputError, check_finite, check_int, check_seed
     from ..calibration.calibrate import read_fit
     from ..calibration.checks import check_windows_sane
     from ..calibration.evaluate import evaluate_fit, fit_document
@@ -47,6 +47,7 @@ def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **
     if wheel_radius is not None:
         check_finite("--wheel-radius", wheel_radius, positive=True)
     check_int("--boot", n_boot, minimum=100)
+    check_seed("--seed", seed)
     doc = read_fit(fit_path)
     _, head = fit_document(doc, model)
     if wheel_radius is None:
