@@ -604,6 +604,10 @@ XACRO_CASES = [
     ("lambda", {"r.urdf.xacro": _xacro(name="${(lambda: 1)()}")}, {}, "does not run"),
     ("math-control", {"r.urdf.xacro": _xacro(
         name="r${int(round(degrees(pi) + math.sqrt(4) + radians(0)))}")}, {}, None),
+    ("deep-unary", {"r.urdf.xacro": _xacro(name="${" + "-" * 30000 + "1}")}, {},
+     "is nested too deep"),
+    ("deep-sum", {"r.urdf.xacro": _xacro(name="${" + "1+" * 30000 + "1}")}, {},
+     "is nested too deep"),
     ("huge-power", {"r.urdf.xacro": _xacro(name="${10**10**10}")}, {}, "exponent beyond"),
     ("power-control", {"r.urdf.xacro": _xacro(name="r${2**10}")}, {}, None),
     ("load-yaml", {"r.urdf.xacro": _xacro(name="${xacro.load_yaml('secret.txt')}"),

@@ -276,9 +276,12 @@ def safe_eval(expr, symbols, _locals=None):
         tree = ast.parse(text, mode="eval")
     except SyntaxError:
         raise Refused(f"the expression ${{{_short(text)}}} is not valid") from None
+    except (RecursionError, MemoryError):     # the parser's stack overflows
+        raise Refused(f"the expression ${{{_short(text)}}} is nested too deep") from None
+    try:
+        return _Evaluator(symbols, text).value(tree)
     except RecursionError:
-        raise Refused("an expression nested too deep") from None
-    return _Evaluator(symbols, text).value(tree)
+        raise Refused(f"the expression ${{{_short(text)}}} is nested too deep") from None
 
 
 _OPTENV = re.compile(r"^optenv\s+(\S+)\s*(.*)$", re.S)
