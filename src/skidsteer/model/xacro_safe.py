@@ -312,6 +312,7 @@ class _Session:
         if not self.allowed(p):
             raise Refused(f"<xacro:include> of {_short(filename)} reads outside the "
                           "description's folder and the --package folders")
+        p = Path(os.path.realpath(p))           # read what was checked, not the link
         try:
             size = p.stat().st_size
         except OSError as exc:
