@@ -556,7 +556,40 @@ def _lib_cases():
         ("grid-not-representable", lambda: parse_range("999.9999999999:1000:1e-13"),
          r"range: cannot be honoured in double precision"),
         ("atomic-trailing-slash", lambda: atomic_open("out/").__enter__(), r"ends in '/'"),
+        # issue 21: limits before work, in the library too
+        ("deadreckon-duration-huge", lambda: _dead_reckoning("utar", duration=1e9),
+         r"duration: asks for 5e\+10 samples"),
+        ("deadreckon-seed-negative", lambda: _dead_reckoning("utar", seed=-1),
+         r"seed: must be >= 0"),
+        ("band-samples-huge", lambda: _equivalent_band("utar", {"friction": (0.4, 0.9)},
+                                                       n=10**9), r"samples: must be <="),
+        ("band-seed-negative", lambda: _equivalent_band("utar", {"friction": (0.4, 0.9)},
+                                                        seed=-1), r"seed: must be >= 0"),
+        ("urdf-package-name", lambda: _robot_from_urdf(_URDF / "husky.urdf.xacro",
+                                                       packages={"a b": "."}),
+         r"--package: must be NAME=DIR"),
+        ("urdf-arg-name", lambda: _robot_from_urdf(_URDF / "husky.urdf.xacro",
+                                                   args={"1x": "v"}),
+         r"--arg: must be NAME=VALUE"),
     ]
+
+
+def _dead_reckoning(*a, **kw):
+    from skidsteer.kinematic.odometry import dead_reckoning
+
+    return dead_reckoning(*a, **kw)
+
+
+def _equivalent_band(*a, **kw):
+    from skidsteer.kinematic.bands import equivalent_band
+
+    return equivalent_band(*a, **kw)
+
+
+def _robot_from_urdf(*a, **kw):
+    from skidsteer.model.urdf import robot_from_urdf
+
+    return robot_from_urdf(*a, **kw)
 
 
 LIB_CASES = _lib_cases()
