@@ -39,6 +39,7 @@ class Case:
 _V2_HEAD = "".join(l + "\n" for l in GOOD_ROBOT.splitlines()
                    if not l.startswith(("track", "wheelbase", "cog_position")))
 _URDF = Path(__file__).parent / "data" / "urdf"
+_XACRO = '<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="{name}">{body}</robot>'
 
 
 def _wheels(*rows) -> str:
@@ -359,6 +360,74 @@ CLI_CASES = [
                                "--csv", "{tmp}/p.csv"), "duration: must be between"),
     Case("protocol-robot", ("protocol", "--robot", "nosuch", "--csv", "{tmp}/p.csv"),
          "nosuch"),
+    # --- issue 21: a description is data; limits before work (more in test_trust.py) ---
+    Case("from-urdf-exec", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"), "does not run",
+         {"r.urdf.xacro": _XACRO.format(name="${[c for c in ().__class__.__bases__]}",
+                                        body="")}),
+    Case("from-urdf-load-yaml", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "does not run", {"r.urdf.xacro": _XACRO.format(
+             name="${xacro.load_yaml('s.txt')}", body=""), "s.txt": "secret"}),
+    Case("from-urdf-env", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "$(env HOME) is not run", {"r.urdf.xacro": _XACRO.format(name="$(env HOME)",
+                                                                  body="")}),
+    Case("from-urdf-include-outside", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "reads outside the description's folder", {"r.urdf.xacro": _XACRO.format(
+             name="r", body='<xacro:include filename="/etc/hostname"/>')}),
+    Case("from-urdf-find", ("robot", "from-urdf", "{tmp}/r.urdf.xacro"),
+         "pass --package pkg=DIR", {"r.urdf.xacro": _XACRO.format(
+             name="r", body='<xacro:include filename="$(find pkg)/x.xacro"/>')}),
+    Case("from-urdf-package-form", ("robot", "from-urdf", "{tmp}/r.urdf.xacro",
+                                    "--package", "pkg"), "--package: must be NAME=VALUE",
+         {"r.urdf.xacro": _XACRO.format(name="r", body="")}),
+    Case("from-urdf-package-folder", ("robot", "from-urdf", "{tmp}/r.urdf.xacro",
+                                      "--package", "pkg={tmp}/nosuch"),
+         "--package: pkg: is not a folder", {"r.urdf.xacro": _XACRO.format(name="r",
+                                                                          body="")}),
+    Case("from-urdf-arg-form", ("robot", "from-urdf", "{tmp}/r.urdf.xacro", "--arg",
+                                "=1"), "--arg: must be NAME=VALUE",
+         {"r.urdf.xacro": _XACRO.format(name="r", body="")}),
+    Case("from-urdf-arg-on-urdf", ("robot", "from-urdf", "{tmp}/r.urdf", "--arg", "a=1"),
+         "applies to xacro files only", {"r.urdf": '<robot name="r"><link name="b"/>'
+                                                   '</robot>'}),
+    Case("from-urdf-mass-text", ("robot", "from-urdf", "{tmp}/r.urdf"),
+         "mass: must be a number", {"r.urdf": '<robot name="r"><link name="b"><inertial>'
+                                              '<mass value="ten"/></inertial></link></robot>'}),
+    Case("from-urdf-duplicate-link", ("robot", "from-urdf", "{tmp}/r.urdf"),
+         "link b: is defined twice", {"r.urdf": '<robot name="r"><link name="b"/>'
+                                                '<link name="b"/></robot>'}),
+    Case("from-urdf-unknown-child", ("robot", "from-urdf", "{tmp}/r.urdf"),
+         "has an unknown child link", {"r.urdf": '<robot name="r"><link name="b"/><joint '
+                                                 'name="j" type="fixed"><parent link="b"/>'
+                                                 '<child link="c"/></joint></robot>'}),
+    Case("v2-wheel-1e308", ("robot", "show", "{tmp}/r.toml"), "must be within +-500 m",
+         {"r.toml": _V2_HEAD + _wheels((1e308, 0.25, "left"), (0.2, -0.25, "right"),
+                                       (-0.2, 0.25, "left"), (-0.2, -0.25, "right"))}),
+    Case("v2-tracks-same-y", ("robot", "show", "{tmp}/r.toml"), "at least 0.001 m apart",
+         {"r.toml": _V2_HEAD + '[[track]]\nside = "left"\nx_front = 0.3\nx_rear = -0.3\n'
+          'y = 0.0\n[[track]]\nside = "right"\nx_front = 0.3\nx_rear = -0.3\ny = 0.0\n'}),
+    Case("v2-load-5e-324", ("robot", "show", "{tmp}/r.toml"), "must be at least 1e-06",
+         {"r.toml": _V2_HEAD + _wheels((0.2, 0.25, "left", 5e-324),
+                                       (0.2, -0.25, "right", 294.3),
+                                       (-0.2, 0.25, "left", 294.3),
+                                       (-0.2, -0.25, "right", 5e-324))}),
+    Case("equivalent-samples-huge", ("equivalent", "--vary", "friction=0.4:0.9",
+                                     "--samples", "1000000000"), "--samples: must be <="),
+    Case("equivalent-seed-negative", ("equivalent", "--vary", "friction=0.4:0.9",
+                                      "--seed", "-1"), "--seed: must be >= 0"),
+    Case("deadreckon-duration-huge", ("deadreckon", "--duration", "1e9"),
+         "--duration: asks for 5e+10 samples"),
+    Case("deadreckon-seed-negative", ("deadreckon", "--seed", "-1"), "--seed: must be >= 0"),
+    Case("simulate-duration-huge", ("simulate", "--v1", "0.1", "--v2", "0.2", "--duration",
+                                    "1e9"), "at most 10,000,000"),
+    Case("track-duration-huge", ("track", "--duration", "1e9"), "--duration: asks for"),
+    Case("predict-seed-negative", ("predict", "husky_deflated_tile", "--fit", "{tmp}/f.json",
+                                   "--seed", "-1"), "--seed: must be >= 0",
+         {"f.json": '{"model": "equivalent", "parameters": {"b_eq": 0.9}, "uncertainty": '
+                    '{}, "rmse": {}, "robot": null, "data": {}}'}),
+    Case("predict-fit-b-eq-string", ("predict", "husky_deflated_tile", "--fit",
+                                     "{tmp}/f.json"), "parameters.b_eq: must be a finite real",
+         {"f.json": '{"model": "equivalent", "parameters": {"b_eq": "0.9"}, "uncertainty": '
+                    '{}, "rmse": {}, "robot": null, "data": {}}'}),
 ]
 
 
@@ -532,7 +601,40 @@ def _lib_cases():
         ("grid-not-representable", lambda: parse_range("999.9999999999:1000:1e-13"),
          r"range: cannot be honoured in double precision"),
         ("atomic-trailing-slash", lambda: atomic_open("out/").__enter__(), r"ends in '/'"),
+        # issue 21: limits before work, in the library too
+        ("deadreckon-duration-huge", lambda: _dead_reckoning("utar", duration=1e9),
+         r"duration: asks for 5e\+10 samples"),
+        ("deadreckon-seed-negative", lambda: _dead_reckoning("utar", seed=-1),
+         r"seed: must be >= 0"),
+        ("band-samples-huge", lambda: _equivalent_band("utar", {"friction": (0.4, 0.9)},
+                                                       n=10**9), r"samples: must be <="),
+        ("band-seed-negative", lambda: _equivalent_band("utar", {"friction": (0.4, 0.9)},
+                                                        seed=-1), r"seed: must be >= 0"),
+        ("urdf-package-name", lambda: _robot_from_urdf(_URDF / "husky.urdf.xacro",
+                                                       packages={"a b": "."}),
+         r"--package: must be NAME=DIR"),
+        ("urdf-arg-name", lambda: _robot_from_urdf(_URDF / "husky.urdf.xacro",
+                                                   args={"1x": "v"}),
+         r"--arg: must be NAME=VALUE"),
     ]
+
+
+def _dead_reckoning(*a, **kw):
+    from skidsteer.kinematic.odometry import dead_reckoning
+
+    return dead_reckoning(*a, **kw)
+
+
+def _equivalent_band(*a, **kw):
+    from skidsteer.kinematic.bands import equivalent_band
+
+    return equivalent_band(*a, **kw)
+
+
+def _robot_from_urdf(*a, **kw):
+    from skidsteer.model.urdf import robot_from_urdf
+
+    return robot_from_urdf(*a, **kw)
 
 
 LIB_CASES = _lib_cases()

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..base.errors import InputError, check_finite, suggest
+from ..base.errors import InputError, SupportError, check_finite, printable, suggest
 from .layout import Track, Wheel, check_layout, layout_points, with_default_points
 from .loads import equal_stiffness_loads
 from .tyres import TYRE_LAWS
@@ -158,10 +158,10 @@ def check_robot(rob) -> None:
             loads = equal_stiffness_loads(x, y, weight, stiff)
             if not np.all(loads > 0):
                 i = int(np.argmin(loads))
-                raise InputError("wheel", "the centre of gravity lies outside the contact "
-                                 "points' support: the equal-stiffness load of point "
-                                 f"{i} is not positive (positions are from the COG)",
-                                 float(loads[i]))
+                raise SupportError("wheel", "the centre of gravity lies outside the contact "
+                                   "points' support: the equal-stiffness load of point "
+                                   f"{i} is not positive (positions are from the COG)",
+                                   float(loads[i]))
         for arr in (x, y, side, loads):
             arr.setflags(write=False)
         put(rob, "_layout", (x, y, side, stiff, loads))
@@ -187,7 +187,19 @@ def check_robot(rob) -> None:
     _check_options(rob, put)
 
 
+#: A given load below this fraction of the mean load (M g / n) is refused: the friction
+#: limit mu0 W of such a point underflows against the others' (5e-324 N loads pass the
+#: balance and then fail to converge).
+MIN_LOAD_FRACTION = 1e-6
+
+
 def _check_given_loads(x, y, loads, weight):
+    floor = MIN_LOAD_FRACTION * weight / loads.size
+    if float(loads.min()) < floor:
+        i = int(np.argmin(loads))
+        raise InputError("load", f"must be at least {MIN_LOAD_FRACTION:g} of the mean load "
+                         f"M g / n = {weight / loads.size:.6g} N (point {i})",
+                         float(loads[i]))
     total = float(loads.sum())
     if abs(total - weight) > LOAD_TOLERANCE * weight:
         raise InputError("load", f"must balance the weight M g = {weight:.6g} N (the loads "
@@ -269,10 +281,28 @@ def _toml_escape(text: str) -> str:
     """Escape ``text`` for a TOML basic string (between double quotes). JSON's escapes
     are valid TOML: the quote and the backslash are escaped, a newline, tab or carriage
     return becomes ``\\n``, ``\\t``, ``\\r``, any other control character a ``\\u``
-    escape; DEL (U+007F), which JSON leaves as it is, is escaped too."""
+    escape; DEL and every other character that is not printable (C1 controls, line and
+    paragraph separators, invisible format characters), which JSON leaves as they are,
+    are escaped too, so the file shows on a terminal as text."""
     import json
 
-    return json.dumps(text, ensure_ascii=False)[1:-1].replace("\x7f", "\\u007f")
+    out = json.dumps(text, ensure_ascii=False)[1:-1]
+    if out.isprintable():
+        return out
+    # DEL, C1 controls (U+0080-U+009F: a terminal may read U+009B as CSI), line and
+    # paragraph separators, other invisible format characters: TOML \u / \U escapes
+    return "".join(ch if ch.isprintable() else
+                   (f"\\u{ord(ch):04x}" if ord(ch) < 0x10000 else f"\\U{ord(ch):08x}")
+                   for ch in out)
+
+
+def toml_comment(text: object) -> str:
+    """``text`` as one TOML comment line (``# ...``): every character a TOML comment may
+    not hold (newlines, control characters, DEL) and every one a terminal would act on is
+    written as a visible escape (:func:`skidsteer.base.errors.printable`), so a user
+    string (a file name, a link name) can neither end the comment and add a key nor drive
+    the terminal that shows the file."""
+    return "# " + printable(text)
 
 
 def _toml_value(v) -> str:
