@@ -13,6 +13,7 @@
 #include <time.h>
 
 #include "skidsteer.h"
+#define UTAR_MAP_STATIC
 #include "utar_map.h"
 
 #define N 4096
@@ -60,8 +61,8 @@ static long pass_twist(void)
     int k;
     ss_twist t;
     for (k = 0; k < N; k++) {
-        ss_map_twist(&utar_map, vl[k], vr[k], &t);
-        acc += (double)t.yaw_rate;
+        if (ss_map_twist(&utar_map, vl[k], vr[k], &t) == SS_OK)
+            acc += (double)t.yaw_rate;
     }
     sink += acc;
     return N;
@@ -74,8 +75,8 @@ static long pass_inverse(void)
     int k;
     ss_real a = 0, b = 0;
     for (k = 0; k < N; k++) {
-        ss_map_inverse(&utar_map, req_f[k], req_y[k], &a, &b);
-        acc += (double)(a - b);
+        if (ss_map_inverse(&utar_map, req_f[k], req_y[k], &a, &b) == SS_OK)
+            acc += (double)(a - b);
     }
     sink += acc;
     return N;
@@ -83,11 +84,12 @@ static long pass_inverse(void)
 
 static long pass_pose(void)
 {
-    ss_pose p = {0, 0, 0};
+    ss_pose p = {0, 0, 0, 0};
     int k;
+    long bad = 0;
     for (k = 0; k < N; k++)
-        ss_pose_step(&p, &tw[k], (ss_real)0.01);
-    sink += (double)(p.x + p.y + p.yaw);
+        bad += ss_pose_step(&p, &tw[k], (ss_real)0.01) != SS_OK;
+    sink += (double)(p.x + p.y + p.yaw) + (double)bad;
     return N;
 }
 
@@ -103,7 +105,8 @@ int main(int argc, char **argv)
         ss_real a = (ss_real)uniform(-0.5, 0.5), b = (ss_real)uniform(-0.5, 0.5);
         vl[k] = (ss_real)uniform(-0.5, 0.5);
         vr[k] = (ss_real)uniform(-0.5, 0.5);
-        ss_map_twist(&utar_map, a, b, &tw[k]);
+        if (ss_map_twist(&utar_map, a, b, &tw[k]) != SS_OK)
+            return 1;
         req_f[k] = tw[k].V_F;
         req_y[k] = tw[k].yaw_rate;
     }

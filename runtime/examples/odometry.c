@@ -7,13 +7,14 @@
  * Reads a CSV whose first three columns are t (s), v_left, v_right (m/s; further columns are
  * ignored), holds each row's side speeds until the next row (zero-order hold, as
  * skidsteer's kinematic_simulate does), looks up the steady twist in the map and integrates
- * it exactly (an arc per step). Writes t,x,y,yaw (m, m, rad; REP 103, start at the origin) to
+ * it exactly (an arc per step; yaw wrapped into (-pi, pi]). Writes t,x,y,yaw (m, m, rad; REP 103, start at the origin) to
  * standard output, and a summary to standard error. A row the map cannot answer (outside
  * the grid, NaN) is reported and its step holds the last good twist.
  */
 #include <stdio.h>
 #include <stdlib.h>
 
+#define ROBOT_MAP_IMPLEMENTATION /* this file holds the map's tables (one per program) */
 #include "robot_map.h"
 #include "skidsteer.h"
 
@@ -21,7 +22,7 @@ int main(int argc, char **argv)
 {
     char line[512];
     FILE *in;
-    ss_pose pose = {0, 0, 0};
+    ss_pose pose = {0, 0, 0, 0};
     ss_twist twist = {0, 0, 0};
     double t_prev = 0;
     long rows = 0, bad = 0;
@@ -52,8 +53,11 @@ int main(int argc, char **argv)
         if (*end != ',')
             continue;
         vr = strtod(end + 1, &end);
-        if (have_prev) /* the previous row's twist, held over [t_prev, t] */
-            ss_pose_step(&pose, &twist, (ss_real)(t - t_prev));
+        if (have_prev /* the previous row's twist, held over [t_prev, t] */
+            && ss_pose_step(&pose, &twist, (ss_real)(t - t_prev)) != SS_OK) {
+            fprintf(stderr, "t = %g s: the pose step failed (dt %g s)\n", t, t - t_prev);
+            bad++;
+        }
         printf("%.6f,%.9f,%.9f,%.9f\n", t, (double)pose.x, (double)pose.y, (double)pose.yaw);
         st = ss_map_twist(&robot_map, (ss_real)vl, (ss_real)vr, &twist);
         if (st != SS_OK) { /* twist keeps its last good value */

@@ -65,6 +65,13 @@ inline Flop cos(Flop a) {
 #define SS_REAL_TYPE Flop
 #include "skidsteer.c"         /* the runtime itself, found on -I (the package's runtime_c) */
 
+/* one program, one file: each map's tables private to it */
+#define FWD_MAP_STATIC
+#define HOLES_MAP_STATIC
+#define ROUGH_MAP_STATIC
+#define ROW_MAP_STATIC
+#define UTAR_MAP_STATIC
+#define WARTHOG_MAP_STATIC
 #include "utar_map.h"
 #include "warthog_map.h"
 #include "fwd_map.h"
@@ -180,7 +187,7 @@ int main(int argc, char **argv) {
     std::ifstream in(dir + "/pose.txt");
     while (std::getline(in, line)) {
       auto f = fields(line);
-      ss_pose p{num(f[0]), num(f[1]), num(f[2])};
+      ss_pose p{num(f[0]), num(f[1]), num(f[2]), 0};
       ss_twist t{num(f[3]), num(f[4]), num(f[5])};
       reset();
       ss_pose_step(&p, &t, num(f[6]));

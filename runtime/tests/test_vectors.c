@@ -12,6 +12,7 @@
  * 1e-5 max(1, |pose|, |step|), equivalent 1e-5 max(1, |p|); odometry runs: the bound written
  * with each step (vectors.py odometry_bound).
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,6 +20,13 @@
 
 #include "skidsteer.h"
 
+/* one program, one file: each map's tables private to it */
+#define FWD_MAP_STATIC
+#define HOLES_MAP_STATIC
+#define ROUGH_MAP_STATIC
+#define ROW_MAP_STATIC
+#define UTAR_MAP_STATIC
+#define WARTHOG_MAP_STATIC
 #include "fwd_map.h"
 #include "holes_map.h"
 #include "rough_map.h"
@@ -74,6 +82,9 @@ static void check(int ok, const char *what, const char *line)
 }
 
 static double dmax(double a, double b) { return a > b ? a : b; }
+static volatile double zero_volatile = 0;
+static double zero_for_nan(void) { return zero_volatile; }
+static int ss__test_finite(ss_real x) { return isfinite((double)x) != 0; }
 
 static void init_maps(void)
 {
@@ -135,6 +146,19 @@ static FILE *open_in(const char *dir, const char *name)
     if (f == NULL)
         fprintf(stderr, "cannot open %s\n", path);
     return f;
+}
+
+/* c - p as an angle, into [-pi, pi] (both wrapped; near +-pi float and double may wrap
+ * to opposite ends) */
+static double angle_diff(double c, double p)
+{
+    double d = c - p;
+    const double two_pi = 6.283185307179586;
+    if (d > 3.141592653589793)
+        d -= two_pi;
+    else if (d < -3.141592653589793)
+        d += two_pi;
+    return d;
 }
 
 /* |c - p| within tol; both NaN counts as equal */
@@ -312,14 +336,16 @@ static long run_pose(const char *dir)
         tol_yaw = REL * dmax(dmax(1.0, fabs((double)p.yaw)),
                              fabs((double)t.yaw_rate * (double)dt));
 #endif
-        ss_pose_step(&p, &t, dt);
+        check(ss_pose_step(&p, &t, dt) == SS_OK, "pose status", copy);
+        check(p.yaw > -SS_PI && p.yaw <= SS_PI, "pose yaw wrapped", copy);
 #ifndef SS_REAL_FLOAT
         tol_xy = REL * dmax(1.0, dmax(fabs(num(f[7])), fabs(num(f[8]))));
         tol_yaw = REL * dmax(1.0, fabs(num(f[9])));
 #endif
         check(within(p.x, num(f[7]), tol_xy), "pose x", copy);
         check(within(p.y, num(f[8]), tol_xy), "pose y", copy);
-        check(within(p.yaw, num(f[9]), tol_yaw), "pose yaw", copy);
+        check(within(num(f[9]) + angle_diff(p.yaw, num(f[9])), num(f[9]), tol_yaw), "pose yaw",
+              copy);
     }
     fclose(in);
     report("pose.txt", n);
@@ -333,7 +359,7 @@ static long run_odometry(const char *dir)
     long n = 0, left = 0;
     int runs = 0;
     test_map *tm = NULL;
-    ss_pose pose = {0, 0, 0};
+    ss_pose pose = {0, 0, 0, 0};
     ss_real dt = 0;
     double worst_run = 0;
     FILE *in = open_in(dir, "odometry.txt");
@@ -364,13 +390,13 @@ static long run_odometry(const char *dir)
             int st = ss_map_twist(tm->map, (ss_real)num(f[0]), (ss_real)num(f[1]), &tw);
             double tol_xy = num(f[5]), tol_yaw = num(f[6]);
             check(st == SS_OK, "odometry twist status", copy);
-            ss_pose_step(&pose, &tw, dt);
+            check(ss_pose_step(&pose, &tw, dt) == SS_OK, "odometry step status", copy);
             n++;
             left--;
             if (fabs(pose.x - num(f[2])) / tol_xy > worst_run)
                 worst_run = fabs(pose.x - num(f[2])) / tol_xy;
             check(within(pose.x, num(f[2]), tol_xy) && within(pose.y, num(f[3]), tol_xy)
-                      && within(pose.yaw, num(f[4]), tol_yaw),
+                      && within(num(f[4]) + angle_diff(pose.yaw, num(f[4])), num(f[4]), tol_yaw),
                   "odometry pose", copy);
         }
     }
@@ -426,6 +452,117 @@ static long run_equivalent(const char *dir)
     return n;
 }
 
+/* ----- hostile maps, requests and poses, each with its control ------------------------- */
+#ifdef SS_REAL_FLOAT
+#define REAL_MAX FLT_MAX
+#else
+#define REAL_MAX DBL_MAX
+#endif
+
+static void run_hostile(void)
+{
+    const char *msg = "(hostile)";
+    static const ss_real big[4] = {REAL_MAX, REAL_MAX, REAL_MAX, REAL_MAX};
+    static const ss_real one[4] = {1, 1, 1, 1};
+    static const ss_real ramp[4] = {-1, 1, -0.5, 0.5};
+    ss_map m2 = {{0, 1, 1, 2}, {0, 1, 1, 2}, big, big, big, NULL, (ss_real)0.25, 4};
+    ss_map c2 = {{0, 1, 1, 2}, {0, 1, 1, 2}, one, one, ramp, NULL, (ss_real)0.25, 4};
+    ss_twist tw = {SENTINEL, SENTINEL, SENTINEL};
+    ss_real a = SENTINEL, b = SENTINEL;
+    ss_inverse_info info;
+    ss_inverse_options opt = {NULL, 0};
+    ss_pose p, p0;
+    int st;
+    /* a 2 x 2 map of REAL_MAX: the interpolant overflows inside a cell (issue 21) */
+    {
+        int i, j, n_inf = 0;
+        for (i = 0; i <= 20; i++)
+            for (j = 0; j <= 20; j++) {
+                tw.V_F = SENTINEL;
+                st = ss_map_twist(&m2, (ss_real)(i / 20.0), (ss_real)(j / 20.0), &tw);
+                n_inf += st == SS_NOT_FINITE;
+                check((st == SS_NOT_FINITE && tw.V_F == SENTINEL)
+                          || (st == SS_OK && ss__test_finite(tw.V_F)),
+                      "MAX map: a twist is finite or SS_NOT_FINITE", msg);
+            }
+        check(n_inf > 0, "MAX map: some twists overflow (and say so)", msg);
+    }
+    check(ss_map_check(&m2) == SS_NOT_FINITE, "MAX map: check refuses it", msg);
+    check(ss_map_check(&c2) == SS_OK && ss_map_twist(&c2, (ss_real)0.5, (ss_real)0.5, &tw)
+              == SS_OK && tw.V_F == 1,
+          "control: the same map of ones", msg);
+    st = ss_map_inverse(&m2, 1, 0, &a, &b);
+    check(st != SS_OK && a == SENTINEL, "MAX map: the inverse gives no answer", msg);
+    /* a span lo = -MAX, hi = MAX overflows hi - lo */
+    m2 = c2;
+    m2.v1.lo = -REAL_MAX, m2.v1.hi = REAL_MAX, m2.v1.step = REAL_MAX;
+    check(ss_map_check(&m2) == SS_BAD_ARGUMENT, "span -MAX..MAX: check refuses it", msg);
+    st = ss_map_twist(&m2, (ss_real)1e30, 0, &tw);
+    check(st == SS_NOT_FINITE || st == SS_OK, "span -MAX..MAX: twist status", msg);
+    check(st != SS_OK || (ss__test_finite(tw.V_F) && ss__test_finite(tw.yaw_rate)),
+          "span -MAX..MAX: an SS_OK twist is finite", msg);
+    m2.v1.lo = -1e30f, m2.v1.hi = 1e30f, m2.v1.step = 2e30f;
+    check(ss_map_check(&m2) == SS_OK, "control: a span of 2e30 is accepted", msg);
+    /* n_points: the table length, and n1 n2 that overflows a 32-bit long */
+    m2 = c2;
+    m2.n_points = 3;
+    check(ss_map_check(&m2) == SS_BAD_ARGUMENT && ss_map_twist(&m2, 0, 0, &tw)
+              == SS_BAD_ARGUMENT,
+          "n_points != n1 n2 refused", msg);
+    m2.v1.n = 65536, m2.v2.n = 65536, m2.v1.step = (ss_real)(1.0 / 65535);
+    m2.v2.step = m2.v1.step;
+    m2.n_points = (long)(unsigned long)(65536UL * 65536UL % 4294967296UL); /* 0, as a 32-bit
+                                                                              product wraps */
+    check(ss_map_check(&m2) == SS_BAD_ARGUMENT, "65536 x 65536 with a wrapped count", msg);
+    check(ss_map_check(&c2) == SS_OK, "control: n_points 4 of a 2 x 2 map", msg);
+    /* the inverse's budget */
+    opt.max_evaluations = 3;
+    st = ss_map_inverse_opt(&utar_map, (ss_real)0.7, (ss_real)0.3, &opt, &a, &b, &info);
+    check(st == SS_NO_CONVERGENCE && info.budget_hit == 1 && info.evaluations <= 3,
+          "inverse: budget of 3 on an over-range request", msg);
+    opt.max_evaluations = 0;
+    st = ss_map_inverse_opt(&utar_map, (ss_real)0.2, (ss_real)0.1, &opt, &a, &b, &info);
+    check(st == SS_OK && info.budget_hit == 0, "control: no budget, a reachable request", msg);
+    opt.max_evaluations = 6;
+    st = ss_map_inverse_opt(&utar_map, (ss_real)0.2, (ss_real)0.1, &opt, &a, &b, &info);
+    check(st == SS_OK && info.evaluations <= 6, "control: a budget of 6 suffices", msg);
+    opt.max_evaluations = -1;
+    check(ss_map_inverse_opt(&utar_map, 0, 0, &opt, &a, &b, &info) == SS_BAD_ARGUMENT,
+          "inverse: negative budget", msg);
+    /* over-range requests stall quickly, also in float (strict descent) */
+    {
+        int k, worst = 0;
+        for (k = 0; k < 40; k++) {
+            ss_real vf = (ss_real)(0.55 + 0.01 * k), g[2] = {(ss_real)-0.5, (ss_real)-0.5};
+            opt.guess = (k % 2) ? g : NULL;
+            opt.max_evaluations = 0;
+            st = ss_map_inverse_opt(&utar_map, vf, (ss_real)0.05 * (ss_real)(k % 7),
+                                    &opt, &a, &b, &info);
+            check(st == SS_INFEASIBLE || st == SS_NO_CONVERGENCE, "over-range status", msg);
+            if (info.evaluations > worst)
+                worst = info.evaluations;
+        }
+        opt.guess = NULL;
+        check(worst <= 120, "over-range requests: at most 120 evaluations", msg);
+        printf("                over-range requests (0.05..0.45 m/s beyond the grid): at most "
+               "%d cell evaluations\n", worst);
+    }
+    /* poses: NaN in, huge yaw; the pose untouched; wrapping */
+    p0.x = 1, p0.y = 2, p0.yaw = 3, p0.yaw_lo = 0;
+    p = p0;
+    tw.V_F = 1, tw.V_S = 0, tw.yaw_rate = (ss_real)(0.0 / zero_for_nan());
+    check(ss_pose_step(&p, &tw, (ss_real)0.1) == SS_NOT_FINITE && p.x == 1 && p.yaw == 3,
+          "pose step: NaN yaw rate", msg);
+    tw.yaw_rate = 1;
+    p.yaw = (ss_real)2e9;
+    check(ss_pose_step(&p, &tw, (ss_real)0.1) == SS_NOT_FINITE && p.x == 1,
+          "pose step: yaw beyond 1e9 rad", msg);
+    p = p0;
+    check(ss_pose_step(&p, &tw, (ss_real)0.5) == SS_OK && p.yaw > -SS_PI && p.yaw < 0,
+          "control: 3 + 0.5 rad wraps to 3.5 - 2 pi", msg);
+    check(fabs((double)p.yaw - (3.5 - 6.283185307179586)) < 1e-6, "wrapped value", msg);
+}
+
 /* ----- the C-only contract ------------------------------------------------------------ */
 static void run_contract(void)
 {
@@ -469,7 +606,8 @@ static void run_contract(void)
     check(ss_equivalent_twist(1, 1, 0, 0, NULL) == SS_BAD_ARGUMENT, "NULL out (eq.)", msg);
     check(ss_equivalent_inverse(1, 1, 0, 0, &a, NULL) == SS_BAD_ARGUMENT, "NULL (eq. inv)",
           msg);
-    ss_pose_step(NULL, &tw, 1); /* must not crash */
+    check(ss_pose_step(NULL, &tw, 1) == SS_BAD_ARGUMENT, "pose step: NULL pose", msg);
+    run_hostile();
     /* overflow of the equivalent drive's output */
 #ifdef SS_REAL_FLOAT
     check(ss_equivalent_twist(1e-30f, 1, -3e38f, 3e38f, &tw) == SS_NOT_FINITE, "overflow",
@@ -496,11 +634,12 @@ static void run_contract(void)
                 ss_real vr = (ss_real)(-0.45 + 0.9 * j / 39.0);
                 ss_twist want, got;
                 ss_real l, r;
-                ss_map_twist(&utar_map, vl, vr, &want);
+                if (ss_map_twist(&utar_map, vl, vr, &want) != SS_OK)
+                    continue;
                 if (ss_map_inverse(&utar_map, want.V_F, want.yaw_rate, &l, &r) != SS_OK)
                     continue;
                 n_ok++;
-                ss_map_twist(&utar_map, l, r, &got);
+                check(ss_map_twist(&utar_map, l, r, &got) == SS_OK, "round trip twist", msg);
                 check(fabs((double)(got.V_F - want.V_F)) <= 1e3 * REL
                           && fabs((double)(got.yaw_rate - want.yaw_rate)) * 0.25 <= 1e3 * REL,
                       "inverse round trip", msg);

@@ -14,6 +14,13 @@
 
 #include "skidsteer.hpp"
 
+/* one program, one file: each map's tables private to it */
+#define FWD_MAP_STATIC
+#define HOLES_MAP_STATIC
+#define ROUGH_MAP_STATIC
+#define ROW_MAP_STATIC
+#define UTAR_MAP_STATIC
+#define WARTHOG_MAP_STATIC
 #include "fwd_map.h"
 #include "holes_map.h"
 #include "rough_map.h"

@@ -7,7 +7,7 @@ Usage: ``python runtime/tests/vectors.py OUT_DIR double|float`` writes into OUT_
 - ``twist.txt``     ``MAP v_left v_right STATUS V_F V_S yaw_rate``
 - ``inverse.txt``   ``MAP V_F yaw_rate HAS_GUESS guess_l guess_r STATUS v_left v_right ITER``
   (ITER -1: not compared)
-- ``pose.txt``      ``x y yaw V_F V_S yaw_rate dt x' y' yaw'``
+- ``pose.txt``      ``x y yaw V_F V_S yaw_rate dt x' y' yaw'`` (yaw' wrapped, ``wrap_yaw``)
 - ``odometry.txt``  ``RUN NAME MAP N dt x0 y0 yaw0`` then N lines
   ``v_left v_right x y yaw tol_xy tol_yaw`` (the pose after the step)
 - ``equivalent.txt`` ``twist|inverse b_eq gain in1 in2 STATUS out1 out2 out3``
@@ -154,6 +154,29 @@ def py_inverse(m, F, Y, guess=None):
                     "SS_NO_CONVERGENCE"
                 out[k] = (st, math.nan, math.nan, its)
     return out
+
+
+# ----- the C runtime's yaw wrap (skidsteer.h ss__wrap), operation by operation ----------
+WRAP_DOUBLE = (math.pi, 6.283185303211212, 3.968374318722162e-09, 0.15915494309189535)
+
+
+def wrap_yaw(y: float) -> float:
+    """yaw into (-pi, pi] as ss_pose_step does it in double (skidsteer.h ``ss__wrap``:
+    k = y / 2 pi rounded half away from zero, then y - k HI - k LO with 2 pi = HI + LO,
+    HI of 27 significant bits, and one more turn if that lands outside): the same float64
+    operations in the same order, so that a double build matches bit for bit."""
+    pi, hi, lo, inv = WRAP_DOUBLE
+    y = float(y)
+    if not (y > pi or y <= -pi):
+        return y
+    k = float(int(y * inv + (0.5 if y > 0 else -0.5)))
+    a = y - k * hi
+    s = a + -(k * lo)
+    if s > pi:
+        s = (s - hi) + -lo
+    elif s <= -pi:
+        s = (s + hi) + lo
+    return s
 
 
 # ----- float emulation of the C float build's bound check and cell choice --------------
@@ -386,6 +409,7 @@ def write_pose(f, real, rng):
     vals = [np.array([_as_real(v, real) for v in a]) for a in (x, y, yaw, vf, vs, r, dt)]
     x, y, yaw, vf, vs, r, dt = vals
     X, Y_, W = ss.integrate_twist((x, y, yaw), (vf, vs, r), dt)
+    W = [wrap_yaw(w) for w in W]      # ss_pose_step wraps yaw into (-pi, pi]
     for k in range(n):
         f.write(_line(x[k], y[k], yaw[k], vf[k], vs[k], r[k], dt[k], X[k], Y_[k], W[k]) + "\n")
     return n
@@ -401,12 +425,14 @@ def logged_speeds():
 
 
 def odometry_reference(m, vl, vr, dt, pose0=(0.0, 0.0, 0.0)):
-    """Python odometry: SteadyStateMap.twist (scalar) then integrate_twist, step by step."""
+    """Python odometry: SteadyStateMap.twist (scalar) then integrate_twist, step by step,
+    its yaw wrapped into (-pi, pi] after each step as ss_pose_step does (wrap_yaw)."""
     pose = tuple(float(p) for p in pose0)
     out, tw = [], []
     for a, b in zip(vl, vr):
         t = m.twist(float(a), float(b))
         pose = tuple(float(p) for p in ss.integrate_twist(pose, t, dt))
+        pose = (pose[0], pose[1], wrap_yaw(pose[2]))
         out.append(pose)
         tw.append(t)
     return np.array(out), np.array(tw)

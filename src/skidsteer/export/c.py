@@ -2,8 +2,10 @@
 
 :func:`write_c_runtime` writes, into one folder that drops into a firmware project:
 
-- ``NAME_map.h``: the steady-state map (MODEL.md section 3) of a robot as ``static const``
-  tables in one ``ss_map`` named ``NAME_map`` (values printed with ``%.17g``, so a double
+- ``NAME_map.h``: the steady-state map (MODEL.md section 3) of a robot as tables in one
+  ``ss_map`` named ``NAME_map``, defined once per program (``#define
+  NAME_MAP_IMPLEMENTATION`` in one file before the include; ``NAME_MAP_STATIC`` for a
+  private copy) (values printed with ``%.17g``, so a double
   build holds exactly the Python map; ``%.9g`` of the float32 value for ``real="float"``),
   and, where known, the equivalent differential drive (``NAME_B_EQ``,
   ``NAME_FORWARD_GAIN``). A comment names the robot's parameters, the source, the grid, the
@@ -43,7 +45,7 @@ __all__ = ["write_c_runtime", "runtime_sources", "map_header", "table_checksum",
 #: Files of the runtime, copied beside the map header.
 RUNTIME_FILES = ("skidsteer.h", "skidsteer.c", "skidsteer.hpp")
 #: Version of the layout of ``NAME_map.h``.
-HEADER_FORMAT = 1
+HEADER_FORMAT = 2
 _NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _NAME_MAX = 40
 #: Which fit of a multi-fit ("all") document becomes the runtime's model.
@@ -74,10 +76,25 @@ def _param_text(key: str, value) -> str:
 
 # ----- checks and escaping -------------------------------------------------------------
 def check_c_name(name) -> str:
-    """``name`` if it is a C identifier of at most 40 characters, else InputError."""
+    """``name`` if it is a C identifier of at most 40 characters whose generated names
+    (``NAME_map``, ``NAME_MAP_...``) can collide neither with the runtime's nor with the
+    identifiers C reserves, else InputError. Refused: a name that is ``ss`` or
+    ``skidsteer`` or starts with ``ss_`` / ``skidsteer_`` (any case: the runtime's
+    ``ss_`` / ``SS_`` / ``SKIDSTEER_`` prefixes, e.g. ``--name ss`` would define ``ss_map``,
+    the runtime's type), and names that start with ``_`` or hold ``__`` (reserved to the
+    implementation by C99 7.1.3)."""
     if not isinstance(name, str) or not _NAME_RE.match(name) or len(name) > _NAME_MAX:
         raise InputError("name", "must be a C identifier (a letter or _, then letters, "
                             f"digits or _; at most {_NAME_MAX} characters)", name)
+    low = name.lower()
+    for prefix in ("ss", "skidsteer"):
+        if low == prefix or low.startswith(prefix + "_"):
+            raise InputError("name", f"must not be '{prefix}' or start with '{prefix}_' "
+                                "(in any case): the names it generates would collide with "
+                                "the runtime's own (ss_map, SS_..., SKIDSTEER_...)", name)
+    if name.startswith("_") or "__" in name:
+        raise InputError("name", "must not start with '_' or contain '__' (identifiers "
+                            "reserved to the C implementation, C99 7.1.3)", name)
     return name
 
 
@@ -311,7 +328,7 @@ def _lit(x: float, real: str) -> str:
 
 def _array(name: str, ctype: str, values, real: str | None, per_line: int) -> list[str]:
     vals = [(_lit(v, real) if real else str(int(v))) for v in values]
-    lines = [f"static const {ctype} {name}[{len(vals)}] = {{"]
+    lines = [f"static const {ctype} {name}[{len(vals)}] = {{"]   # one TU holds them
     for k in range(0, len(vals), per_line):
         lines.append("    " + ", ".join(vals[k:k + per_line]) + ",")
     lines.append("};")
@@ -380,6 +397,15 @@ def _header_text(model: CModel, name: str, real: str) -> str:
         lines += ["#ifdef SS_REAL_FLOAT",
                   f'#error "{name}_map.h holds double tables: compile without '
                   'SS_REAL_FLOAT, or regenerate it with --real float"', "#endif"]
+    if m is not None:
+        lines += ["", "/* One copy of the tables per program: in exactly one file,",
+                  f" *     #define {up}_MAP_IMPLEMENTATION",
+                  f" *     #include \"{name}_map.h\"",
+                  f" * defines {name}_map (external linkage, C linkage in C++); every other "
+                  "file that includes",
+                  f" * this header sees its declaration. #define {up}_MAP_STATIC instead "
+                  "gives the including",
+                  " * file a private (static) copy (programs of one file). */"]
     lines += ["", f"#define {up}_MAP_GENERATOR {c_string('skidsteer ' + __version__)}",
               f"#define {up}_MAP_REAL {c_string(real)}",
               f"#define {up}_ROBOT_NAME {c_string(rob.name if rob is not None else '')}",
@@ -392,7 +418,26 @@ def _header_text(model: CModel, name: str, real: str) -> str:
         tabs, conv = _tables(m, real)
         n1, n2 = m.v1.size, m.v2.size
         lines += [f"#define {up}_MAP_N1 {n1}", f"#define {up}_MAP_N2 {n2}",
-                  f"#define {up}_MAP_SHA256 {c_string(table_checksum(m, real))}", ""]
+                  f"#define {up}_MAP_N_POINTS {n1 * n2}",
+                  f"#define {up}_MAP_SHA256 {c_string(table_checksum(m, real))}", "",
+                  f"#ifdef {up}_MAP_STATIC",
+                  f"#define {up}_MAP_DEFINE_HERE",
+                  f"#define {up}_MAP_LINKAGE static",
+                  "#else",
+                  "#ifdef __cplusplus",
+                  'extern "C" {',
+                  "#endif",
+                  f"extern const ss_map {name}_map;",
+                  "#ifdef __cplusplus",
+                  "}",
+                  "#endif",
+                  f"#define {up}_MAP_LINKAGE",
+                  "#endif"]
+    lines += ["", f"#endif /* {guard} */", ""]
+    if m is not None:
+        done = f"{up}_MAP_IMPLEMENTATION_DONE"
+        lines += [f"#if (defined({up}_MAP_IMPLEMENTATION) || defined({up}_MAP_DEFINE_HERE)) "
+                  f"&& !defined({done})", f"#define {done}"]
         per = 4 if real == "double" else 6
         for q, t in zip(("V_F", "V_S", "yaw_rate"), tabs):
             lines += _array(f"{name}_map_{q}", "ss_real", t.ravel().tolist(), real, per)
@@ -406,14 +451,17 @@ def _header_text(model: CModel, name: str, real: str) -> str:
             return (f"{{{_lit(a[0], real)}, {_lit(a[-1], real)}, {_lit(step, real)}, "
                     f"{a.size}}}")
 
-        lines += ["", f"static const ss_map {name}_map = {{",
+        lines += ["", "#ifdef __cplusplus", 'extern "C" {', "#endif",
+                  f"{up}_MAP_LINKAGE const ss_map {name}_map = {{",
                   f"    {axis(m.v1)}, /* v1: v_left, m/s: lo, hi, step, n */",
                   f"    {axis(m.v2)}, /* v2: v_right, m/s */",
                   f"    {name}_map_V_F, {name}_map_V_S, {name}_map_yaw_rate,",
                   f"    {name + '_map_converged' if not conv.all() else '0'}, /* converged "
                   f"mask{'' if not conv.all() else ': none, all points converged'} */",
-                  f"    {_lit(half, real)} /* half_track, m */", "};"]
-    lines += ["", f"#endif /* {guard} */", ""]
+                  f"    {_lit(half, real)}, /* half_track, m */",
+                  f"    {n1 * n2} /* n_points: entries of each table */", "};",
+                  "#ifdef __cplusplus", "}", "#endif",
+                  f"#endif /* {up}_MAP_IMPLEMENTATION */", ""]
     return "\n".join(lines)
 
 
