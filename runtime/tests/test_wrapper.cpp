@@ -147,7 +147,7 @@ long inverse_file(const std::string &dir) {
     Status want = parse_status(f[6]);
     skidsteer::Result<skidsteer::WheelSpeeds> got{Status::bad_argument, {0, 0}};
     if (std::atoi(f[3].c_str()) != 0) {
-      skidsteer::InverseInfo info{0, 0, 0};
+      skidsteer::InverseInfo info{0, 0, 0, false};
       got = map->inverse_from(vf, r,
                               {static_cast<ss_real>(num(f[4])), static_cast<ss_real>(num(f[5]))},
                               &info);
@@ -227,7 +227,7 @@ long odometry_file(const std::string &dir) {
       }
       odo.emplace(*map, skidsteer::Pose{static_cast<ss_real>(num(f[5])),
                                         static_cast<ss_real>(num(f[6])),
-                                        static_cast<ss_real>(num(f[7]))});
+                                        static_cast<ss_real>(num(f[7])), 0});
       left = std::atol(f[3].c_str());
       dt = static_cast<ss_real>(num(f[4]));
       continue;
@@ -243,7 +243,7 @@ long odometry_file(const std::string &dir) {
     const auto &p = odo->pose();
     double txy = num(f[5]), tyaw = num(f[6]);
     check(std::fabs(p.x - num(f[2])) <= txy && std::fabs(p.y - num(f[3])) <= txy &&
-              std::fabs(p.yaw - num(f[4])) <= tyaw,
+              std::fabs(std::remainder(p.yaw - num(f[4]), 6.283185307179586)) <= tyaw,
           "odometry pose", line);
   }
   check(left == 0, "odometry runs complete", "(end)");
@@ -258,12 +258,55 @@ void contract() {
   check(std::strcmp(skidsteer::to_string(Status::outside), ss_status_string(SS_OUTSIDE)) == 0,
         "to_string", "outside");
   // an odometry update that fails keeps the pose
-  skidsteer::Odometry odo(m, skidsteer::Pose{1, 2, 3});
+  skidsteer::Odometry odo(m, skidsteer::Pose{1, 2, 3, 0});
   check(odo.update(5, 0, static_cast<ss_real>(0.1)) == Status::outside && odo.pose().x == 1 &&
             odo.pose().y == 2 && odo.pose().yaw == 3,
         "Odometry keeps its pose on failure", "(5, 0)");
-  skidsteer::Pose p = skidsteer::step(skidsteer::Pose{0, 0, 0}, skidsteer::Twist{1, 0, 0}, 2);
-  check(p.x == 2 && p.y == 0 && p.yaw == 0, "step straight line", "(1 m/s for 2 s)");
+  check(odo.failed_updates() == 1 && odo.last_status() == Status::outside,
+        "Odometry reports the failure", "(5, 0)");
+  check(odo.update(0, 0, std::nanf("")) == Status::not_finite && odo.failed_updates() == 2,
+        "Odometry: NaN dt", "(0, 0, NaN)");
+  check(odo.update(static_cast<ss_real>(0.1), static_cast<ss_real>(0.1),
+                   static_cast<ss_real>(0.1)) == Status::ok &&
+            odo.last_status() == Status::ok && odo.failed_updates() == 2,
+        "control: an update in the grid", "(0.1, 0.1)");
+  // the yaw wraps in the wrapper too: 3 rad + 0.5 rad -> 3.5 - 2 pi
+  auto w = skidsteer::step(skidsteer::Pose{0, 0, 3, 0}, skidsteer::Twist{0, 0, 1},
+                           static_cast<ss_real>(0.5));
+  check(w.ok() && std::fabs(w.value.yaw - (3.5 - 6.283185307179586)) < 1e-6, "step wraps yaw",
+        "(3 + 0.5 rad)");
+  auto pr = skidsteer::step(skidsteer::Pose{0, 0, 0, 0}, skidsteer::Twist{1, 0, 0}, 2);
+  check(pr.ok() && pr.value.x == 2 && pr.value.y == 0 && pr.value.yaw == 0,
+        "step straight line", "(1 m/s for 2 s)");
+  auto nanstep = skidsteer::step(skidsteer::Pose{1, 0, 0, 0},
+                                 skidsteer::Twist{std::nanf(""), 0, 0}, 1);
+  check(!nanstep && nanstep.value.x == 1, "step refuses NaN and keeps the pose", "NaN");
+  // a budget on the inverse, in the wrapper
+  skidsteer::InverseInfo info{0, 0, 0, false};
+  auto budget = m.inverse_budget(static_cast<ss_real>(0.7), static_cast<ss_real>(0.3), 3, &info);
+  check(budget.status == Status::no_convergence && info.budget_hit && info.evaluations <= 3,
+        "inverse_budget stops at its budget", "(0.7, 0.3), 3");
+  auto free_ = m.inverse_budget(static_cast<ss_real>(0.2), static_cast<ss_real>(0.1), 0, &info);
+  check(free_.ok() && !info.budget_hit, "control: no budget", "(0.2, 0.1)");
+  // the adaptation wrapper: a bad configuration refuses every update
+  auto cfg = skidsteer::Adapter::default_config();
+  skidsteer::Adapter unset(cfg);
+  check(unset.status() == Status::bad_argument &&
+            unset.update(0, 1, 1, static_cast<ss_real>(0.01)) == Status::bad_argument,
+        "Adapter: b_prior unset", "(defaults)");
+  cfg.b_prior = static_cast<ss_real>(0.8), cfg.b_prior_sigma = static_cast<ss_real>(0.1);
+  skidsteer::Adapter ad(cfg);
+  check(ad.status() == Status::ok && ad.holds(), "Adapter: configured", "(b 0.8)");
+  for (int k = 0; k < 3000; ++k) {  // a robot whose b_eq is 1.0 m: yaw rate = dv / 1.0
+    const ss_real vl = static_cast<ss_real>(-0.2 + 0.1 * std::sin(0.01 * k));
+    const ss_real vr = static_cast<ss_real>(0.3);
+    check(ad.update(vl, vr, vr - vl, static_cast<ss_real>(0.01),
+                    static_cast<ss_real>(0.5) * (vl + vr)) == Status::ok,
+          "Adapter: update", "(sim)");
+  }
+  auto b = ad.b_eq();
+  check(b.ok() && std::fabs(b.value - 1) < 0.02, "Adapter: b_eq converges to 1 m", "(sim)");
+  check(ad.update(0, 1, 1, -1) == Status::bad_argument, "Adapter: dt < 0", "(dt -1)");
   constexpr skidsteer::EquivalentDrive d(static_cast<ss_real>(0.8), 1);
   static_assert(d.forward_gain() == 1, "constexpr wrapper");
 }

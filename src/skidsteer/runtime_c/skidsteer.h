@@ -271,16 +271,20 @@ SS_NODISCARD SSDEF ss_status ss_map_twist(const ss_map *m, ss_real v_left, ss_re
  * Statuses: SS_OK, SS_BAD_ARGUMENT, SS_NOT_FINITE (also: the interpolant at the start is
  * not finite), SS_UNCONVERGED_CELL (the start lies in a cell with a non-converged point),
  * SS_INFEASIBLE, SS_NO_CONVERGENCE (see above); the outputs are written only on SS_OK.
- * Worst case (the default limits): 170,962 flops and 4,056 calls of fabs (in float 5
- * flops and 4 fabs more): a start of 202 flops (one ss_map_twist and one cell evaluation
+ * Worst case (the default limits): 173,016 flops and 4,056 calls of fabs (in float 5
+ * flops and 4 fabs more): a start of 210 flops (one ss_map_twist and one cell evaluation
  * of 68 flops), then at most 50 Newton steps of 16 flops, each with at most 40 trial
  * points of at most 86 flops (a cell evaluation and the descent test), and 6 to end. With
- * a budget of E evaluations (ss_map_inverse_opt) at most 208 + 16 + 86 (E - 2) + 16
- * (E - 2) flops, i.e. 102 E + 20. Measured by a fuzzer (runtime/tests/count_ops.cpp: 200,000
- * random requests on the real U.T.A.R. map, a third of them beyond its grid by up to
- * 0.5 m/s, half warm-started from random points including the opposite corner), in double:
- * see doc/runtime.md ("Worst-case cost") for the figures of the current version; typical
- * solved request 3 to 5 cell evaluations. */
+ * a budget of E evaluations (ss_map_inverse_opt): at most 102 E + 28 flops (+5 in float).
+ * Measured by a fuzzer (runtime/tests/count_ops.cpp: 200,000 seeded random requests on the
+ * real U.T.A.R. map: reachable ones, ones beyond its grid by up to 0.5 m/s, and ones
+ * anywhere in 1.5 times its range; half of them warm-started, from random points and from
+ * the corner opposite the request): the worst, an over-range request warm-started inside
+ * the grid, took 160,200 flops (1,875 cell evaluations) in double, as Python's map_inverse
+ * would, and 41,885 flops (483) in float; every solved request at most 511 flops (5
+ * evaluations; 3.96 on average) in double, 415 (4) in float. A budget of 12 evaluations
+ * (at most 1,252 flops) solved every one of those reachable requests: use a budget in a
+ * real-time loop. */
 SS_NODISCARD SSDEF ss_status ss_map_inverse(const ss_map *m, ss_real V_F, ss_real yaw_rate,
                                             ss_real *v_left, ss_real *v_right);
 
@@ -330,7 +334,7 @@ SS_NODISCARD SSDEF ss_status ss_map_inverse_ex(const ss_map *m, ss_real V_F,
  * a straight line; the dropped term is below 1e-18, 1e-10 in float).
  * Statuses: SS_OK, SS_BAD_ARGUMENT (a NULL pointer), SS_NOT_FINITE (a non-finite input,
  * |yaw + theta| >= 1e9 rad, or a non-finite result); the pose is untouched unless SS_OK.
- * Worst case: 53 flops (67 in float), 4 calls of sin/cos (2 for a small angle) and 2 of
+ * Worst case: 64 flops (73 in float), 4 calls of sin/cos (2 for a small angle) and 2 of
  * fabs; no loop. */
 SS_NODISCARD SSDEF ss_status ss_pose_step(ss_pose *pose, const ss_twist *twist, ss_real dt);
 
@@ -356,7 +360,7 @@ SS_NODISCARD SSDEF ss_status ss_equivalent_inverse(ss_real b_eq, ss_real forward
  * consistent with lo, hi and n (to 1e-6 of the span), and every value at a converged
  * point finite and within +-SS_REAL_MAX/4 (so that interpolation cannot overflow).
  * Statuses: SS_OK, SS_BAD_ARGUMENT, SS_NOT_FINITE (a table value). Worst case:
- * 35 + 3 n1 n2 flops and 2 + 3 n1 n2 calls of fabs (one loop over the n1 n2 points). */
+ * 33 + 3 n1 n2 flops and 2 + 3 n1 n2 calls of fabs (one loop over the n1 n2 points). */
 SS_NODISCARD SSDEF ss_status ss_map_check(const ss_map *m);
 
 /* A short English description of a status (a static string; "unknown status" for a value
@@ -408,7 +412,7 @@ SSDEF ss_adapt_config ss_adapt_config_default(void);
  * priors: k = 1/b_prior, P_k = (b_prior_sigma / b_prior^2)^2, g = gain_prior,
  * P_g = gain_prior_sigma^2, m_r = m_v = 1, t = 0, n = 0, holds = (1 <= nis_threshold).
  * Statuses: SS_OK, SS_BAD_ARGUMENT (NULL, a bad setting; state untouched).
- * Worst case: 43 flops. */
+ * Worst case: 49 flops. */
 SS_NODISCARD SSDEF ss_status ss_adapt_init(ss_adapt_state *state, const ss_adapt_config *cfg);
 
 /* One update from side speeds v_left, v_right (m/s), the measured yaw rate (rad/s) over
@@ -418,7 +422,7 @@ SS_NODISCARD SSDEF ss_status ss_adapt_init(ss_adapt_state *state, const ss_adapt
  * a = min(dt/tau, 1)) and holds.
  * Statuses: SS_OK, SS_BAD_ARGUMENT (NULL, a bad setting in cfg, dt <= 0), SS_NOT_FINITE
  * (v_left, v_right, yaw_rate or dt not finite, v_x +-inf, or a state that would not be
- * finite); the state is untouched unless SS_OK. Worst case: 99 flops, 2 fabs; no loop. */
+ * finite); the state is untouched unless SS_OK. Worst case: 112 flops, 2 fabs; no loop. */
 SS_NODISCARD SSDEF ss_status ss_adapt_update(ss_adapt_state *state,
                                              const ss_adapt_config *cfg, ss_real v_left,
                                              ss_real v_right, ss_real yaw_rate, ss_real dt,
@@ -426,12 +430,12 @@ SS_NODISCARD SSDEF ss_status ss_adapt_update(ss_adapt_state *state,
 
 /* The equivalent track b_eq = 1/k (m) and its 1-sigma sqrt(P_k)/k^2 (m); either output
  * may be NULL. Statuses: SS_OK, SS_BAD_ARGUMENT (NULL state), SS_NOT_FINITE (k = 0 or a
- * result that is not finite). Worst case: 12 flops, 1 sqrt. */
+ * result that is not finite). Worst case: 11 flops, 1 sqrt. */
 SS_NODISCARD SSDEF ss_status ss_adapt_b_eq(const ss_adapt_state *state, ss_real *b_eq,
                                            ss_real *sigma_b);
 
 /* The forward gain g and its 1-sigma sqrt(P_g); either output may be NULL. Statuses:
- * SS_OK, SS_BAD_ARGUMENT (NULL state), SS_NOT_FINITE. Worst case: 8 flops, 1 sqrt. */
+ * SS_OK, SS_BAD_ARGUMENT (NULL state), SS_NOT_FINITE. Worst case: 5 flops, 1 sqrt. */
 SS_NODISCARD SSDEF ss_status ss_adapt_gain(const ss_adapt_state *state, ss_real *gain,
                                            ss_real *sigma_gain);
 
