@@ -4,11 +4,17 @@
 #   2. native: the C test (test_vectors.c) and the C++ wrapper test (test_wrapper.cpp),
 #      double and float, -std=c99 / -std=c++17 -Wall -Wextra -Werror -pedantic
 #   3. the same with -fsanitize=address,undefined
-#   4. the operation counts stated in skidsteer.h (count_ops.cpp)
-#   5. the examples: odometry.c on wheel_speeds.csv, controller_sketch.cpp
-#   6. 32-bit ARM hard-float (arm-linux-gnueabihf-gcc, run under qemu-arm), double and float
-#   7. Cortex-M4F (arm-none-eabi-gcc -Os): compile and link runtime + U.T.A.R. map, sizes
-# Steps 6 and 7 are skipped (said so) when their toolchain is missing; REQUIRE_CROSS=1 makes
+#   4. the operation counts stated in skidsteer.h (count_ops.cpp, double and float: the
+#      test vectors and a fuzzer on the U.T.A.R. map)
+#   5. the build contract: -ffast-math / -ffinite-math-only refused by #error (callers may
+#      use them), SS_NODISCARD (a dropped status fails a -Werror build), SKIDSTEER_PREFIX,
+#      SKIDSTEER_STATIC, one map copy per program (a C and a C++ file), float odometry
+#      drift over an hour, the adaptation against its Python reference (adapt_ref.py)
+#   6. the examples: odometry.c on wheel_speeds.csv, controller_sketch.cpp
+#   7. 32-bit ARM hard-float (arm-linux-gnueabihf-gcc, run under qemu-arm), double and float
+#   8. Cortex-M4F (arm-none-eabi-gcc -Os): compile and link runtime + U.T.A.R. map, sizes;
+#      instruction counts per call under qemu-arm (runtime/m4_icount.sh)
+# Steps 7 and 8 are skipped (said so) when their toolchain is missing; REQUIRE_CROSS=1 makes
 # that a failure. Output goes to $BUILD (default runtime/build). Closing line
 # "N passed, N failed", counting the programs and checks run here.
 set -uo pipefail
@@ -73,15 +79,99 @@ for real in double float; do
 done
 
 # 4. the worst-case operation counts of skidsteer.h
-if $CXX -std=c++17 $WARN -O1 -I"$SRC" -I"$BUILD/vec-double" "$HERE/tests/count_ops.cpp" \
-     -o "$BUILD/count_ops" 2>"$BUILD/count_ops-build.log"; then
-  run count-ops "$BUILD/count_ops" "$BUILD/vec-double"
-  sed 's/^/       /' "$BUILD/count-ops.log"
+for real in double float; do
+  cflag=""; [ "$real" = float ] && cflag="-DCOUNT_FLOAT"
+  # shellcheck disable=SC2086
+  if $CXX -std=c++17 $WARN -O1 $cflag -I"$SRC" -I"$BUILD/vec-$real" "$HERE/tests/count_ops.cpp" \
+       -o "$BUILD/count_ops-$real" 2>"$BUILD/count_ops-$real-build.log"; then
+    run "count-ops-$real" "$BUILD/count_ops-$real" "$BUILD/vec-$real"
+    sed 's/^/       /' "$BUILD/count-ops-$real.log"
+  else
+    bad "count-ops-$real build"; cat "$BUILD/count_ops-$real-build.log"
+  fi
+done
+
+# 5. the build contract
+# 5a. the implementation refuses fast-math builds (its NaN/inf checks would vanish)
+for flag in -ffast-math -ffinite-math-only; do
+  if $CC -std=c99 -O2 $flag -c "$SRC/skidsteer.c" -o "$BUILD/fastmath.o" >"$BUILD/fastmath.log" 2>&1; then
+    bad "fast-math: the implementation compiled with $flag"
+  elif grep -q "needs IEEE NaN/inf semantics" "$BUILD/fastmath.log"; then
+    ok "fast-math: $flag refused by the #error"
+  else
+    bad "fast-math: $flag failed, but not with the #error"; tail -5 "$BUILD/fastmath.log"
+  fi
+done
+# the control: a caller under -ffast-math that uses its statuses compiles
+run "fast-math: a caller may use it" $CC -std=c99 $WARN -O2 -ffast-math -DUSE_IT -I"$SRC" \
+  -c "$HERE/tests/ignore_status.c" -o "$BUILD/ignore_ok.o"
+# 5b. SS_NODISCARD: a dropped status is an error under -Werror (C and C++)
+if $CC -std=c99 $WARN -O2 -I"$SRC" -c "$HERE/tests/ignore_status.c" -o "$BUILD/ignore.o" \
+     >"$BUILD/ignore.log" 2>&1; then
+  bad "nodiscard: a dropped status compiled in C"
 else
-  bad "count-ops build"; cat "$BUILD/count_ops-build.log"
+  grep -q "unused.result\|nodiscard" "$BUILD/ignore.log" && ok "nodiscard: a dropped status fails (C)" \
+    || { bad "nodiscard: C build failed for another reason"; tail -5 "$BUILD/ignore.log"; }
+fi
+if $CXX -std=c++17 $WARN -O2 -I"$SRC" -x c++ -c "$HERE/tests/ignore_status.c" -o "$BUILD/ignore.o" \
+     >"$BUILD/ignore-cpp.log" 2>&1; then
+  bad "nodiscard: a dropped status compiled in C++"
+else
+  grep -q "nodiscard\|unused.result" "$BUILD/ignore-cpp.log" && ok "nodiscard: a dropped status fails (C++)" \
+    || { bad "nodiscard: C++ build failed for another reason"; tail -5 "$BUILD/ignore-cpp.log"; }
+fi
+# 5c. SKIDSTEER_PREFIX renames the linker's symbols; SKIDSTEER_STATIC makes them local
+if $CC -std=c99 $STRICT -O2 -DSKIDSTEER_PREFIX=acme_ -c "$SRC/skidsteer.c" -o "$BUILD/prefix.o" \
+   && nm "$BUILD/prefix.o" | grep -q " T acme_ss_map_twist$" \
+   && ! nm "$BUILD/prefix.o" | grep -q " T ss_map_twist$" \
+   && $CC -std=c99 $WARN -O2 -DSKIDSTEER_PREFIX=acme_ -DUSE_IT -I"$SRC" -c "$HERE/tests/ignore_status.c" -o "$BUILD/prefix-caller.o" \
+   && nm "$BUILD/prefix-caller.o" | grep -q " U acme_ss_pose_step$"; then
+  ok "SKIDSTEER_PREFIX=acme_: the object defines acme_ss_map_twist, callers call acme_ss_pose_step"
+else
+  bad "SKIDSTEER_PREFIX"
+fi
+printf '#define SKIDSTEER_STATIC\n#define SKIDSTEER_IMPLEMENTATION\n#include "skidsteer.h"\nint main(void) { ss_twist t; return ss_equivalent_twist(1, 1, 0, 0, &t) == SS_OK ? 0 : 1; }\n' >"$BUILD/static.c"
+if $CC -std=c99 $STRICT -O2 -I"$SRC" "$BUILD/static.c" -lm -o "$BUILD/static" && "$BUILD/static" \
+   && ! nm "$BUILD/static" | grep -q " T ss_map_twist$"; then
+  ok "SKIDSTEER_STATIC: a one-file program, no exported runtime symbol, no unused-function warning"
+else
+  bad "SKIDSTEER_STATIC"
+fi
+# 5d. one copy of a map's tables per program: a C file defines it, a C++ file uses it
+G="$BUILD/gen-double"
+if $CC -std=c99 $WARN -O2 -I"$G" -c "$HERE/tests/link_a.c" -o "$BUILD/link_a.o" \
+   && $CXX -std=c++17 $WARN -O2 -I"$G" "$HERE/tests/link_b.cpp" "$BUILD/link_a.o" -lm -o "$BUILD/link_ab" \
+   && [ "$(nm "$BUILD/link_ab" | grep -c " [RrDd] robot_map$")" = 1 ]; then
+  run "map header: one copy per program" "$BUILD/link_ab"
+else
+  bad "map header: one copy per program (build or symbol count)"
+fi
+# 5e. float odometry over an hour at 1 rad/s in 10 ms steps (and double)
+for real in double float; do
+  # shellcheck disable=SC2046
+  if $CC -std=c99 $WARN -O2 $(real_flag $real) -I"$SRC" "$HERE/tests/drift.c" "$SRC/skidsteer.c" -lm \
+       -o "$BUILD/drift-$real"; then
+    run "drift-$real" "$BUILD/drift-$real"; sed 's/^/       /' "$BUILD/drift-$real.log"
+  else
+    bad "drift-$real build"
+  fi
+done
+# 5f. online adaptation: the C runtime against the Python reference of the spec
+if "$PYTHON" "$HERE/tests/adapt_ref.py" "$BUILD/adapt" >"$BUILD/adapt-gen.log" 2>&1; then
+  for real in double float; do
+    # shellcheck disable=SC2046
+    if $CC -std=c99 $WARN -O2 $(real_flag $real) -I"$SRC" "$HERE/tests/test_adapt.c" "$SRC/skidsteer.c" -lm \
+         -o "$BUILD/test_adapt-$real"; then
+      run "adapt-$real" "$BUILD/test_adapt-$real" "$BUILD/adapt"; tail -2 "$BUILD/adapt-$real.log" | sed 's/^/       /'
+    else
+      bad "adapt-$real build"
+    fi
+  done
+else
+  bad "adapt vectors"; tail -5 "$BUILD/adapt-gen.log"
 fi
 
-# 5. the examples, compiled against the generated folder
+# 6. the examples, compiled against the generated folder
 G="$BUILD/gen-double"
 if $CC -std=c99 $WARN -O2 -I"$G" "$HERE/examples/odometry.c" "$G/skidsteer.c" -lm \
      -o "$BUILD/odometry" && $CC -std=c99 $WARN -O2 -c "$G/skidsteer.c" -o "$BUILD/gen-ss.o" \
@@ -99,7 +189,7 @@ else
   bad "build-examples"
 fi
 
-# 6. 32-bit ARM hard-float under qemu
+# 7. 32-bit ARM hard-float under qemu
 if command -v arm-linux-gnueabihf-gcc >/dev/null && command -v arm-linux-gnueabihf-g++ >/dev/null \
    && command -v qemu-arm >/dev/null; then
   for real in double float; do
@@ -124,7 +214,7 @@ else
   skip "32-bit ARM: arm-linux-gnueabihf-gcc/g++ or qemu-arm not found (.ci/runtime-deps installs them)"
 fi
 
-# 7. Cortex-M4F: compile + link runtime + U.T.A.R. map with a minimal main; sizes
+# 8. Cortex-M4F: compile + link runtime + U.T.A.R. map with a minimal main; sizes
 if command -v arm-none-eabi-gcc >/dev/null && command -v arm-none-eabi-size >/dev/null; then
   M4="-Os -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections -fdata-sections"
   : >"$BUILD/m4-size.txt"
@@ -135,7 +225,7 @@ if command -v arm-none-eabi-gcc >/dev/null && command -v arm-none-eabi-size >/de
     # shellcheck disable=SC2046,SC2086
     if arm-none-eabi-gcc -std=c99 $STRICT $M4 $(real_flag $real) -fstack-usage -c "$SRC/skidsteer.c" -o "$D/skidsteer.o" \
        && arm-none-eabi-gcc -std=c99 $WARN $M4 $(real_flag $real) -I"$SRC" -I"$D" -c "$HERE/tests/m4_map.c" -o "$D/utar_map.o" \
-       && arm-none-eabi-gcc -std=c99 $WARN $M4 $(real_flag $real) -I"$SRC" -c "$HERE/tests/m4_main.c" -o "$D/main.o" \
+       && arm-none-eabi-gcc -std=c99 $WARN $M4 $(real_flag $real) -I"$SRC" -I"$D" -c "$HERE/tests/m4_main.c" -o "$D/main.o" \
        && arm-none-eabi-gcc $M4 --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections \
             "$D/main.o" "$D/skidsteer.o" "$D/utar_map.o" -lm -o "$D/firmware.elf"
     then
