@@ -171,19 +171,20 @@ else
   bad "adapt vectors"; tail -5 "$BUILD/adapt-gen.log"
 fi
 
-# 6. the examples, compiled against the generated folder
+# 6. the examples, compiled against the generated folder; the controller sketch against the
+#    runtime and the ros2_control stand-in headers only (runtime/tests/ros2_control_standin)
 G="$BUILD/gen-double"
 if $CC -std=c99 $WARN -O2 -I"$G" "$HERE/examples/odometry.c" "$G/skidsteer.c" -lm \
      -o "$BUILD/odometry" && $CC -std=c99 $WARN -O2 -c "$G/skidsteer.c" -o "$BUILD/gen-ss.o" \
-   && $CXX -std=c++17 $WARN -O2 -I"$G" "$HERE/examples/controller_sketch.cpp" "$BUILD/gen-ss.o" \
-     -o "$BUILD/controller_sketch"; then
+   && $CXX -std=c++17 $WARN -O2 -I"$G" -I"$HERE/examples" -I"$HERE/tests/ros2_control_standin" \
+     "$HERE/tests/controller_harness.cpp" "$BUILD/gen-ss.o" -lm -o "$BUILD/controller_harness"; then
   ok "build-examples"
   if "$BUILD/odometry" "$HERE/examples/wheel_speeds.csv" >"$BUILD/odometry.csv" 2>"$BUILD/odometry.log"; then
     ok "odometry example"; sed 's/^/       /' "$BUILD/odometry.log"
   else
     bad "odometry example"; cat "$BUILD/odometry.log"
   fi
-  run controller-sketch "$BUILD/controller_sketch"
+  run controller-sketch "$BUILD/controller_harness"
   sed 's/^/       /' "$BUILD/controller-sketch.log"
 else
   bad "build-examples"
@@ -240,9 +241,9 @@ if command -v arm-none-eabi-gcc >/dev/null && command -v arm-none-eabi-size >/de
         else
           ok "cortex-m4f-float: no double routines"
         fi
-        undef=$(arm-none-eabi-nm -u "$D/skidsteer.o" | awk '{print $2}' | tr '\n' ' ')
+        undef=$(arm-none-eabi-nm -u "$D/skidsteer.o" | awk '{print $2}' | sort | tr '\n' ' ')
         case "$undef" in
-          "cosf sinf "|"sinf cosf ") ok "cortex-m4f-float: the runtime needs only $undef" ;;
+          "cosf sinf sqrtf ") ok "cortex-m4f-float: the runtime needs only $undef(sqrtf: adaptation)" ;;
           *) bad "cortex-m4f-float: unexpected external symbols: $undef" ;;
         esac
       fi
