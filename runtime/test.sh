@@ -251,6 +251,16 @@ if command -v arm-none-eabi-gcc >/dev/null && command -v arm-none-eabi-size >/de
       bad "cortex-m4f-$real"
     fi
   done
+  # instructions per call of the M4F binary under qemu-arm (doc/runtime.md)
+  if command -v qemu-arm >/dev/null; then
+    if "$HERE/m4_icount.sh" "$BUILD" >"$BUILD/m4-icount.md" 2>"$BUILD/m4-icount.log"; then
+      ok "cortex-m4f instruction counts (runtime/m4_icount.sh)"; sed 's/^/       /' "$BUILD/m4-icount.md"
+    else
+      bad "cortex-m4f instruction counts"; tail -5 "$BUILD/m4-icount.log"
+    fi
+  else
+    skip "Cortex-M4F instruction counts: qemu-arm not found"
+  fi
 else
   skip "Cortex-M4F: arm-none-eabi-gcc not found (.ci/runtime-deps installs it)"
 fi

@@ -15,6 +15,7 @@ package itself, named in each test.
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import importlib.util
 import json
@@ -167,11 +168,33 @@ def test_package_data_ships_the_runtime():
     assert "runtime_c/*" in data["tool"]["setuptools"]["package-data"]["skidsteer"]
 
 
+def _implementation() -> str:
+    """The implementation part of skidsteer.h (after #if defined(SKIDSTEER_IMPLEMENTATION))."""
+    text = (SRC / "skidsteer.h").read_text()
+    return text[text.index("#if defined(SKIDSTEER_IMPLEMENTATION)"):]
+
+
+def test_skidsteer_c_is_the_two_line_translation_unit():
+    """stb style: skidsteer.c only defines SKIDSTEER_IMPLEMENTATION and includes the
+    header, which holds everything (and a changelog)."""
+    code = [ln for ln in (SRC / "skidsteer.c").read_text().splitlines()
+            if ln.strip() and not ln.startswith("/*")]
+    assert code == ["#define SKIDSTEER_IMPLEMENTATION", '#include "skidsteer.h"']
+    header = (SRC / "skidsteer.h").read_text()
+    assert "==== Changelog" in header and "SS_VERSION \"0.3.0\"" in header
+    for macro in ("SSDEF", "SKIDSTEER_STATIC", "SKIDSTEER_PREFIX", "SS_NODISCARD"):
+        assert f"#ifndef {macro}" in header or f"#ifdef {macro}" in header, macro
+    # every function that returns a status carries SS_NODISCARD
+    api = header[:header.index("#if defined(SKIDSTEER_IMPLEMENTATION)")]
+    decls = re.findall(r"^(.*)SSDEF ss_status (ss_\w+)\(", api, flags=re.M)
+    assert len(decls) == 12 and all("SS_NODISCARD" in pre for pre, _ in decls), decls
+
+
 def test_runtime_uses_only_allowed_libm_and_no_allocation():
-    """skidsteer.c: no allocation, no I/O, no file-scope variables (no global state), and
-    from libm only sin, cos, fabs (and their float forms): the brief's sqrt, sin, cos,
-    atan2, fabs at most."""
-    src = (SRC / "skidsteer.c").read_text()
+    """The implementation: no allocation, no I/O, no file-scope variables (no global
+    state), and from libm only sin, cos, fabs, sqrt (and their float forms; sqrt only in the
+    adaptation's outputs): the brief's sqrt, sin, cos, atan2, fabs at most."""
+    src = _implementation()
     code = re.sub(r"/\*.*?\*/", "", src, flags=re.S)
     called = set(re.findall(r"\b([a-z_][a-z0-9_]*)\s*\(", code))
     other_libc = {"malloc", "calloc", "realloc", "free", "printf", "fprintf", "sprintf",
@@ -181,9 +204,11 @@ def test_runtime_uses_only_allowed_libm_and_no_allocation():
                   "pow", "tan", "asin", "acos", "atan", "hypot", "fmax", "fmin", "isnan",
                   "isfinite", "isinf", "copysign", "nextafter", "sqrtf", "sqrt", "atan2"}
     assert not called & (other_libc | other_libm)
-    mapped = {f for _, f in re.findall(r"#define (SS__SIN|SS__COS|SS__FABS) (\w+)", src)}
-    assert sorted(mapped) == ["cos", "cosf", "fabs", "fabsf", "sin", "sinf"]
-    assert set(re.findall(r"#include <([^>]+)>", src)) <= {"float.h", "math.h", "stddef.h"}
+    mapped = {f for _, f in re.findall(r"#define (SS__SIN|SS__COS|SS__FABS|SS__SQRT) (\w+)",
+                                       src)}
+    assert sorted(mapped) == ["cos", "cosf", "fabs", "fabsf", "sin", "sinf", "sqrt", "sqrtf"]
+    assert set(re.findall(r"#include <([^>]+)>", src)) <= {"float.h", "limits.h", "math.h",
+                                                           "stddef.h"}
     # file-scope declarations that are not functions would be global state
     assert re.findall(r"^(?:static\s+)?(?:const\s+)?[a-z_]\w*\s+\**\w+\s*(?:=|;|\[)",
                       code, flags=re.M) == []
@@ -230,11 +255,37 @@ def test_header_holds_the_python_map(maps, real):
 
 
 def test_c_name_rule():
-    for good in ("robot", "_x", "utar2", "A_b_9"):
+    for good in ("robot", "utar2", "A_b_9", "ssx", "ss1", "skid", "my_ss"):   # controls
         assert check_c_name(good) == good
     for bad in ("", "1robot", "my-robot", "a b", "robot\n", "é", "x" * 41, None, 3):
         with pytest.raises(ss.InputError, match="name: must be a C identifier"):
             check_c_name(bad)
+    # issue 21: names whose generated identifiers collide with the runtime's (ss_map is
+    # the runtime's type, SS_ and SKIDSTEER_ its macros) or are reserved (C99 7.1.3)
+    for bad in ("ss", "SS", "ss_robot", "Ss_x", "skidsteer", "SKIDSTEER_x"):
+        with pytest.raises(ss.InputError, match="would collide with the runtime"):
+            check_c_name(bad)
+    for bad in ("_x", "_Robot", "a__b"):
+        with pytest.raises(ss.InputError, match="reserved to the C implementation"):
+            check_c_name(bad)
+
+
+@needs_cc
+def test_colliding_name_would_not_compile_and_control_does(tmp_path):
+    """Why --name ss is refused: a header written with it (bypassing the check) does not
+    compile (ss_map names the runtime's type and the map); the control name ssx does."""
+    from skidsteer.export.c import _header_text, load_source
+
+    model = load_source("utar")
+    shutil.copy(SRC / "skidsteer.h", tmp_path)
+    for name, ok in (("ss", False), ("ssx", True)):
+        (tmp_path / f"{name}_map.h").write_text(_header_text(model, name, "double"))
+        main = tmp_path / f"{name}.c"
+        main.write_text(f'#define {name.upper()}_MAP_STATIC\n#include "{name}_map.h"\n'
+                        f'int main(void) {{ return {name}_map.v1.n == 11 ? 0 : 1; }}\n')
+        r = _run([CC, "-std=c99", *WARN, "-I", tmp_path, "-c", main, "-o",
+                  tmp_path / f"{name}.o"])
+        assert (r.returncode == 0) == ok, (name, r.stderr[-500:])
 
 
 def _c_unescape(lit: str) -> bytes:
@@ -278,7 +329,8 @@ def test_hostile_robot_name_compiles_and_reads_back(tmp_path):
     rob = ss.Robot.preset("utar").replace(name=name)
     (tmp_path / "robot_map.h").write_text(map_header(rob, name="hostile"))
     shutil.copy(SRC / "skidsteer.h", tmp_path)
-    (tmp_path / "main.c").write_text('#include <stdio.h>\n#include "robot_map.h"\n'
+    (tmp_path / "main.c").write_text('#include <stdio.h>\n#define HOSTILE_MAP_STATIC\n'
+                                     '#include "robot_map.h"\n'
                                      'int main(void) { fputs(HOSTILE_ROBOT_NAME, stdout); '
                                      'return hostile_map.v1.n == 11 ? 0 : 1; }\n')
     _compile([CC, "-std=c99", *WARN, "-I", tmp_path, tmp_path / "main.c", "-o",
@@ -472,7 +524,11 @@ def test_pose_step_equals_integrate_twist(libs, real, pose, twist, dt):
         pose, twist, dt = (tuple(float(np.float32(x)) for x in pose),
                            tuple(float(np.float32(x)) for x in twist), float(np.float32(dt)))
     want = [float(x) for x in ss.integrate_twist(pose, twist, dt)]
-    got = libs[real].pose_step(pose, twist, dt)
+    want[2] = vectors.wrap_yaw(want[2])           # ss_pose_step wraps yaw into (-pi, pi]
+    got = list(libs[real].pose_step(pose, twist, dt))
+    assert -math.pi <= got[2] <= math.pi + 1e-6
+    # an angle: compare modulo 2 pi (float and double may wrap to opposite ends at +-pi)
+    got[2] = want[2] + math.remainder(got[2] - want[2], 2 * math.pi)
     if real == "double":
         tol_xy = REL[real] * max(1.0, abs(want[0]), abs(want[1]))
         tol_yaw = REL[real] * max(1.0, abs(want[2]))
@@ -526,6 +582,123 @@ def test_bad_arguments_and_statuses(libs, cmaps):
     assert len(names) == 7 and rt.status_string(42) == "unknown status"
     for m in cmaps["double"].values():
         assert m.check() == "SS_OK"
+    # a pose step refuses NaN (the pose untouched: NaN out of the binding); control: finite
+    assert rt.pose_step_status((1.0, 2.0, 3.0), (math.nan, 0.0, 0.0), 0.1)[0] == "SS_NOT_FINITE"
+    assert rt.pose_step_status((1.0, 2.0, 3.0), (1.0, 0.0, 0.0), math.inf)[0] == "SS_NOT_FINITE"
+    assert rt.pose_step_status((1.0, 2.0, 3.0), (1.0, 0.0, 1.0), 0.5)[0] == "SS_OK"
+
+
+def _raw_map(rt, tab, lo=0.0, hi=1.0, n=2, n_points=None):
+    """An ss_map of n x n points over [lo, hi]^2 whose three tables are all ``tab``
+    (numpy arrays kept alive on the returned object)."""
+    R = rt.R
+    arr = np.full(n * n, tab, dtype=np.float64 if rt.real == "double" else np.float32)
+    ptr = arr.ctypes.data_as(ctypes.POINTER(R))
+    step = (hi - lo) / (n - 1)
+    struct = rt.Map(rt.Axis(lo, hi, step, n), rt.Axis(0.0, 1.0, 1.0 / (n - 1), n), ptr, ptr,
+                    ptr, ctypes.POINTER(ctypes.c_ubyte)(), 0.25,
+                    n * n if n_points is None else n_points)
+
+    class Holder:
+        pass
+
+    h = Holder()
+    h.arr, h.struct = arr, struct
+    h.twist = lambda a, b: cbind.STATUS[rt.lib.ss_map_twist(ctypes.byref(struct), a, b,
+                                                            ctypes.byref(rt.Twist()))]
+    h.check = lambda: cbind.STATUS[rt.lib.ss_map_check(ctypes.byref(struct))]
+    return h
+
+
+@needs_cc
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_hostile_maps_and_their_controls(libs, real):
+    """issue 21: SS_NOT_FINITE whenever an output is not finite (a 2 x 2 map of the largest
+    finite value overflows inside a cell), ss_map_check refuses it and a span lo = -MAX,
+    hi = MAX that overflows, and a table length that is not n1 n2; each with a control."""
+    rt = libs[real]
+    big = float(np.finfo(np.float64 if real == "double" else np.float32).max)
+    m = _raw_map(rt, big)
+    statuses = {m.twist(i / 20, j / 20) for i in range(21) for j in range(21)}
+    assert "SS_NOT_FINITE" in statuses and statuses <= {"SS_OK", "SS_NOT_FINITE"}
+    assert m.check() == "SS_NOT_FINITE"
+    ones = _raw_map(rt, 1.0)                                          # control
+    assert ones.twist(0.5, 0.5) == "SS_OK" and ones.check() == "SS_OK"
+    span = _raw_map(rt, 1.0, lo=-big, hi=big)
+    assert span.check() == "SS_BAD_ARGUMENT"
+    assert span.twist(1e30, 0.5) in ("SS_OK", "SS_NOT_FINITE", "SS_BAD_ARGUMENT")  # step inf
+    assert _raw_map(rt, 1.0, lo=-1e30, hi=1e30).check() == "SS_OK"   # control
+    short = _raw_map(rt, 1.0, n_points=3)
+    assert short.check() == "SS_BAD_ARGUMENT" and short.twist(0.5, 0.5) == "SS_BAD_ARGUMENT"
+
+
+@needs_cc
+def test_inverse_budget_and_over_range_requests(cmaps):
+    """ss_map_inverse_opt's budget bounds the evaluations (SS_NO_CONVERGENCE, budget_hit);
+    over-range requests stall within tens of evaluations in float too (strict descent:
+    the issue's 652 evaluations came from 1 - 1e-4 alpha rounding to 1); controls: no
+    budget, a budget that suffices."""
+    for real in ("double", "float"):
+        m = cmaps[real]["utar"]
+        st_, _, info = m.inverse_budget(0.7, 0.3, 3)
+        assert st_ == "SS_NO_CONVERGENCE" and info[1] <= 3 and info[3] == 1
+        st_, _, info = m.inverse_budget(0.2, 0.1, 0)
+        assert st_ == "SS_OK" and info[3] == 0
+        st_, _, info = m.inverse_budget(0.2, 0.1, 6)
+        assert st_ == "SS_OK" and info[1] <= 6
+        worst = 0
+        for vf in np.linspace(0.55, 0.8, 26):     # 0.05..0.3 m/s beyond the grid
+            for guess in (None, (-0.5, -0.5), (0.5, -0.5)):
+                st_, _, info = m.inverse_budget(float(vf), 0.1, 0, guess)
+                assert st_ in ("SS_INFEASIBLE", "SS_NO_CONVERGENCE")
+                worst = max(worst, info[1])
+        assert worst <= 120, (real, worst)
+        assert m.inverse_budget(0.0, 0.0, -1)[0] == "SS_BAD_ARGUMENT"
+
+
+@needs_cc
+def test_fast_math_builds_are_refused_callers_may_use_it(tmp_path):
+    """issue 22: the implementation stops a -ffast-math / -ffinite-math-only build with its
+    #error (its NaN/inf checks would be optimised away: a NaN became a cell index); the
+    control: the same flags on a file that only calls the runtime compile."""
+    for flag in ("-ffast-math", "-ffinite-math-only"):
+        r = _run([CC, "-std=c99", "-O2", flag, "-c", SRC / "skidsteer.c", "-o",
+                  tmp_path / "ss.o"])
+        assert r.returncode != 0 and "needs IEEE NaN/inf semantics" in r.stderr, flag
+    _compile([CC, "-std=c99", *WARN, "-O2", "-ffast-math", "-DUSE_IT", "-I", SRC, "-c",
+              RUNTIME / "tests" / "ignore_status.c", "-o", tmp_path / "caller.o"])
+    r = _run([CC, "-std=c99", *WARN, "-O2", "-I", SRC, "-c",
+              RUNTIME / "tests" / "ignore_status.c", "-o", tmp_path / "drop.o"])
+    assert r.returncode != 0 and "unused" in r.stderr     # SS_NODISCARD: a dropped status
+
+
+@needs_cc
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_adaptation_equals_its_python_reference(tmp_path, real):
+    """ss_adapt_* against runtime/tests/adapt_ref.py (the ONLINE spec line by line in numpy
+    float64) on seeded drives with skipped updates, NaN v_x, a change of ground and bad
+    inputs and configurations: double to 1e-15 relative (in practice 0), float 1e-3."""
+    spec = importlib.util.spec_from_file_location("adapt_ref", RUNTIME / "tests" / "adapt_ref.py")
+    ref = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ref)
+    n = ref.write(tmp_path)
+    assert n > 5000
+    exe = tmp_path / "test_adapt"
+    _compile([CC, "-std=c99", *WARN, "-O2", *(["-DSS_REAL_FLOAT"] if real == "float" else []),
+              "-I", SRC, RUNTIME / "tests" / "test_adapt.c", SRC / "skidsteer.c", "-lm", "-o",
+              exe])
+    r = _run([exe, tmp_path])
+    assert r.returncode == 0 and re.search(r"^\d+ passed, 0 failed$", r.stdout, re.M), (
+        r.stdout[-2000:] + r.stderr[-2000:])
+    # the reference itself: the ice case's monitor flags the change of ground (the spec's
+    # purpose), the single-ground drive does not
+    cases = {name: ref.adapt_reference(cfg, rows) for name, cfg, rows in ref.cases()}
+    ice = cases["ice"]
+    assert ice[:1000, 9].all() and not ice[1000:1500, 9].all()
+    assert cases["drive"][:, 9].all()
+    assert abs(1 / cases["drive"][-1, 1] - 0.9) < 0.03      # b_eq of the simulated robot
+    with pytest.raises(ValueError, match="b_prior must be finite"):
+        ref.adapt_reference(ref.default_config(b_prior=math.nan), np.zeros((1, 5)))
 
 
 # ----- the vector programs ---------------------------------------------------------------
@@ -619,23 +792,37 @@ def test_cortex_m4f_build(tmp_path):
     nm = _run(["arm-none-eabi-nm", elf]).stdout
     assert "__aeabi_d" not in nm
     undef = _run(["arm-none-eabi-nm", "-u", objs[0]]).stdout.split()
-    assert sorted(u for u in undef if u != "U") == ["cosf", "sinf"]
+    assert sorted(u for u in undef if u != "U") == ["cosf", "sinf", "sqrtf"]
 
 
 @needs_cxx
-def test_operation_counts_of_the_header(vector_dirs, tmp_path):
-    """runtime/tests/count_ops.cpp counts every flop of the runtime over the double vectors
-    and checks the worst cases stated in skidsteer.h; the header states those numbers."""
+@pytest.mark.parametrize("real", ["double", "float"])
+def test_operation_counts_of_the_header(vector_dirs, tmp_path, real):
+    """runtime/tests/count_ops.cpp counts every flop of the runtime over the vectors and a
+    fuzzer on the U.T.A.R. map (over-range requests, opposite-corner warm starts) and
+    checks the worst cases stated in skidsteer.h; the header states those numbers and the
+    fuzzer's worst found."""
     exe = tmp_path / "count_ops"
-    _compile([CXX, "-std=c++17", *WARN, "-O1", "-I", SRC, "-I", vector_dirs["double"],
-              RUNTIME / "tests" / "count_ops.cpp", "-o", exe])
-    r = _run([exe, vector_dirs["double"]], timeout=300)
+    _compile([CXX, "-std=c++17", *WARN, "-O1", *(["-DCOUNT_FLOAT"] if real == "float" else []),
+              "-I", SRC, "-I", vector_dirs[real], RUNTIME / "tests" / "count_ops.cpp", "-o", exe])
+    r = _run([exe, vector_dirs[real]], timeout=300)
     assert r.returncode == 0 and " 0 failed" in r.stdout, r.stdout + r.stderr
     header = (SRC / "skidsteer.h").read_text()
     worst = re.search(r"stated worst case (\d+) flops, (\d+) fabs", r.stdout)
-    assert f"Worst case: {int(worst[1]):,} flops and {int(worst[2]):,} calls of fabs" in header
-    assert "Worst case: 80 flops and 4 calls of fabs" in header and "(stated 80)" in r.stdout
-    assert "Worst case: 26 flops" in header and "(stated 26)" in r.stdout
+    if real == "double":
+        assert (f"{int(worst[1]):,} flops and {int(worst[2]):,} calls of fabs (in float 5"
+                in header)
+    assert "Worst case: 86 flops and 4 calls of fabs" in header and "(stated 86)" in r.stdout
+    assert "Worst case: 64 flops (73 in float)" in header
+    fz = re.search(r"fuzzer, U.T.A.R. map: (\d+) requests, at most (\d+) flops \((\d+) cell "
+                   r"evaluations.*solved ones \(\d+\): at most (\d+) flops \((\d+) evaluations",
+                   r.stdout)
+    assert fz and int(fz[1]) == 200000
+    # the header quotes the fuzzer's figures of this version
+    assert f"{int(fz[2]):,} flops ({int(fz[3]):,}" in header.replace("\n * ", " ")
+    assert f"{int(fz[4])}" in header
+    assert re.search(r"budget of 12 evaluations: at most \d+ flops \(bound \d+\), (\d+) of",
+                     r.stdout)
 
 
 # ----- skidsteer export c ----------------------------------------------------------------
@@ -685,11 +872,13 @@ def test_export_c_end_to_end(export_c_cli, tmp_path):
         ref.append(pose)
     assert got.shape == (log.shape[0], 4)
     assert np.max(np.abs(got[:, 1:] - np.array(ref))) <= 1e-8      # printed with %.9f
-    # the C++ controller sketch against the hpp, with its own check of the closed loop
+    # the ros2_control controller sketch, against the hpp and the stand-in headers only
+    # (runtime/tests/ros2_control_standin: no ROS here), driven through its lifecycle
     _compile([CC, "-std=c99", *WARN, "-O2", "-c", out / "skidsteer.c", "-o",
               tmp_path / "ss.o"])
-    _compile([CXX, "-std=c++17", *WARN, "-O2", "-I", out,
-              RUNTIME / "examples" / "controller_sketch.cpp", tmp_path / "ss.o", "-o",
+    _compile([CXX, "-std=c++17", *WARN, "-O2", "-I", out, "-I", RUNTIME / "examples",
+              "-I", RUNTIME / "tests" / "ros2_control_standin",
+              RUNTIME / "tests" / "controller_harness.cpp", tmp_path / "ss.o", "-o",
               tmp_path / "sketch"])
     r = _run([tmp_path / "sketch"])
     assert r.returncode == 0 and r.stdout.strip().endswith("ok"), r.stdout
@@ -702,6 +891,8 @@ def test_export_c_bad_input_one_line(export_c_cli, tmp_path):
     cases = [
         (["--robot", "utar", "--name", "1robot"], "name: must be a C identifier"),
         (["--robot", "utar", "--name", "my-robot"], "name: must be a C identifier"),
+        (["--robot", "utar", "--name", "ss"], "would collide with the runtime"),
+        (["--robot", "utar", "--name", "__x"], "reserved to the C implementation"),
         ([], "give exactly one of --robot"),
         (["--robot", "utar", "--fit", fit], "give exactly one of --robot"),
         (["--fit", fit], "is a 'icr' fit"),
@@ -782,7 +973,8 @@ def test_float_header_needs_float_build(tmp_path):
     text = (tmp_path / "f" / "robot_map.h").read_text()
     assert "0.100000001f" in text                      # float32(0.1), %.9g
     main = tmp_path / "main.c"
-    main.write_text('#include "robot_map.h"\nint main(void) { return robot_map.v1.n - 11; }\n')
+    main.write_text('#define ROBOT_MAP_IMPLEMENTATION\n#include "robot_map.h"\n'
+                    'int main(void) { return robot_map.v1.n - 11; }\n')
     base = [CC, "-std=c99", *WARN, "-I", tmp_path / "f", main, tmp_path / "f" / "skidsteer.c",
             "-lm", "-o", tmp_path / "main"]
     r = _run(base)

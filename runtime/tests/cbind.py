@@ -9,6 +9,7 @@ the wrapper), with the same layout and values that ``skidsteer export c`` writes
 from __future__ import annotations
 
 import ctypes
+import math
 import os
 import shutil
 import subprocess
@@ -54,19 +55,23 @@ def _types(real: str):
     class Map(ctypes.Structure):
         _fields_ = [("v1", Axis), ("v2", Axis), ("V_F", ctypes.POINTER(R)),
                     ("V_S", ctypes.POINTER(R)), ("yaw_rate", ctypes.POINTER(R)),
-                    ("converged", ctypes.POINTER(ctypes.c_ubyte)), ("half_track", R)]
+                    ("converged", ctypes.POINTER(ctypes.c_ubyte)), ("half_track", R),
+                    ("n_points", ctypes.c_long)]
 
     class Twist(ctypes.Structure):
         _fields_ = [("V_F", R), ("V_S", R), ("yaw_rate", R)]
 
     class Pose(ctypes.Structure):
-        _fields_ = [("x", R), ("y", R), ("yaw", R)]
+        _fields_ = [("x", R), ("y", R), ("yaw", R), ("yaw_lo", R)]
 
     class Info(ctypes.Structure):
         _fields_ = [("iterations", ctypes.c_int), ("evaluations", ctypes.c_int),
-                    ("residual", R)]
+                    ("residual", R), ("budget_hit", ctypes.c_int)]
 
-    return R, Axis, Map, Twist, Pose, Info
+    class Options(ctypes.Structure):
+        _fields_ = [("guess", ctypes.POINTER(R)), ("max_evaluations", ctypes.c_int)]
+
+    return R, Axis, Map, Twist, Pose, Info, Options
 
 
 class CMap:
@@ -89,7 +94,8 @@ class CMap:
         cptr = (ctypes.POINTER(ctypes.c_ubyte)() if conv.all()
                 else conv.ctypes.data_as(ctypes.POINTER(ctypes.c_ubyte)))
         half = 0.5 * (m.robot.track if m.robot is not None else 1.0)
-        self.struct = rt.Map(axis(m.v1), axis(m.v2), ptr[0], ptr[1], ptr[2], cptr, half)
+        self.struct = rt.Map(axis(m.v1), axis(m.v2), ptr[0], ptr[1], ptr[2], cptr, half,
+                             int(m.v1.size * m.v2.size))
         self.ref = ctypes.byref(self.struct)
 
     def twist(self, vl, vr):
@@ -107,6 +113,20 @@ class CMap:
         return STATUS[s], (a.value, b.value), (info.iterations, info.evaluations,
                                                info.residual)
 
+    def inverse_budget(self, vf, r, max_evaluations, guess=None):
+        """ss_map_inverse_opt: (status, (v_left, v_right), (iterations, evaluations,
+        residual, budget_hit))."""
+        R = self.rt.R
+        a, b = R(np.nan), R(np.nan)
+        info = self.rt.Info()
+        g = None if guess is None else (R * 2)(*guess)
+        opt = self.rt.Options(ctypes.cast(g, ctypes.POINTER(R)) if g is not None else None,
+                              int(max_evaluations))
+        s = self.rt.lib.ss_map_inverse_opt(self.ref, vf, r, ctypes.byref(opt), ctypes.byref(a),
+                                           ctypes.byref(b), ctypes.byref(info))
+        return STATUS[s], (a.value, b.value), (info.iterations, info.evaluations,
+                                               info.residual, info.budget_hit)
+
     def inverse_plain(self, vf, r):
         R = self.rt.R
         a, b = R(np.nan), R(np.nan)
@@ -121,7 +141,8 @@ class Runtime:
     def __init__(self, path, real: str = "double"):
         self.real = real
         self.lib = ctypes.CDLL(str(path))
-        (self.R, self.Axis, self.Map, self.Twist, self.Pose, self.Info) = _types(real)
+        (self.R, self.Axis, self.Map, self.Twist, self.Pose, self.Info,
+         self.Options) = _types(real)
         R = self.R
         L = self.lib
         P = ctypes.POINTER
@@ -131,8 +152,11 @@ class Runtime:
         L.ss_map_inverse.restype = ctypes.c_int
         L.ss_map_inverse_ex.argtypes = [P(self.Map), R, R, P(R), P(R), P(R), P(self.Info)]
         L.ss_map_inverse_ex.restype = ctypes.c_int
+        L.ss_map_inverse_opt.argtypes = [P(self.Map), R, R, P(self.Options), P(R), P(R),
+                                         P(self.Info)]
+        L.ss_map_inverse_opt.restype = ctypes.c_int
         L.ss_pose_step.argtypes = [P(self.Pose), P(self.Twist), R]
-        L.ss_pose_step.restype = None
+        L.ss_pose_step.restype = ctypes.c_int
         L.ss_equivalent_twist.argtypes = [R, R, R, R, P(self.Twist)]
         L.ss_equivalent_twist.restype = ctypes.c_int
         L.ss_equivalent_inverse.argtypes = [R, R, R, R, P(R), P(R)]
@@ -146,10 +170,16 @@ class Runtime:
         return CMap(self, m)
 
     def pose_step(self, pose, twist, dt):
-        p = self.Pose(*pose)
+        """ss_pose_step: (x, y, yaw) after the step (yaw wrapped into (-pi, pi]); NaN
+        where the runtime refused the step (its status: pose_step_status)."""
+        st, p = self.pose_step_status(pose, twist, dt)
+        return p if st == "SS_OK" else (math.nan, math.nan, math.nan)
+
+    def pose_step_status(self, pose, twist, dt):
+        p = self.Pose(*pose, 0.0)
         t = self.Twist(*twist)
-        self.lib.ss_pose_step(ctypes.byref(p), ctypes.byref(t), dt)
-        return (p.x, p.y, p.yaw)
+        s = self.lib.ss_pose_step(ctypes.byref(p), ctypes.byref(t), dt)
+        return STATUS[s], (p.x, p.y, p.yaw)
 
     def equivalent_twist(self, b_eq, gain, vl, vr):
         out = self.Twist(np.nan, np.nan, np.nan)

@@ -391,6 +391,9 @@ int main(int argc, char **argv) {
               fz.ok_max_evals, fz.ok > 0 ? static_cast<double>(fz.ok_sum_evals) / static_cast<double>(fz.ok) : 0.0);
   if (fz.worst_guess)
     std::printf("    (the worst's guess: %.4f, %.4f m/s)\n", fz.worst_g0, fz.worst_g1);
+  // exactly, for runtime/m4_icount.sh
+  std::printf("  worst request: %a %a %d %a %a\n", fz.worst_F, fz.worst_Y, fz.worst_guess ? 1 : 0,
+              fz.worst_g0, fz.worst_g1);
   std::printf("  the same requests with a budget of 12 evaluations: at most %ld flops (bound "
               "%ld), %ld of %ld solved\n",
               fz_budget.max_flops, budget_bound(12), fz_budget.ok, fz_budget.n);
