@@ -314,6 +314,9 @@ CLI_CASES = [
                                     "--controller-name", "a:b"), "ROS 2 node name"),
     Case("grid-not-representable", ("map", "--v1", "999.9999999999:1000:1e-13"),
          "the same double"),
+    # issue 21: a C name whose generated identifiers collide with the runtime's (ss_map)
+    Case("export-c-name-collides", ("export", "c", "--robot", "utar", "--name", "ss",
+                                    "-o", "{tmp}/out"), "would collide with the runtime"),
 ]
 
 
