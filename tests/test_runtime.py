@@ -813,7 +813,7 @@ def test_operation_counts_of_the_header(vector_dirs, tmp_path, real):
         assert (f"{int(worst[1]):,} flops and {int(worst[2]):,} calls of fabs (in float 5"
                 in header)
     assert "Worst case: 86 flops and 4 calls of fabs" in header and "(stated 86)" in r.stdout
-    assert "Worst case: 64 flops (73 in float)" in header
+    assert "Worst case: 66 flops (75 in float)" in header
     fz = re.search(r"fuzzer, U.T.A.R. map: (\d+) requests, at most (\d+) flops \((\d+) cell "
                    r"evaluations.*solved ones \(\d+\): at most (\d+) flops \((\d+) evaluations",
                    r.stdout)

@@ -104,10 +104,10 @@ namespace {
 // The counts skidsteer.h states (flops; fabs calls), from reading the runtime; checked below.
 #ifdef COUNT_FLOAT
 constexpr long kFloatExtra = 5, kFloatFabs = 4;  // the float tolerance's scale
-constexpr long kPose = 73;                       // + compensated heading (TwoSum, carry)
+constexpr long kPose = 75;                       // + compensated heading (TwoSum, carry)
 #else
 constexpr long kFloatExtra = 0, kFloatFabs = 0;
-constexpr long kPose = 64;
+constexpr long kPose = 66;
 #endif
 constexpr long kTwist = 86, kTwistFabs = 4;      // ss_map_twist, any path
 constexpr long kEval = 68;                       // one cell evaluation (inverse)

@@ -176,7 +176,9 @@ def wrap_yaw(y: float) -> float:
         s = (s - hi) + -lo
     elif s <= -pi:
         s = (s + hi) + lo
-    return s
+    else:
+        return s
+    return pi if (s > pi or s <= -pi) else s     # on the boundary: pi to within an ulp
 
 
 # ----- float emulation of the C float build's bound check and cell choice --------------

@@ -334,7 +334,7 @@ SS_NODISCARD SSDEF ss_status ss_map_inverse_ex(const ss_map *m, ss_real V_F,
  * a straight line; the dropped term is below 1e-18, 1e-10 in float).
  * Statuses: SS_OK, SS_BAD_ARGUMENT (a NULL pointer), SS_NOT_FINITE (a non-finite input,
  * |yaw + theta| >= 1e9 rad, or a non-finite result); the pose is untouched unless SS_OK.
- * Worst case: 64 flops (73 in float), 4 calls of sin/cos (2 for a small angle) and 2 of
+ * Worst case: 66 flops (75 in float), 4 calls of sin/cos (2 for a small angle) and 2 of
  * fabs; no loop. */
 SS_NODISCARD SSDEF ss_status ss_pose_step(ss_pose *pose, const ss_twist *twist, ss_real dt);
 
@@ -836,6 +836,10 @@ static ss_real ss__wrap(ss_real y, ss_real *err)
         return s;
     }
     s = a + b; /* the last correction's own rounding is below ulp(pi) and not carried */
+    /* on the boundary the rounding can land on -SS_PI, or one ulp beyond SS_PI: the angle
+     * is pi to within an ulp */
+    if (s > SS_PI || s <= -SS_PI)
+        s = SS_PI;
     return s;
 }
 
