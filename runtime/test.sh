@@ -137,6 +137,10 @@ if $CC -std=c99 $STRICT -O2 -I"$SRC" "$BUILD/static.c" -lm -o "$BUILD/static" &&
 else
   bad "SKIDSTEER_STATIC"
 fi
+# 5c'. the inverse's limits can be overridden (#ifndef): with 5 steps of 4 trials a call
+# makes at most 2 + 5 x 4 evaluations
+printf '#include "skidsteer.h"\n#define UTAR_MAP_STATIC\n#include "utar_map.h"\nint main(void) { ss_real l, r; ss_inverse_info i; ss_status s = ss_map_inverse_ex(&utar_map, (ss_real)0.9, (ss_real)0.4, NULL, &l, &r, &i); return s != SS_OK && i.evaluations <= 22 && SS_INVERSE_MAX_EVALUATIONS == 22 ? 0 : 1; }\n' >"$BUILD/limits.c"
+run "SS_INVERSE_MAX_ITER=5, _HALVINGS=4 override" sh -c "$CC -std=c99 $WARN -O2 -DSS_INVERSE_MAX_ITER=5 -DSS_INVERSE_MAX_HALVINGS=4 -I'$SRC' -I'$BUILD/vec-double' '$BUILD/limits.c' '$SRC/skidsteer.c' -lm -o '$BUILD/limits' && '$BUILD/limits'"
 # 5d. one copy of a map's tables per program: a C file defines it, a C++ file uses it
 G="$BUILD/gen-double"
 if $CC -std=c99 $WARN -O2 -I"$G" -c "$HERE/tests/link_a.c" -o "$BUILD/link_a.o" \

@@ -281,6 +281,28 @@ void contract() {
   auto nanstep = skidsteer::step(skidsteer::Pose{1, 0, 0, 0},
                                  skidsteer::Twist{std::nanf(""), 0, 0}, 1);
   check(!nanstep && nanstep.value.x == 1, "step refuses NaN and keeps the pose", "NaN");
+  {
+    // skidsteer::Odometry over one hour in 10 ms steps at constant side speeds (a spin
+    // near 1 rad/s on the U.T.A.R. map): the heading stays within 1e-4 rad of the closed
+    // form of the same inputs, N (yaw_rate dt) in double, wrapped (issue 22)
+    skidsteer::Odometry hour(m);
+    const ss_real dt = static_cast<ss_real>(0.01);
+    const ss_real vl = static_cast<ss_real>(-0.4), vr = static_cast<ss_real>(0.4);
+    auto tw = m.twist(vl, vr);
+    bool all_ok = tw.ok();
+    const double theta = static_cast<double>(tw.value.yaw_rate * dt);  // the runtime's product
+    double worst = 0;
+    for (long k = 1; k <= 360000 && all_ok; ++k) {
+      all_ok = hour.update(vl, vr, dt) == Status::ok;
+      if (k % 1000 == 0)
+        worst = std::fmax(worst, std::fabs(std::remainder(
+                                     static_cast<double>(hour.pose().yaw) - k * theta,
+                                     6.283185307179586)));
+    }
+    check(all_ok && worst < 1e-4, "Odometry heading over an hour", std::to_string(worst));
+    std::printf("skidsteer::Odometry, 1 h in 10 ms steps at %.3f rad/s: heading error at most "
+                "%.3g rad\n", theta / 0.01, worst);
+  }
   // a budget on the inverse, in the wrapper
   skidsteer::InverseInfo info{0, 0, 0, false};
   auto budget = m.inverse_budget(static_cast<ss_real>(0.7), static_cast<ss_real>(0.3), 3, &info);

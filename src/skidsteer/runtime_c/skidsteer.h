@@ -116,6 +116,8 @@
 #ifndef SKIDSTEER_H
 #define SKIDSTEER_H
 
+#include <stddef.h> /* NULL, for the optional pointers of the API */
+
 #define SS_VERSION "0.3.0"
 #define SS_VERSION_MAJOR 0
 #define SS_VERSION_MINOR 3
