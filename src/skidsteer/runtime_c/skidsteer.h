@@ -1005,9 +1005,8 @@ SSDEF const char *ss_status_string(ss_status s)
 SSDEF ss_adapt_config ss_adapt_config_default(void)
 {
     ss_adapt_config c;
-    ss_real zero = 0;
-    c.b_prior = zero / zero; /* NaN: must be set */
-    c.b_prior_sigma = zero / zero;
+    c.b_prior = (ss_real)NAN; /* must be set (C99 NAN: a constant, no FP exception) */
+    c.b_prior_sigma = (ss_real)NAN;
     c.gain_prior = 1;
     c.gain_prior_sigma = SS__R(0.1);
     c.q_k = SS__R(1e-4);
