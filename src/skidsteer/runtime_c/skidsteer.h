@@ -28,7 +28,7 @@
  * NAME_MAP_IMPLEMENTATION switch), or a struct ss_map of your own.
  *
  * ==== Changelog =========================================================================
- * 0.3.0  Online adaptation (ss_adapt_*: recursive b_eq and forward gain from encoders and
+ * 0.2.0  Online adaptation (ss_adapt_*: recursive b_eq and forward gain from encoders and
  *        a gyro, with a consistency monitor). One header with SKIDSTEER_IMPLEMENTATION
  *        (skidsteer.c is now those two lines); SSDEF / SKIDSTEER_STATIC, SKIDSTEER_PREFIX,
  *        SS_NODISCARD on every function that returns a status. The implementation refuses
@@ -40,8 +40,9 @@
  *        ss_map_inverse_opt with a per-call evaluation budget (ss_inverse_options), the
  *        limits overridable, a line search that demands strict descent (in float
  *        1 - 1e-4 alpha rounds to 1), SS_NOT_FINITE for a map whose interpolant overflows.
- * 0.2.0  ss_map_inverse_ex (start guess, iteration report); the C++17 wrapper.
- * 0.1.0  First version: ss_map_twist, ss_map_inverse, ss_pose_step, ss_equivalent_*.
+ * 0.1.0  First version: ss_map_twist, ss_map_inverse, ss_map_inverse_ex (start guess,
+ *        iteration report), ss_pose_step, ss_equivalent_*, ss_map_check; the C++17
+ *        wrapper skidsteer.hpp; skidsteer.h and skidsteer.c.
  *
  * ==== Properties ========================================================================
  * - C99 (the implementation also compiles as C++; skidsteer.hpp wraps it for C++17). No
@@ -118,9 +119,9 @@
 
 #include <stddef.h> /* NULL, for the optional pointers of the API */
 
-#define SS_VERSION "0.3.0"
+#define SS_VERSION "0.2.0"
 #define SS_VERSION_MAJOR 0
-#define SS_VERSION_MINOR 3
+#define SS_VERSION_MINOR 2
 #define SS_VERSION_PATCH 0
 
 #if defined(SS_REAL_TYPE) /* for tools only: runtime/tests/count_ops.cpp compiles the runtime
