@@ -131,9 +131,9 @@ def adapt_reference(cfg: dict, rows) -> np.ndarray:
 # ----- vectors for test_adapt.c ---------------------------------------------------------
 def default_config(**kw) -> dict:
     """skidsteer.h's ss_adapt_config_default() with b_prior 0.8 m, b_prior_sigma 0.1 m."""
-    cfg = dict(b_prior=0.8, b_prior_sigma=0.1, gain_prior=1.0, gain_prior_sigma=0.1,
-               q_k=1e-4, q_g=1e-5, sigma_r=0.05, sigma_v=0.05, dv_min=0.05, v_min=0.05,
-               tau=5.0, nis_threshold=3.0)
+    cfg = {"b_prior": 0.8, "b_prior_sigma": 0.1, "gain_prior": 1.0, "gain_prior_sigma": 0.1,
+           "q_k": 1e-4, "q_g": 1e-5, "sigma_r": 0.05, "sigma_v": 0.05, "dv_min": 0.05,
+           "v_min": 0.05, "tau": 5.0, "nis_threshold": 3.0}
     cfg.update(kw)
     return cfg
 
