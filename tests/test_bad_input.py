@@ -428,6 +428,9 @@ CLI_CASES = [
                                      "{tmp}/f.json"), "parameters.b_eq: must be a finite real",
          {"f.json": '{"model": "equivalent", "parameters": {"b_eq": "0.9"}, "uncertainty": '
                     '{}, "rmse": {}, "robot": null, "data": {}}'}),
+    # issue 21: a C name whose generated identifiers collide with the runtime's (ss_map)
+    Case("export-c-name-collides", ("export", "c", "--robot", "utar", "--name", "ss",
+                                    "-o", "{tmp}/out"), "would collide with the runtime"),
 ]
 
 
