@@ -4,6 +4,7 @@ monitor on simulated and real terrain changes."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -149,3 +150,45 @@ def test_real_13_minutes_of_one_terrain_no_flag():
     out = run_online(OnlineCalibrator(cfg), t, w.v_left, w.v_right, w.yaw_rate, w.v_x)
     assert out["holds"].all()
     assert abs(out["b_eq"][-1] / fit.parameters["b_eq"] - 1) < 0.03
+
+
+def test_python_calibrator_equals_the_c_runtimes_reference():
+    """ss.OnlineCalibrator against runtime/tests/adapt_ref.py, the reference the C runtime's
+    ss_adapt_* is pinned to bit for bit (tests/test_runtime.py): the same seeded drives
+    (skipped updates, NaN v_x, a change of ground, bad rows refused with the state kept), so
+    Python and C agree to the last bit in double. Also: the C defaults are Python's."""
+    import importlib.util
+    from pathlib import Path
+
+    from skidsteer.base.errors import InputError
+    from skidsteer.calibration.online import DEFAULT_ONLINE_CONFIG, OnlineCalibrator, OnlineConfig
+
+    path = Path(__file__).resolve().parents[1] / "runtime" / "tests" / "adapt_ref.py"
+    spec = importlib.util.spec_from_file_location("adapt_ref", path)
+    ref = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ref)
+    base = ref.default_config()
+    for f in ref.FIELDS:           # the C header's defaults (adapt_ref mirrors them) = Python's
+        if f not in ("b_prior", "b_prior_sigma"):
+            assert base[f] == getattr(DEFAULT_ONLINE_CONFIG, f), f
+    refused = 0
+    for name, cfg, rows in ref.cases():
+        expect = ref.adapt_reference(cfg, rows)
+        cal = OnlineCalibrator(OnlineConfig(**cfg))
+        for row, want in zip(rows, expect):
+            v_x = row[4] if rows.shape[1] == 5 else float("nan")
+            if want[0] != 0:
+                before = dataclasses.astuple(cal.state)
+                with pytest.raises(InputError):
+                    cal.update(*row[:4], v_x=v_x)
+                assert dataclasses.astuple(cal.state) == before
+                refused += 1
+            else:
+                cal.update(*row[:4], v_x=v_x)
+            s = cal.state
+            got = (s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t, s.n, cal.holds)
+            assert got == tuple(float(x) if i < 8 else bool(x)
+                                for i, x in enumerate(want[1:])), (name, row)
+    # every bad row refused: 9 in each of four cases, 7 where there is no v_x column (its two
+    # rows with an infinite v_x are then ordinary rows)
+    assert refused == 9 * 4 + 7

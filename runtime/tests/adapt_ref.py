@@ -130,10 +130,11 @@ def adapt_reference(cfg: dict, rows) -> np.ndarray:
 
 # ----- vectors for test_adapt.c ---------------------------------------------------------
 def default_config(**kw) -> dict:
-    """skidsteer.h's ss_adapt_config_default() with b_prior 0.8 m, b_prior_sigma 0.1 m."""
-    cfg = {"b_prior": 0.8, "b_prior_sigma": 0.1, "gain_prior": 1.0, "gain_prior_sigma": 0.1,
-           "q_k": 1e-4, "q_g": 1e-5, "sigma_r": 0.05, "sigma_v": 0.05, "dv_min": 0.05,
-           "v_min": 0.05, "tau": 5.0, "nis_threshold": 3.0}
+    """skidsteer.h's ss_adapt_config_default() (= Python's DEFAULT_ONLINE_CONFIG) with
+    b_prior 0.8 m, b_prior_sigma 0.1 m."""
+    cfg = {"b_prior": 0.8, "b_prior_sigma": 0.1, "gain_prior": 1.0, "gain_prior_sigma": 0.2,
+           "q_k": 1e-6, "q_g": 1e-6, "sigma_r": 0.04, "sigma_v": 0.05, "dv_min": 0.05,
+           "v_min": 0.05, "tau": 5.0, "nis_threshold": 4.5}
     cfg.update(kw)
     return cfg
 
@@ -173,12 +174,14 @@ def cases():
     """(name, cfg, rows) of the vectors: seeded drives under several configurations,
     including one whose ground changes (the monitor must flag it)."""
     rng = np.random.default_rng(2020)
-    out = [("drive", default_config(), drive(rng, 1500, 0.9, 1.02)),
+    # sigma_r 0.05 rad/s covers the drives' gyro noise (0.03) at every dt, 7-s steps (a = 1,
+    # a one-sample monitor) included: the single-ground drive must never flag
+    out = [("drive", default_config(sigma_r=0.05), drive(rng, 1500, 0.9, 1.02)),
            ("no_process_noise", default_config(q_k=0.0, q_g=0.0, dv_min=0.0, v_min=0.0),
             drive(rng, 800, 0.7, 0.95)),
            ("fast_monitor", default_config(tau=0.01, nis_threshold=1.5, sigma_r=0.02),
             drive(rng, 800, 0.85, 1.0)),
-           ("ice", default_config(), drive(rng, 2000, 0.8, 1.0, change_at=1000,
+           ("ice", default_config(sigma_r=0.05), drive(rng, 2000, 0.8, 1.0, change_at=1000,
                                            b_after=1.2, gain_after=0.56))]
     out.append(("no_vx_column", default_config(b_prior=1.1, gain_prior=0.9),
                 drive(rng, 300, 0.8, 1.0)[:, :4].copy()))

@@ -149,8 +149,9 @@ class OnlineCalibrator:
     def reset(self) -> None:
         """Back to the prior (the specification's ``init``)."""
         c = self.config
-        self.state = OnlineState(k=1.0 / c.b_prior, P_k=(c.b_prior_sigma / c.b_prior ** 2) ** 2,
-                                 g=c.gain_prior, P_g=c.gain_prior_sigma ** 2, m_r=1.0, m_v=1.0,
+        sk = c.b_prior_sigma / (c.b_prior * c.b_prior)   # sigma of k = 1/b, first order
+        self.state = OnlineState(k=1.0 / c.b_prior, P_k=sk * sk, g=c.gain_prior,
+                                 P_g=c.gain_prior_sigma * c.gain_prior_sigma, m_r=1.0, m_v=1.0,
                                  t=0.0, n=0)
 
     def update(self, v_left: float, v_right: float, yaw_rate: float, dt: float,
@@ -170,30 +171,37 @@ class OnlineCalibrator:
         if math.isinf(vx):
             raise InputError("v_x", "must be finite or NaN (no forward measurement)", vx)
         c, s = self.config, self.state
+        k, P_k, g, P_g, m_r, m_v, t = s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t
         # step 1
-        s.P_k = s.P_k + c.q_k * dt
-        s.P_g = s.P_g + c.q_g * dt
-        s.t = s.t + dt
-        s.n = s.n + 1
+        P_k = P_k + c.q_k * dt
+        P_g = P_g + c.q_g * dt
+        t = t + dt
         a = min(dt / c.tau, 1.0)
         # step 2
         dv = v_r - v_l
         if abs(dv) >= c.dv_min:
-            e = r - s.k * dv
-            S = dv * dv * s.P_k + c.sigma_r * c.sigma_r
-            K = s.P_k * dv / S
-            s.k = s.k + K * e
-            s.P_k = (1.0 - K * dv) * s.P_k
-            s.m_r = s.m_r + a * (e * e / S - s.m_r)
+            e = r - k * dv
+            S = dv * dv * P_k + c.sigma_r * c.sigma_r
+            K = P_k * dv / S
+            k = k + K * e
+            P_k = (1.0 - K * dv) * P_k
+            m_r = m_r + a * (e * e / S - m_r)
         # step 3
         vm = 0.5 * (v_l + v_r)
         if not math.isnan(vx) and abs(vm) >= c.v_min:
-            e = vx - s.g * vm
-            S = vm * vm * s.P_g + c.sigma_v * c.sigma_v
-            K = s.P_g * vm / S
-            s.g = s.g + K * e
-            s.P_g = (1.0 - K * vm) * s.P_g
-            s.m_v = s.m_v + a * (e * e / S - s.m_v)
+            e = vx - g * vm
+            S = vm * vm * P_g + c.sigma_v * c.sigma_v
+            K = P_g * vm / S
+            g = g + K * e
+            P_g = (1.0 - K * vm) * P_g
+            m_v = m_v + a * (e * e / S - m_v)
+        new = (k, P_k, g, P_g, m_r, m_v, t)
+        if not all(math.isfinite(x) for x in new):
+            # as the C runtime's SS_NOT_FINITE: the update is refused, the state kept
+            raise InputError("update", "the new state would not be finite (inputs too large)",
+                             (v_l, v_r, r, dt))
+        s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t = new
+        s.n = s.n + 1
         return self.holds
 
     # ----- outputs ------------------------------------------------------------------

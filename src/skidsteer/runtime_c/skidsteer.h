@@ -1009,15 +1009,16 @@ SSDEF ss_adapt_config ss_adapt_config_default(void)
     c.b_prior = (ss_real)NAN; /* must be set (C99 NAN: a constant, no FP exception) */
     c.b_prior_sigma = (ss_real)NAN;
     c.gain_prior = 1;
-    c.gain_prior_sigma = SS__R(0.1);
-    c.q_k = SS__R(1e-4);
-    c.q_g = SS__R(1e-5);
-    c.sigma_r = SS__R(0.05);
+    /* the rest as Python's DEFAULT_ONLINE_CONFIG (calibration/online.py; doc/calibration.md) */
+    c.gain_prior_sigma = SS__R(0.2);
+    c.q_k = SS__R(1e-6);
+    c.q_g = SS__R(1e-6);
+    c.sigma_r = SS__R(0.04);
     c.sigma_v = SS__R(0.05);
     c.dv_min = SS__R(0.05);
     c.v_min = SS__R(0.05);
     c.tau = 5;
-    c.nis_threshold = 3;
+    c.nis_threshold = SS__R(4.5);
     return c;
 }
 
