@@ -723,8 +723,8 @@ def test_export_c_bad_input_one_line(export_c_cli, tmp_path):
 
 def test_export_c_sources(export_c_cli, tmp_path, maps):
     """--map: the JSON's tables; --fit equivalent: NAME_B_EQ and NAME_FORWARD_GAIN of the fit
-    (doc/calibration.md's format); --fit dynamic: the fitted robot's map; --fit all: its
-    dynamic fit; a map with non-converged points: its mask, and exit status 1."""
+    (doc/calibration.md's format); --fit dynamic: the fitted robot's map; --fit all
+    --model dynamic: its dynamic fit; a map with non-converged points: its mask, and exit status 1."""
     utar = maps["utar"]
     mp = tmp_path / "utar.json"
     utar.save(mp)
@@ -757,7 +757,8 @@ def test_export_c_sources(export_c_cli, tmp_path, maps):
                       "parameters": {"b_eq": 1.7}}, "dynamic": dyn}, "robot": rob.to_dict()}):
         f = tmp_path / "dyn.json"
         f.write_text(json.dumps(doc))
-        status, _, err = export_c_cli("export", "c", "--fit", f, "--v1", "-1:1:0.25",
+        pick = ["--model", "dynamic"] if doc.get("model") == "all" else []
+        status, _, err = export_c_cli("export", "c", "--fit", f, *pick, "--v1", "-1:1:0.25",
                                       "--name", "d", "-o", tmp_path / "d")
         assert status == 0, err
         arrays = _header_arrays((tmp_path / "d" / "d_map.h").read_text())

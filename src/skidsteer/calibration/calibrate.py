@@ -107,6 +107,11 @@ class CalibrationReport:
         prov = dict(self.provenance)
         data = {"source": self.windows.source, "n_windows": len(self.windows),
                 "n_total": self.n_total}
+        if len(self.windows):       # m/s, the side speeds fitted (export c sizes its grid)
+            w = self.windows
+            data["speed_range"] = {
+                "v_left": [float(w.v_left.min()), float(w.v_left.max())],
+                "v_right": [float(w.v_right.min()), float(w.v_right.max())]}
         data.update({k: v for k, v in prov.items() if k != "source"})
         head = {"robot": None if self.robot is None else self.robot.to_dict(),
                 "robot_preset": preset_of(self.robot),

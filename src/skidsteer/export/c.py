@@ -14,8 +14,10 @@
 Sources: a :class:`~skidsteer.robot.Robot` or preset name (the map is built on the
 ``SteadyStateMap.build`` default grid, -0.5..0.5 m/s step 0.1, or ``v1``/``v2``), a
 :class:`~skidsteer.qkmap.SteadyStateMap` or a map JSON path, or a fit (a fit JSON path or
-its dict, as ``skidsteer calibrate -o`` writes): a ``dynamic`` fit becomes the map of the
-fitted robot, an ``equivalent`` fit the constants ``b_eq`` and ``forward_gain`` (no map).
+its dict, as ``skidsteer calibrate -o`` writes, checked as ``export ros2-control`` checks
+it): a ``dynamic`` fit becomes the map of the fitted robot, an ``equivalent`` fit the
+constants ``b_eq`` and ``forward_gain`` (no map); of a multi-fit document the equivalent fit
+is taken unless ``model`` says otherwise.
 """
 
 from __future__ import annotations
@@ -46,8 +48,6 @@ RUNTIME_FILES = ("skidsteer.h", "skidsteer.c", "skidsteer.hpp")
 HEADER_FORMAT = 1
 _NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _NAME_MAX = 40
-#: Which fit of a multi-fit ("all") document becomes the runtime's model.
-_FIT_ORDER = ("dynamic", "equivalent")
 _UNITS = {"mass": "kg", "yaw_inertia": "kg m^2", "track": "m", "wheelbase": "m",
           "cog_position": "", "friction": "", "slip_stiffness": "N s/m", "gravity": "m/s^2"}
 
@@ -139,98 +139,74 @@ class CModel:
         self.notes = list(notes)
 
 
-def _positive(where: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(where, "must be a number", value) from None
-    if not (math.isfinite(x) and x > 0):
-        raise InputError(where, "must be a finite number > 0", value)
-    return x
+def _from_fit(doc: dict, where: str, v1, v2, model: str | None = None) -> CModel:
+    """A fit document as what the header holds: checked with the schema and limits of
+    :mod:`skidsteer.export.fitdoc` (as ``export ros2-control`` checks it); of a multi-fit
+    document the fit ``model``, by default the first of ``FIT_PREFERENCE["ros2-control"]``
+    (``equivalent`` first, the model ``calibrate --cv`` recommends for steering)."""
+    from .fitdoc import fit_param, fit_robot, read_fit_document, select_fit
 
-
-def _robot_from(data, where: str):
-    if not isinstance(data, dict):
-        raise InputError(where, "is a dynamic fit without its robot (key 'robot')")
-    keys = set(Robot.preset("utar").to_dict())
-    try:
-        return Robot.from_dict({k: v for k, v in data.items() if k in keys}, source=where)
-    except InputError as exc:
-        raise InputError(f"{where}: robot.{exc.field}", exc.rule, exc.value) from None
-
-
-def _from_fit(doc: dict, where: str, v1, v2) -> CModel:
     if not isinstance(doc, dict):
         raise InputError(where, "is not a fit (a JSON object is expected)",
-                            type(doc).__name__)
-    if doc.get("model") == "all":
-        fits = doc.get("fits")
-        if not isinstance(fits, dict) or not fits:
-            raise InputError(where, "has model 'all' but no fits")
-        kind = next((k for k in _FIT_ORDER if k in fits), None)
-        if kind is None:
-            raise InputError(where, "has no dynamic or equivalent fit (the C runtime holds "
-                                "a map or the equivalent drive)", sorted(fits))
-        sub = dict(fits[kind]) if isinstance(fits[kind], dict) else {}
-        sub.setdefault("model", kind)
-        for key in ("robot", "track"):
-            if sub.get(key) is None:
-                sub[key] = doc.get(key)
-        return _from_fit(sub, f"{where}, fits.{kind}", v1, v2)
-    params = doc.get("parameters")
-    if not isinstance(params, dict):
-        raise InputError(where, "is not a fit: it has no 'parameters' object")
-    model = doc.get("model", "equivalent")
-    if model == "dynamic":
-        rob = _robot_from(doc.get("robot"), where)
-        keys = [k for k in rob.to_dict() if k != "name"]
+                         type(doc).__name__)
+    checked = read_fit_document({k: v for k, v in doc.items() if k != "_where"})
+    checked["_where"] = where
+    doc = select_fit(checked, model, "ros2-control")
+    where = doc["_where"]
+    kind = doc.get("model", "equivalent")
+    if kind == "dynamic":
+        rob = fit_robot(doc)
+        if rob is None:
+            raise InputError(where, "is a dynamic fit without its robot (key 'robot')")
+        params = doc.get("parameters") or {}
+        keys = [k for k in rob.to_dict() if k != "name" and params.get(k) is not None]
         try:
-            fitted = rob.replace(**{k: float(params[k]) for k in keys
-                                    if params.get(k) is not None})
-        except (TypeError, ValueError):
-            raise InputError(f"{where}: parameters", "must be numbers") from None
+            fitted = rob.replace(**{k: fit_param(doc, k) for k in keys})
         except InputError as exc:
             raise InputError(f"{where}: parameters.{exc.field}", exc.rule,
-                                exc.value) from None
+                             exc.value) from None
         m = SteadyStateMap.build(fitted, v1, v2, estimate_error=True)
         e = equivalent_drive(fitted)
         return CModel(f"dynamic fit {where}: the steady-state map of the fitted robot",
                       m, fitted, e.b_eq, 1.0,
                       [f"equivalent drive: the fitted robot's b_eq at spin in place "
-                       f"(v = +-{e.spin_speed:g} m/s), forward_gain 1"])
-    if model != "equivalent":
-        raise InputError(where, f"is a {model!r} fit: the C runtime takes a dynamic fit "
-                            "(as a map) or an equivalent fit (b_eq, forward_gain)", model)
+                       f"(v = +-{e.spin_speed:g} m/s, eq. 3.2), forward_gain 1; not the "
+                       "equivalent fit's b_eq"])
+    if kind != "equivalent":
+        raise InputError(where, f"is a {kind!r} fit: the C runtime takes a dynamic fit "
+                         "(as a map) or an equivalent fit (b_eq, forward_gain)", kind,
+                         hint="give --model equivalent or --model dynamic")
     if v1 is not None or v2 is not None:
         raise InputError("v1/v2", "apply only where a map is built (a robot or a dynamic "
-                            f"fit); {where} is an equivalent fit")
-    if params.get("b_eq") is not None:
-        b_eq = _positive(f"{where}: parameters.b_eq", params["b_eq"])
-    else:
-        track = next((t for t in (params.get("track"), (doc.get("fixed") or {}).get("track"),
-                                  doc.get("track"), (doc.get("robot") or {}).get("track"))
-                      if t is not None), None)
-        if params.get("chi") is None or track is None:
+                         f"fit); {where} is an equivalent fit")
+    b_eq = fit_param(doc, "b_eq", required=False)
+    if b_eq is None:
+        from .fitdoc import fit_track
+
+        chi, track = fit_param(doc, "chi", required=False), fit_track(doc)
+        if chi is None or track is None:
             raise InputError(where, "needs parameters.b_eq, or parameters.chi with a track")
-        b_eq = (_positive(f"{where}: parameters.chi", params["chi"])
-                * _positive(f"{where}: track", track))
-    gain = params.get("forward_gain")
-    gain = 1.0 if gain is None else _positive(f"{where}: parameters.forward_gain", gain)
-    rob = doc.get("robot")
-    robot = _robot_from(rob, where) if isinstance(rob, dict) else None
-    return CModel(f"equivalent fit {where}", None, robot, b_eq, gain)
+        b_eq = chi * track
+    gain = fit_param(doc, "forward_gain", required=False)
+    gain = 1.0 if gain is None else gain
+    robot = fit_robot(doc) if isinstance(doc.get("robot"), dict) else None
+    return CModel(f"equivalent fit {where}", None, robot, b_eq, gain,
+                  ["equivalent drive: the equivalent fit's b_eq (eq. 3.2 fitted to the "
+                   "measured yaw rates) and forward_gain"])
 
 
-def load_source(source, *, v1=None, v2=None, where: str | None = None) -> CModel:
+def load_source(source, *, v1=None, v2=None, where: str | None = None,
+                model: str | None = None) -> CModel:
     """Resolve ``source`` (see the module docstring) into what the header holds;
-    ``where`` names a map or fit dict's file in messages."""
+    ``where`` names a map or fit dict's file in messages; ``model`` picks the fit of a
+    multi-fit document (default: equivalent, then dynamic)."""
     if isinstance(source, SteadyStateMap):
         if v1 is not None or v2 is not None:
             raise InputError("v1/v2", "apply only where a map is built (a robot or a "
                                 "dynamic fit), not to a given map")
         return _map_model(source, f"map {where}" if where else "a SteadyStateMap")
     if isinstance(source, dict):
-        return _from_fit(source, where or "fit", v1, v2)
+        return _from_fit(source, where or "fit", v1, v2, model)
     if isinstance(source, Robot):
         return _robot_model(source, v1, v2)
     if isinstance(source, (str, os.PathLike)):
@@ -244,7 +220,7 @@ def load_source(source, *, v1=None, v2=None, where: str | None = None) -> CModel
                     raise InputError("v1/v2", "apply only where a map is built (a robot "
                                         f"or a dynamic fit), not to the map {text}")
                 return _map_model(SteadyStateMap.load(text), f"map {text}")
-            return _from_fit(doc, text, v1, v2)
+            return _from_fit(doc, text, v1, v2, model)
         return _robot_model(Robot.load(text), v1, v2)
     raise InputError("source", "must be a Robot, a preset name, a robot TOML file, a "
                         "SteadyStateMap, a map JSON or a fit JSON", type(source).__name__)
@@ -323,7 +299,7 @@ def map_header(source, *, name: str = "robot", real: str = "double", v1=None,
     """The text of ``NAME_map.h`` for ``source`` (see :func:`write_c_runtime`)."""
     name = check_c_name(name)
     real = _check_real(real)
-    model = source if isinstance(source, CModel) else load_source(source, v1=v1, v2=v2)
+    model = source if isinstance(source, CModel) else load_source(source, v1=v1, v2=v2, model=model)
     return _header_text(model, name, real)
 
 
@@ -438,7 +414,7 @@ def check_out_dir(out_dir) -> Path:
 
 
 def write_c_runtime(source, out_dir, *, name: str = "robot", real: str = "double", v1=None,
-                    v2=None) -> list[Path]:
+                    v2=None, model: str | None = None) -> list[Path]:
     """Write ``NAME_map.h`` and the runtime (``skidsteer.h``, ``.c``, ``.hpp``) into
     ``out_dir``; return the paths written.
 
@@ -446,8 +422,8 @@ def write_c_runtime(source, out_dir, *, name: str = "robot", real: str = "double
     ----------
     source : Robot, preset name or robot TOML path; SteadyStateMap or map JSON path; fit
         JSON path or fit dict (a ``dynamic`` fit gives a map, an ``equivalent`` fit
-        ``NAME_B_EQ`` and ``NAME_FORWARD_GAIN``; an ``all`` document its dynamic fit, else
-        its equivalent fit)
+        ``NAME_B_EQ`` and ``NAME_FORWARD_GAIN``; of an ``all`` document the fit ``model``,
+        default its equivalent fit, else its dynamic fit)
     out_dir : folder; made if missing (its parent must exist). A new folder appears whole
         (written beside it, then renamed); in an existing one each file is replaced
         atomically.
@@ -455,12 +431,13 @@ def write_c_runtime(source, out_dir, *, name: str = "robot", real: str = "double
     real : ``"double"`` or ``"float"`` (compile the runtime with ``-DSS_REAL_FLOAT``)
     v1, v2 : array_like, m/s, the grid of a map that is built here (default the
         ``SteadyStateMap.build`` default, -0.5..0.5 step 0.1)
+    model : str, which fit of a multi-fit document (``equivalent`` or ``dynamic``)
     """
     name = check_c_name(name)
     real = _check_real(real)
     out = check_out_dir(out_dir)
     sources = runtime_sources()
-    model = source if isinstance(source, CModel) else load_source(source, v1=v1, v2=v2)
+    model = source if isinstance(source, CModel) else load_source(source, v1=v1, v2=v2, model=model)
     files = {f"{name}_map.h": _header_text(model, name, real).encode("ascii")}
     files.update(sources)
     from ..base.io import atomic_write
