@@ -90,8 +90,19 @@ def robot_show(robot_spec, fmt):
     for w in d["wheels"]:
         lines.append(f"  {w['wheel']:<14} {w['x']:>8.4f} {w['y']:>8.4f} {w['side']:>6} "
                      f"{w['load']:>9.2f} {w['saturation_slip']:>15.5f}")
-    lines.append(f"front axle load {d['front_axle_load']:.2f} N, rear axle load "
-                 f"{d['rear_axle_load']:.2f} N, weight {d['weight']:.2f} N")
+    axles = d["axles"]
+    if len(axles) == 2 and not rob.has_layout:
+        lines.append(f"front axle load {d['front_axle_load']:.2f} N, rear axle load "
+                     f"{d['rear_axle_load']:.2f} N, weight {d['weight']:.2f} N")
+    else:
+        if axles:
+            lines.append(f"axle loads, front to rear ({len(axles)} axles; x from the COG):")
+            lines += [f"  x {ax['x']:+.4f} m: {ax['load']:.2f} N (wheels "
+                      f"{', '.join(n.split()[0] for n in ax['wheels'])})" for ax in axles]
+        if len(axles) < len(d["wheels"]) / 2:      # tracks: no axles
+            lines.append(f"load ahead of the COG {d['front_axle_load']:.2f} N, at or behind "
+                         f"it {d['rear_axle_load']:.2f} N")
+        lines.append(f"weight {d['weight']:.2f} N")
     lines.append(f"linear time constant M/sum(C_i) {d['linear_time_constant'] * 1e3:.2f} ms, "
                  f"fastest linear rate {d['max_rate']:.0f} 1/s")
     if rob.source:

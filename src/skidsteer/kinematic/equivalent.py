@@ -27,7 +27,7 @@ from ..model.robot import Robot
 from ..solve.steady import solve_steady_state
 
 __all__ = ["SPIN_SPEED", "format_b_eq", "EquivalentDrive", "equivalent_drive", "ICR",
-           "instantaneous_centres"]
+           "instantaneous_centres", "linear_friction_b_eq", "B_EQ_DEFINITIONS"]
 
 #: Side speed of "b_eq at spin in place", m/s: ``v1 = -SPIN_SPEED, v2 = +SPIN_SPEED``.
 SPIN_SPEED = 0.25
@@ -42,6 +42,64 @@ def format_b_eq(b_eq: float, chi: float, spin_speed: float = SPIN_SPEED) -> str:
     """
     return (f"b_eq = {b_eq:.3f} m (chi = {chi:.3f}) at spin in place, "
             f"v1 = -{spin_speed:g}, v2 = +{spin_speed:g} m/s")
+
+
+#: The b_eq values skidsteer prints, each with the definition printed beside it (issue 25).
+#: ``fit`` is *the* b_eq of a robot with logs (measured; what ``export ros2-control`` and
+#: ``export c`` use); ``spin`` is the prediction from the dimensions alone (MODEL.md,
+#: "Notes"). The others are labelled variants, never printed bare.
+B_EQ_DEFINITIONS = {
+    "spin": "predicted from the dimensions at spin in place (eq. 3.2 at v1 = -0.25, "
+            "v2 = +0.25 m/s)",
+    "data_speeds": "predicted from the dimensions at the data's side speeds (eq. 3.2, least "
+                   "squares over the predicted yaw rates of the fitted windows)",
+    "fit": "the equivalent fit's (eq. 3.2 fitted to the measured yaw rates): the b_eq of "
+           "this robot",
+    "fitted_robot_spin": "the dynamic fit's robot at spin in place (eq. 3.2 at v1 = -0.25, "
+                         "v2 = +0.25 m/s); not the equivalent fit's b_eq",
+    "effective_separation": "effective separation S = forward_gain * b_eq, what "
+                            "diff_drive_controller divides by (it scales the side speeds "
+                            "by forward_gain)",
+    "linear_friction": "limit of eq. 3.2 as the side speeds go to 0 (every contact below its "
+                       "saturation slip, P = C u)",
+}
+
+
+def linear_friction_b_eq(robot) -> float:
+    """b_eq (m) in the linear friction regime: the limit of eq. 3.2 as ``v2 = -v1 -> 0``.
+
+    With every contact point below its saturation slip, eq. 2.4 is ``P_i = C_i u_i``
+    (lateral ``C_y,i`` for the anisotropic laws) and the steady state (eq. 3.1, centripetal
+    terms of order ``M phi'^2 / C`` dropped) is linear in ``(V_F, V_S, phi')``: the
+    longitudinal and lateral force balances and the yaw moment about the COG, solved here
+    from the contact points. For equal stiffnesses this is ``b + 4 <(x - x_c)^2> / b`` with
+    ``x_c`` the points' mean x: ``b + a^2/b`` for four wheels (any p), ``b + 8 d^2/(3 b)``
+    for six wheels at ``x = d, 0, -d`` (doc/robots.md).
+
+    Parameters
+    ----------
+    robot : Robot, preset name, TOML path or Chassis (unbatched)
+    """
+    from ..model.robot import as_chassis
+
+    ch = as_chassis(robot)
+    if ch.batch_shape:
+        raise InputError("robot", "must be one robot, not a batch", ch.batch_shape)
+    x, y = np.asarray(ch.x, float), np.asarray(ch.y, float)
+    c = np.asarray(ch.slip_stiffness, float)
+    cy = c if ch.is_coulomb or ch.slip_stiffness_lateral is None \
+        else np.asarray(ch.slip_stiffness_lateral, float)
+    d = np.where(ch.is_left, -1.0, 1.0)             # v1 = -1, v2 = +1 (m/s, scaled out)
+    # F_i = C (d_i - V_F + y_i r), S_i = -C_y (V_S + x_i r); unknowns (V_F, V_S, r)
+    a = np.array([[-c.sum(), 0.0, (c * y).sum()],
+                  [0.0, -cy.sum(), -(cy * x).sum()],
+                  [(c * y).sum(), -(cy * x).sum(), -(cy * x * x).sum() - (c * y * y).sum()]])
+    rhs = np.array([-(c * d).sum(), 0.0, (c * y * d).sum()])
+    r = float(np.linalg.solve(a, rhs)[2])
+    if not r > 0:
+        raise InputError("robot", "does not turn left when v2 > v1 in the linear friction "
+                         "regime", r)
+    return 2.0 / r
 
 
 @dataclass(frozen=True)

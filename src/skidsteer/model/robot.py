@@ -261,6 +261,28 @@ class Robot:
             return float(w[x > 0].sum()), float(w[x <= 0].sum())
         return float(w[0] + w[1]), float(w[2] + w[3])
 
+    def axles(self, tol: float = 0.01) -> list[dict]:
+        """Wheels grouped into axles, front to rear: each ``{"x": m (mean x from the COG),
+        "load": N (sum), "wheels": [contact indices]}``. Wheels whose x differ by at most
+        ``tol`` (m) share an axle; a track is not an axle (its points are left out), so a
+        tracked robot has none. Four wheels: the front and the rear axle."""
+        if not self.has_layout:
+            w = self.wheel_loads()
+            a, p = self.wheelbase, self.cog_position
+            return [{"x": float(p * a), "load": float(w[0] + w[1]), "wheels": [0, 1]},
+                    {"x": float(-(1 - p) * a), "load": float(w[2] + w[3]), "wheels": [2, 3]}]
+        n = len(self.wheels)
+        x, w = self.contact_positions()[:n, 0], self.wheel_loads()[:n]
+        out: list[dict] = []
+        for i in np.argsort(-x, kind="stable"):
+            if out and abs(out[-1]["x_last"] - x[i]) <= tol:
+                out[-1]["wheels"].append(int(i))
+                out[-1]["x_last"] = x[i]
+            else:
+                out.append({"wheels": [int(i)], "x_last": x[i]})
+        return [{"x": float(np.mean(x[g["wheels"]])), "load": float(w[g["wheels"]].sum()),
+                 "wheels": sorted(g["wheels"])} for g in out]
+
     def chassis(self) -> Chassis:
         """The contact points of this robot as a :class:`Chassis`."""
         pos = self.contact_positions()
@@ -325,6 +347,8 @@ class Robot:
                        for i in range(len(loads))],
             "front_axle_load": front,
             "rear_axle_load": rear,
+            "axles": [{"x": ax["x"], "load": ax["load"],
+                       "wheels": [names[i] for i in ax["wheels"]]} for ax in self.axles()],
             "weight": self.mass * self.gravity,
             "linear_time_constant": self.linear_time_constant(),
             "max_rate": float(self.chassis().max_rate()),
@@ -334,13 +358,22 @@ class Robot:
 def robot_template(kind: str = "four-wheel") -> str:
     """A commented robot file of ``kind`` (one of :data:`TEMPLATE_KINDS`)."""
     from .presets import PRESETS
-    from .robotfile import _HEADER, _OPTIONAL, robot_toml
+    from .robotfile import _HEADER, _KEY_COMMENTS, _OPTIONAL, robot_toml
 
     if kind not in TEMPLATE_KINDS:
         raise InputError("--kind", "must be one of " + ", ".join(TEMPLATE_KINDS), kind,
                          hint=suggest(kind, TEMPLATE_KINDS))
+
+    def key_of(line):
+        return line.lstrip("# ").split("=")[0].strip() if "=" in line else None
+
+    def optional_left(text):    # the optional keys not already set above
+        given = {key_of(ln) for ln in text.splitlines() if not ln.startswith("#")} - {None}
+        return "".join(ln + "\n" for ln in _OPTIONAL.split("\n")[:-1]
+                       if not (ln.startswith("# ") and key_of(ln) in given))
+
     if kind == "four-wheel":
-        return ROBOT_TEMPLATE + _OPTIONAL
+        return ROBOT_TEMPLATE + optional_left(ROBOT_TEMPLATE)
     preset = "osr" if kind == "six-wheel" else "bunker"
     rob = Robot.from_dict(PRESETS[preset][0])
     note = {"six-wheel": "# Six wheels, three a side (the NASA JPL Open Source Rover; see "
@@ -351,9 +384,15 @@ def robot_template(kind: str = "four-wheel") -> str:
                        "\n# Each [[track]]: side, ground run x_rear..x_front and y (m), "
                        "contact_points\n# (default 12: b_eq within 0.1 %), optional loads "
                        "(N, one per point, rear to front).\n"}[kind]
-    text = robot_toml(rob)
+    lines = []
+    for ln in robot_toml(rob).splitlines():
+        k = key_of(ln)
+        comment = _KEY_COMMENTS.get(k) if k and not ln.startswith("[") else None
+        lines.append(f"{ln:<24} # {comment}" if comment and len(ln) < 60 else
+                     (f"# {k}: {comment}\n{ln}" if comment else ln))
+    text = "\n".join(lines) + "\n"
     cut = text.index("\n[[")
-    return _HEADER + note + text[:cut + 1] + _OPTIONAL + text[cut:]
+    return _HEADER + note + text[:cut + 1] + optional_left(text) + text[cut:]
 
 
 def get_preset(name: str) -> Robot:

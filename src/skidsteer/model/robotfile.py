@@ -59,7 +59,8 @@ ROBOT_LIMITS = {
 
 ROBOT_TEMPLATE = '''\
 # skidsteer robot file. SI units. Frames as ROS REP 103 (x forward, y left, z up).
-# Every key is required except gravity. Values are those of the paper's robot, U.T.A.R.
+# The paper's eight keys, all required except gravity (default 9.81 m/s^2); the optional
+# keys listed after them add to the model. Values are those of the paper's robot, U.T.A.R.
 name = "U.T.A.R."
 mass = 60.0              # M, kg
 yaw_inertia = 2.0        # J, kg m^2, about the centre of gravity
@@ -303,6 +304,27 @@ TEMPLATE_KINDS = ("four-wheel", "six-wheel", "tracked")
 _HEADER = '''# skidsteer robot file, version 2 (doc/robots.md). SI units. Frames as ROS REP 103
 # (x forward, y left, z up); positions from the centre of gravity (COG).
 '''
+
+#: The comment (symbol, unit, meaning) beside each key of a generated template
+#: (``robot template --kind six-wheel`` / ``tracked``).
+_KEY_COMMENTS = {
+    "mass": "M, kg",
+    "yaw_inertia": "J, kg m^2, about the centre of gravity",
+    "friction": "mu0, wheel-ground friction coefficient",
+    "slip_stiffness": "C, N s/m, per wheel (a track's is spread over its points)",
+    "gravity": "g, m/s^2 (optional, default 9.81)",
+    "cog_height": "m, height of the COG above the ground (load transfer)",
+    "wheel_radius": "m, for bags and exports",
+    "left_joints": "wheel joints of the left side (bags, exports)",
+    "right_joints": "wheel joints of the right side",
+    "max_wheel_speed": "m/s, circumferential",
+    "tyre_law": '"coulomb", "anisotropic" or "janosi-hanamoto"',
+    "friction_lateral": "mu_y", "slip_stiffness_lateral": "C_y, N s/m",
+    "x": "m, forward of the COG", "y": "m, left of the COG", "side": '"left" or "right"',
+    "load": "N, normal load (optional)", "x_front": "m, front end of the ground run",
+    "x_rear": "m, rear end of the ground run", "contact_points": "points along the run",
+    "loads": "N, one per point, rear to front (optional)",
+}
 
 _OPTIONAL = '''
 # Optional keys (uncomment to use):

@@ -161,7 +161,14 @@ def build_report(robot="utar", out_dir="report", *, grid: int = 101,
     numbers["speed_range"] = V
     spin_s, spin_b = cuts["spin in place: v1 = -s, v2 = +s"]
     numbers["b_eq_spin_smallest"] = {"spin_speed": float(spin_s[0]), "b_eq": float(spin_b[0])}
-    numbers["b_eq_linear_friction"] = rob.track + rob.wheelbase ** 2 / rob.track
+    from ..kinematic.equivalent import linear_friction_b_eq
+
+    numbers["b_eq_linear_friction"] = linear_friction_b_eq(rob)    # from the contact points
+    numbers["b_eq_linear_formula"] = (
+        "for any p, b_eq = b + a²/b" if not rob.has_layout else
+        f"from the linear force and moment balances of its {rob.chassis().n_points} contact "
+        "points (for equal wheels at y = ±b/2 this is b + 4⟨(x − x̄)²⟩/b, x̄ their mean x: "
+        "b + 8d²/(3b) for six wheels at x = d, 0, −d; b + a²/b only for four wheels), b_eq")
     page = render(
         "report.html", robot_name=rob.name, version=__version__, problems=problems,
         robot=robot_section.context(rob, figs["robot"]),

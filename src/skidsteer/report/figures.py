@@ -281,16 +281,40 @@ def plot_map(m, path, *, marks=()) -> Path:
         return save_figure(fig, path)
 
 
+def robust_limits(beq, v1, v2, *, band: float = 0.1) -> tuple[float, float]:
+    """Colour limits (m) of a b_eq map: the 1st and 99th percentiles of the finite values
+    with ``|v2 - v1|`` above ``band`` times the speed range (the steep band beside the
+    diagonal is left out); all finite values if fewer than 10 remain."""
+    b = np.asarray(beq, float)
+    V1, V2 = np.meshgrid(np.asarray(v1, float), np.asarray(v2, float), indexing="ij")
+    span = max(float(np.ptp(v1)), float(np.ptp(v2)), 1e-12)
+    ok = np.isfinite(b)
+    away = ok & (np.abs(V2 - V1) > band * span)
+    vals = b[away] if np.count_nonzero(away) >= 10 else b[ok]
+    if vals.size == 0:
+        return float("nan"), float("nan")
+    lo, hi = np.percentile(vals, [1.0, 99.0])
+    return float(lo), float(hi)
+
+
 def plot_equivalent_map(m, beq, robot, path, *, cuts: dict, spin=None) -> Path:
     """b_eq (eq. 3.2) and chi = b_eq/b over the map (left; ``beq`` shape (n1, n2), m, NaN
     where undefined, drawn grey), and along cuts through it (right): ``cuts`` maps a label
     to ``(s, b_eq)`` arrays, where ``s`` (m/s) is the curve parameter given in the label.
     ``spin``, optional ``(spin_speed m/s, b_eq m)``: b_eq at spin in place, marked on the
-    right. The linear-friction limit b + a^2/b is drawn there too."""
+    right. The linear-friction limit (:func:`~skidsteer.kinematic.equivalent.
+    linear_friction_b_eq`, from the contact points: b + a^2/b for four wheels) is drawn
+    there too. The colour scale spans the 1st to 99th percentile of b_eq away from the
+    diagonal band (|v2 - v1| > 10 % of the range), so the steep rise beside v1 = v2 does
+    not wash out the rest of the map (values beyond are drawn in the end colours)."""
     from matplotlib.patches import Patch
 
-    track, a = robot.track, robot.wheelbase
-    linear = track + a * a / track
+    from ..kinematic.equivalent import linear_friction_b_eq
+
+    track = robot.track
+    linear = linear_friction_b_eq(robot)
+    formula = "b + a²/b" if not getattr(robot, "has_layout", False) else \
+        "its limit at v → 0"
     with figure_style() as plt:
         fig, (a0, a1) = plt.subplots(1, 2, figsize=(11, 6.0), layout="constrained",
                                      gridspec_kw={"width_ratios": [1.2, 1]})
@@ -301,17 +325,21 @@ def plot_equivalent_map(m, beq, robot, path, *, cuts: dict, spin=None) -> Path:
         im = a0.imshow(vals, origin="lower", extent=[m.v2[0], m.v2[-1], m.v1[0], m.v1[-1]],
                        aspect="equal", cmap=cm, interpolation="nearest")
         lo_b, hi_b = float(np.nanmin(beq)), float(np.nanmax(beq))
-        if m.v1.size >= 3 and hi_b > lo_b:
-            lev, _ = contour_levels(lo_b, hi_b, 6)
+        c_lo, c_hi = robust_limits(beq, m.v1, m.v2)
+        if m.v1.size >= 3 and c_hi > c_lo:
+            lev, _ = contour_levels(c_lo, c_hi, 6)
             a0.contour(m.v2, m.v1, vals, levels=lev, colors="black", linewidths=0.6)
-            im.set_clim(lo_b, hi_b)
+            im.set_clim(c_lo, c_hi)
         if m.v1.size >= 3:
             V, step = float(m.v2[-1]), float(m.v2[1] - m.v2[0])
-            a0.annotate(f"beside v1 = v2: b_eq → b + a²/b\n= {linear:.3f} m (linear friction)",
+            a0.annotate(f"beside v1 = v2: b_eq → {formula}\n= {linear:.3f} m (linear "
+                        "friction)",
                         xy=(0.35 * V, 0.35 * V + 2.5 * step), xytext=(-0.95 * V, 0.72 * V),
                         fontsize=10, arrowprops=dict(arrowstyle="->", color="black", lw=1.2),
                         bbox=dict(boxstyle="round", fc="white", ec="0.5", alpha=0.9))
-        cb = fig.colorbar(im, ax=a0, fraction=0.05, pad=0.02, aspect=25)
+        ext = {(False, False): "neither", (True, False): "min", (False, True): "max",
+               (True, True): "both"}[(lo_b < c_lo, hi_b > c_hi)]
+        cb = fig.colorbar(im, ax=a0, fraction=0.05, pad=0.02, aspect=25, extend=ext)
         cb.set_label("b_eq [m]")
         sec = cb.ax.secondary_yaxis("left", functions=(lambda x: x / track,
                                                        lambda c: c * track))
@@ -319,13 +347,18 @@ def plot_equivalent_map(m, beq, robot, path, *, cuts: dict, spin=None) -> Path:
         a0.set_xlabel("v2, right side speed [m/s]")
         a0.set_ylabel("v1, left side speed [m/s]")
         a0.set_title("b_eq over the map (contours: colour bar's ticks)")
-        a0.legend(handles=[Patch(facecolor="#9a9a9a", edgecolor="none",
-                                 label="v1 = v2 (grey): b_eq = 0/0, undefined")],
+        handles = [Patch(facecolor="#9a9a9a", edgecolor="none",
+                         label="v1 = v2 (grey): b_eq = 0/0, undefined")]
+        if ext != "neither":
+            handles.append(Patch(facecolor="none", edgecolor="none",
+                                 label=f"colour scale: 1-99 % of b_eq off the band\n"
+                                       f"beside v1 = v2 (all {lo_b:.3f} to {hi_b:.3f} m)"))
+        a0.legend(handles=handles,
                   loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=10)
         for k, (label, (s, b)) in enumerate(cuts.items()):
             a1.plot(s, b, color=f"C{k}", lw=2, label=label)
         a1.axhline(linear, color="0.3", lw=1.2, ls="--",
-                   label=f"b + a²/b = {linear:.3f} m (linear friction)")
+                   label=f"{formula} = {linear:.3f} m (linear friction)")
         if spin is not None:
             a1.plot(*spin, "o", ms=9, mfc="white", mec="C0", mew=2.2, zorder=5,
                     label=f"b_eq at spin in place, {spin[0]:g} m/s: {spin[1]:.3f} m")
