@@ -236,8 +236,8 @@ def test_yaml_text_has_sources_and_notes():
     text = ros2_control_yaml(fit={"model": "icr", "parameters": {
         "y_icr_left": 0.9, "y_icr_right": -0.8, "x_icr": 0.05}}, wheel_radius=0.2)
     assert "# note: diff_drive_controller has no lateral velocity" in text
-    assert "# effective separation wheel_separation * wheel_separation_multiplier = 1.7000 m" \
-        in text
+    assert "# effective separation S = wheel_separation * wheel_separation_multiplier = " \
+        "1.7000 m" in text
     with pytest.raises(InputError, match="exactly one"):
         ros2_control_params()
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import skidsteer as ss
+from skidsteer.kinematic.equivalent import B_EQ_DEFINITIONS
 
 
 @pytest.fixture
@@ -68,7 +69,7 @@ def test_all_fit_picks_the_ros2_control_model(export_c_cli, tmp_path):
     assert "#define ROBOT_HAS_MAP 0" in text
     assert f"#define ROBOT_B_EQ ((ss_real){doc['fits']['equivalent']['parameters']['b_eq']!r})" \
         in text
-    assert "equivalent fit's b_eq" in text       # its definition beside it
+    assert B_EQ_DEFINITIONS["fit"] in text       # its definition beside it
     assert "b_eq 1.7620 m (the equivalent fit's" in err
 
 
@@ -123,7 +124,7 @@ def test_dynamic_grid_sized_to_the_data(export_c_cli, tmp_path):
     text = _header(tmp_path / "c")
     for lo, hi, n in _grid(text):
         assert lo <= -0.62 and hi >= 0.71 and n <= 41
-    assert "not the equivalent fit's b_eq" in text
+    assert B_EQ_DEFINITIONS["fitted_robot_spin"] in text
 
 
 def test_narrow_grid_or_unknown_speeds_warn(export_c_cli, tmp_path):

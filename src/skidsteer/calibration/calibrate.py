@@ -15,6 +15,8 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .dynamic import fit_dynamic
@@ -155,10 +157,19 @@ class CalibrationReport:
             r = self.robot
             lines.append(f"robot: {r.name}: track {r.track:g} m, wheelbase {r.wheelbase:g} m, "
                          f"mass {r.mass:g} kg")
+            from ..kinematic.equivalent import B_EQ_DEFINITIONS, SPIN_SPEED
+            from ..solve.steady import solve_steady_state
+
             pb = self.predicted_b_eq()
             if pb is not None:
-                lines.append(f"b_eq predicted from the dimensions: {pb:.4f} m "
-                             f"(chi {pb / r.track:.4f} for track {r.track:g} m)")
+                lines.append(f"b_eq {pb:.4f} m (chi {pb / r.track:.4f} for track {r.track:g}"
+                             f" m): {B_EQ_DEFINITIONS['data_speeds']}, "
+                             f"{int(self.prediction.converged.sum())} windows")
+            spin = solve_steady_state(r, -SPIN_SPEED, SPIN_SPEED)
+            if bool(np.all(spin.converged)) and float(spin.yaw_rate) > 0:
+                bs = 2 * SPIN_SPEED / float(spin.yaw_rate)
+                lines.append(f"b_eq {bs:.4f} m (chi {bs / r.track:.4f}): "
+                             f"{B_EQ_DEFINITIONS['spin']}")
         lines.append("")
         lines.append("RMSE over the moving windows")
         lines.append(f"  {'model':<34} {'v_x [m/s]':>10} {'v_y [m/s]':>10} "
@@ -184,6 +195,15 @@ class CalibrationReport:
             if k == "dynamic":
                 for name, why in f.info.get("reasons", {}).items():
                     lines.append(f"  not fitted: {name}: {why}")
+            if k == "equivalent" and "b_eq" in f.parameters:
+                from ..kinematic.equivalent import B_EQ_DEFINITIONS
+
+                lines.append(f"  b_eq {f.parameters['b_eq']:.4f} m: "
+                             f"{B_EQ_DEFINITIONS['fit']}")
+                if "forward_gain" in f.parameters:
+                    g = f.parameters["forward_gain"]
+                    lines.append(f"  S = {g * f.parameters['b_eq']:.4f} m: "
+                                 f"{B_EQ_DEFINITIONS['effective_separation']}")
             parts = f.info.get("uncertainty_parts", {}).get("b_eq")
             if parts:
                 lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + model "

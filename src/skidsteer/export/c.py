@@ -35,7 +35,7 @@ import numpy as np
 
 from .. import __version__
 from ..base.errors import InputError, SkidsteerError
-from ..kinematic.equivalent import equivalent_drive
+from ..kinematic.equivalent import B_EQ_DEFINITIONS, equivalent_drive
 from ..kinematic.qkmap import SteadyStateMap
 from ..model.robot import Robot
 
@@ -169,9 +169,8 @@ def _from_fit(doc: dict, where: str, v1, v2, model: str | None = None) -> CModel
         e = equivalent_drive(fitted)
         return CModel(f"dynamic fit {where}: the steady-state map of the fitted robot",
                       m, fitted, e.b_eq, 1.0,
-                      [f"equivalent drive: the fitted robot's b_eq at spin in place "
-                       f"(v = +-{e.spin_speed:g} m/s, eq. 3.2), forward_gain 1; not the "
-                       "equivalent fit's b_eq"])
+                      [f"equivalent drive: b_eq {B_EQ_DEFINITIONS['fitted_robot_spin']}, "
+                       "forward_gain 1"])
     if kind != "equivalent":
         raise InputError(where, f"is a {kind!r} fit: the C runtime takes a dynamic fit "
                          "(as a map) or an equivalent fit (b_eq, forward_gain)", kind,
@@ -191,8 +190,8 @@ def _from_fit(doc: dict, where: str, v1, v2, model: str | None = None) -> CModel
     gain = 1.0 if gain is None else gain
     robot = fit_robot(doc) if isinstance(doc.get("robot"), dict) else None
     return CModel(f"equivalent fit {where}", None, robot, b_eq, gain,
-                  ["equivalent drive: the equivalent fit's b_eq (eq. 3.2 fitted to the "
-                   "measured yaw rates) and forward_gain"])
+                  [f"equivalent drive: b_eq {B_EQ_DEFINITIONS['fit']}; forward_gain "
+                   "its forward gain"])
 
 
 def load_source(source, *, v1=None, v2=None, where: str | None = None,

@@ -313,8 +313,15 @@ def ros2_control_yaml(robot=None, fit=None, **options) -> str:
     comments = [f"diff_drive_controller parameters written by skidsteer {__version__}",
                 f"controller type: {CONTROLLER_TYPE} (ros2_controllers)",
                 f"source: {m.source}",
-                f"effective separation wheel_separation * wheel_separation_multiplier = "
-                f"{m.effective_separation:.4f} m"]
+                f"effective separation S = wheel_separation * wheel_separation_multiplier = "
+                f"{m.effective_separation:.4f} m" + (
+                    f" = forward_gain * b_eq = {m.left_radius_multiplier:.4f} * "
+                    f"{m.effective_separation / m.left_radius_multiplier:.4f} m (b_eq: "
+                    "the equivalent fit's, fitted to the measured yaw rates)"
+                    if m.source.startswith("equivalent fit") else
+                    " (b_eq: " + ("predicted from the dimensions at spin in place)"
+                                  if m.source.startswith("prediction") else
+                                  "of the model, see source)"))]
     comments += [f"note: {n}" for n in m.notes]
     eol = {("ros__parameters", "wheel_separation_multiplier"): m.formula} if m.formula else {}
     return to_yaml(doc, comments, eol)
