@@ -67,6 +67,7 @@ _EXPORTS = {
     # export
     "ros2_control_params": "export.ros2", "ros2_control_yaml": "export.ros2",
     "icr_model": "export.icr", "drive_mapping": "export.ros2",
+    "fitted_robot": "export.fitdoc",
     # control
     "simulate_closed_loop": "control.closedloop",
     "simulate_closed_loops": "control.closedloop",

@@ -25,7 +25,7 @@ from .errors import InputError
 
 __all__ = ["read_text", "read_json", "parse_json", "read_toml", "shipped_name",
            "output_target", "same_file", "check_not_input", "atomic_write", "atomic_open",
-           "check_writable"]
+           "check_writable", "make_out_dir"]
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -197,6 +197,25 @@ def check_writable(path: str | os.PathLike) -> Path:
                                                      and not os.access(target, os.W_OK)):
         raise InputError(str(p), "cannot be written: permission denied")
     return p
+
+
+def make_out_dir(out, what: str) -> Path:
+    """Make the output folder ``out`` (a path) if missing, in an existing folder.
+
+    The rule of every output (files and folders alike, doc/develop.md): it is created or
+    replaced in an existing folder; a missing parent folder is an error, never created
+    (a mistyped path fails at once instead of growing a tree)."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InputError(str(out), f"is a file; give a folder for the {what}")
+    parent = out.parent if str(out.parent) else Path(".")
+    if not out.is_dir() and not parent.is_dir():
+        raise InputError(str(out), f"cannot be written: folder '{parent}' does not exist")
+    try:
+        out.mkdir(exist_ok=True)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot be created ({exc.strerror})") from None
+    return out
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:

@@ -87,7 +87,8 @@ class _Table:
         missing = [c for c in names if c not in self.cols]
         if missing:
             raise InputError(f"{self.path}", "needs the columns " + ", ".join(missing)
-                             + (f" ({what})" if what else ""), self.cols)
+                             + (f" ({what})" if what else ""),
+                             hint=f"it has {len(self.cols)}: " + ", ".join(self.cols))
         if not self.rows:
             raise InputError(str(self.path), "has no data rows")
 

@@ -6,6 +6,8 @@ import json
 
 import click
 
+from .core import PRESET_LIST
+
 MODEL_CHOICES = ["equivalent", "icr", "linear", "dynamic", "all"]
 
 
@@ -43,6 +45,36 @@ def log_options(f):
     return f
 
 
+def check_data_name(data: str) -> None:
+    """DATA that is neither a file or folder nor a shipped data set, but near a data set's
+    name: refused with "did you mean" (as robot names are)."""
+    import os
+
+    from ..base.errors import InputError, suggest
+    from ..calibration.logs import DATASETS
+
+    if data in DATASETS or os.path.lexists(data):
+        return
+    hint = suggest(data, DATASETS)
+    if hint:
+        raise InputError(data, "is neither a file nor a shipped data set", hint=hint)
+
+
+def read_log(data, wheel_radius, log: dict):
+    """``load_log`` with the CLI's options; its errors name the flags (``--wheel-radius``)."""
+    from ..base.errors import InputError
+    from ..calibration.logs import load_log
+    from .core import as_flags
+
+    try:
+        return load_log(data, wheel_radius=wheel_radius, **_log_kwargs(**log))
+    except InputError as exc:
+        raise as_flags(exc, {"wheel_radius": "--wheel-radius", "max_std_yaw": "--max-std-yaw",
+                             "max_std": "--max-std", "left_joints": "--left-joints",
+                             "right_joints": "--right-joints", "wheel_topic": "--wheel-topic",
+                             "odom_topic": "--odom-topic"}) from None
+
+
 def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, odom_source,
                 window, max_std, max_std_yaw, settle) -> dict:
     """Keyword arguments of ``load_log`` from the CLI options (unset thresholds keep the
@@ -59,7 +91,8 @@ def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, 
 @click.command("calibrate")
 @click.argument("data", metavar="DATA")
 @click.option("--robot", "robot", default=None, metavar="ROBOT",
-              help="Preset name or robot TOML file: its dimensions give the prediction and "
+              help=f"Preset name ({PRESET_LIST}) or robot TOML file: its dimensions give "
+                   "the prediction and "
                    "the start of the dynamic fit. Default: the data set's robot for a "
                    "shipped data set, else none (no prediction, no dynamic fit).")
 @click.option("--wheel-radius", type=float, default=None, metavar="R",
@@ -109,7 +142,7 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
     from ..calibration.figure import plot_calibration
     from ..calibration.prediction import dataset_robot
     from ..base.errors import check_finite
-    from ..calibration.logs import DATASETS, load_log
+    from ..calibration.logs import DATASETS
     from ..model.presets import preset_wheel_radius
     from ..model.robot import Robot
     from .core import check_output, warn
@@ -131,6 +164,7 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
         check_finite("--settle", log["settle"], nonnegative=True)
     from ..base.io import shipped_name
 
+    check_data_name(data)
     shipped = shipped_name(data, DATASETS)       # a local file of that name wins
     if wheel_radius is None and shipped:
         wheel_radius = DATASETS[shipped][1]
@@ -142,7 +176,7 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
             log["left_joints"] = ",".join(rob_file.left_joints)
         if log.get("right_joints") is None and rob_file.right_joints:
             log["right_joints"] = ",".join(rob_file.right_joints)
-    windows = load_log(data, wheel_radius=wheel_radius, **_log_kwargs(**log))
+    windows = read_log(data, wheel_radius, log)
     if robot is not None:
         rob = rob_file
     elif shipped:

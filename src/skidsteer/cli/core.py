@@ -8,7 +8,9 @@ import click
 
 from .progress import progress
 
-ROBOT_HELP = "Preset name (e.g. utar) or path to a robot TOML file."
+#: Every preset (tests/test_cli_help.py checks the list against preset_names()).
+PRESET_LIST = "utar, husky, jackal, warthog, pioneer3at, osr, bunker"
+ROBOT_HELP = f"Preset name ({PRESET_LIST}) or path to a robot TOML file."
 
 
 def robot_option(f):
@@ -42,6 +44,22 @@ def check_output(output) -> None:
         check_writable(output)
 
 
+def as_flags(exc, names: dict):
+    """``exc`` (an InputError of the library) with its parameter names written as the
+    command's flags (``names``: parameter -> flag, e.g. ``{"sample_dt": "--dt"}``), so the
+    message names what the user typed."""
+    import re
+
+    from ..base.errors import InputError
+
+    def sub(text):
+        for k, v in names.items():
+            text = re.sub(rf"(?<![\w-]){re.escape(k)}(?![\w-])", v, text)
+        return text
+
+    return InputError(sub(exc.field), sub(exc.rule), exc.value, hint=sub(exc.hint))
+
+
 def warn(message: str) -> None:
     """A one-line warning (shown when the command ends without an error)."""
     from .main import warning
@@ -52,7 +70,7 @@ def warn(message: str) -> None:
 # ----- robot ----------------------------------------------------------------------------
 @click.group()
 def robot():
-    """Robot files: print a template, show a robot's parameters."""
+    """Robot files: print a template, show a robot's parameters, import a URDF/xacro."""
 
 
 @robot.command("template")
@@ -128,9 +146,12 @@ def robot_show(robot_spec, fmt):
               show_default=True, help="Quantity laid out by --format table.")
 @click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table",
               show_default=True)
+@click.option("--fit", "fit_path", type=click.Path(dir_okay=False), default=None,
+              metavar="FIT.json", help="Map the robot of a dynamic fit (`calibrate -o`), "
+              "with its fitted parameters, instead of --robot.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="Write to this file (atomically) instead of standard output.")
-def map_cmd(robot, v1_spec, v2_spec, method, quantity, fmt, output):
+def map_cmd(robot, v1_spec, v2_spec, method, quantity, fmt, fit_path, output):
     """Steady-state map (v1, v2) -> (V_F, V_S, yaw_rate), the quasi-kinematic model.
 
     The table layout is the paper's Table 1: rows v1 from high to low, columns v2 from
@@ -146,7 +167,14 @@ def map_cmd(robot, v1_spec, v2_spec, method, quantity, fmt, output):
     a2 = parse_range(v2_spec, name="--v2")
     check_grid_size(a1.size, a2.size)
     check_output(output)
-    rob = load_robot(robot)
+    if fit_path is not None:
+        from ..export.fitdoc import fitted_robot
+
+        if click.get_current_context().get_parameter_source("robot").name != "DEFAULT":
+            raise click.UsageError("--robot and --fit are mutually exclusive")
+        rob = fitted_robot(fit_path)
+    else:
+        rob = load_robot(robot)
     with progress("map", description=f"simulating {a1.size * a2.size} points",
                   enabled=method == "simulate"):
         result = SteadyStateMap.build(rob, a1, a2, method=method)
@@ -154,7 +182,8 @@ def map_cmd(robot, v1_spec, v2_spec, method, quantity, fmt, output):
         from ..base.errors import printable
         from ..kinematic.qkmap import QUANTITIES
 
-        text = (f"{quantity} [{QUANTITIES[quantity][0]}] of {printable(rob.name)}, "
+        fitted = "" if fit_path is None else f" (dynamic fit {printable(fit_path)})"
+        text = (f"{quantity} [{QUANTITIES[quantity][0]}] of {printable(rob.name)}{fitted}, "
                 "rows v1 [m/s], columns v2 [m/s]\n"
                 + result.table(quantity, decimals=2 if quantity == "yaw_rate" else 3))
     else:
@@ -190,7 +219,7 @@ def simulate_cmd(robot, v1, v2, duration, model, dt, output, plot):
 
     Writes the samples as CSV to -o FILE or standard output. With --plot and no -o, it
     prints a short summary instead of the samples."""
-    from ..base.errors import check_finite
+    from ..base.errors import InputError, check_finite
     from ..kinematic.models import simulate_model
 
     check_finite("--v1", v1)
@@ -200,13 +229,14 @@ def simulate_cmd(robot, v1, v2, duration, model, dt, output, plot):
     check_output(output)
     check_output(plot)
     if plot is not None and not str(plot).lower().endswith(".png"):
-        from ..base.errors import InputError
-
         raise InputError("--plot", "must be a .png file name", plot)
     rob = load_robot(robot)
     with progress("simulate", description=f"{model} model, {duration:g} s",
                   enabled=model == "dynamic"):
-        tr = simulate_model(rob, (v1, v2), duration, model=model, sample_dt=dt)
+        try:
+            tr = simulate_model(rob, (v1, v2), duration, model=model, sample_dt=dt)
+        except InputError as exc:
+            raise as_flags(exc, {"sample_dt": "--dt", "duration": "--duration"}) from None
     if output is not None or plot is None:
         emit(tr.to_csv_text(), output)
     else:
@@ -257,19 +287,10 @@ def verify_cmd(robot, fmt, out_dir):
 
     For a robot other than the paper's U.T.A.R., the experiments run on that robot and
     the paper's columns are labelled as U.T.A.R.'s, for comparison only."""
-    from pathlib import Path
-
-    from ..base.errors import InputError
-    from ..base.io import check_writable
+    from ..base.io import check_writable, make_out_dir
 
     rob = load_robot(robot)           # bad input first: nothing is created before it
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "is a file; give a folder for the figures")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(str(out), f"cannot be created ({exc.strerror})") from None
+    out = make_out_dir(out_dir, "figures")
     check_writable(out / "fig8_experiment1.png")
     from ..report.verify import run_verification
 

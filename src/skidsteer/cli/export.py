@@ -6,7 +6,7 @@ import json
 
 import click
 
-from .core import check_output, emit
+from .core import PRESET_LIST, check_output, emit
 
 def _source_options(f):
     f = click.option("--spin-speed", type=float, default=0.25, show_default=True,
@@ -17,8 +17,7 @@ def _source_options(f):
     f = click.option("--fit", "fit_path", type=click.Path(dir_okay=False), default=None,
                      metavar="FIT.json", help="A fit JSON from `skidsteer calibrate -o`.")(f)
     f = click.option("--robot", default=None, metavar="ROBOT",
-                     help="Preset name (husky, jackal, warthog, pioneer3at, utar) or robot "
-                          "TOML file.")(f)
+                     help=f"Preset name ({PRESET_LIST}) or robot TOML file.")(f)
     return f
 
 
@@ -31,7 +30,8 @@ def _one_source(robot, fit_path):
 
 @click.group("export")
 def export():
-    """Export a model for ROS 2: diff_drive_controller parameters, the ICR model."""
+    """Export a model: ROS 2 diff_drive_controller parameters, the ICR model, a C99
+    runtime with the robot's map for firmware (export c)."""
 
 
 @export.command("ros2-control")

@@ -9,7 +9,7 @@ import math
 
 import click
 
-from .core import warn
+from .core import PRESET_LIST, warn
 
 #: Grid steps (m/s) tried, finest first, for a map sized to a fit's data.
 _STEPS = (0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 5.0)
@@ -48,8 +48,8 @@ def _outside(axis, lo_hi) -> bool:
 
 @click.command("c")
 @click.option("--robot", default=None, metavar="ROBOT",
-              help="Preset name (husky, jackal, warthog, pioneer3at, utar, osr, bunker) or "
-                   "robot TOML file: its steady-state map is built.")
+              help=f"Preset name ({PRESET_LIST}) or robot TOML file: its steady-state "
+                   "map is built.")
 @click.option("--map", "map_path", type=click.Path(dir_okay=False), default=None,
               metavar="MAP.json", help="A map written by `skidsteer map --format json -o`.")
 @click.option("--fit", "fit_path", type=click.Path(dir_okay=False), default=None,

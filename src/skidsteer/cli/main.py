@@ -65,8 +65,8 @@ def cli():
     Coulomb wheel-ground friction, and the quasi-kinematic steady-state map.
 
     SI units; frames as ROS REP 103 (x forward, y left, yaw counter-clockwise positive).
-    ROBOT options take a preset name (utar, ...) or a path to a robot TOML file
-    (see `skidsteer robot template`).
+    ROBOT options take a preset name (utar, husky, jackal, warthog, pioneer3at, osr,
+    bunker) or a path to a robot TOML file (see `skidsteer robot template`).
     """
 
 

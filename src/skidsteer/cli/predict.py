@@ -6,7 +6,7 @@ import json
 
 import click
 
-from .calibrate import _log_kwargs, log_options
+from .calibrate import check_data_name, log_options, read_log
 
 
 @click.command("predict")
@@ -25,22 +25,27 @@ from .calibrate import _log_kwargs, log_options
               help="Evaluate even data that fail the sanity checks.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True, help="Report on standard output.")
+@click.option("--other-robot", "other_robot", is_flag=True, default=False,
+              help="Score a fit on a shipped data set of another robot (refused otherwise).")
 @log_options
-def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **log):
+def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, other_robot,
+            **log):
     """Evaluate the fit FIT.json on the recorded DATA (any format `calibrate` reads).
 
     Prints the RMSE of the fit, of the ideal differential drive (the robot's track) and of
     the vendor's configured odometry (wheel_separation x wheel_separation_multiplier, for
     a preset robot), and the fit's RMSE minus each with a 90 % block-bootstrap interval.
     A warning line says when the fit loses to (or is no better than) either: a calibration
-    holds only for the conditions it was taken in. Exit status 2 for bad input or data
-    that fail the sanity checks.
+    holds only for the conditions it was taken in. DATA that is the fit's own data (same
+    SHA-256) is flagged in-sample; a fit of another robot than a shipped data set's is
+    refused (--other-robot scores it anyway). Exit status 2 for bad input or data that
+    fail the sanity checks.
     """
     from ..base.errors import InputError, check_finite, check_int
     from ..calibration.calibrate import read_fit
     from ..calibration.checks import check_windows_sane
     from ..calibration.evaluate import evaluate_fit, fit_document
-    from ..calibration.logs import DATASETS, load_log
+    from ..calibration.logs import DATASETS
     from .calibrate import progress_bar
     from .core import warn
 
@@ -53,7 +58,8 @@ def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **
         wheel_radius = head.get("wheel_radius")
     if wheel_radius is None and data in DATASETS:
         wheel_radius = DATASETS[data][1]
-    windows = load_log(data, wheel_radius=wheel_radius, **_log_kwargs(**log))
+    check_data_name(data)
+    windows = read_log(data, wheel_radius, log)
     if not no_check:
         check_windows_sane(windows.moving(), head.get("track"))
     if head.get("wheel_radius") and wheel_radius != head.get("wheel_radius"):
@@ -62,10 +68,19 @@ def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **
     if not doc.get("robot") and not doc.get("track"):
         raise InputError(str(fit_path), "has neither a robot nor a track: nothing to compare "
                          "the fit with")
+    from ..calibration.fitmatch import check_fit_matches_data
+
+    match = check_fit_matches_data(doc, data, windows, other_robot=other_robot,
+                                   where=str(fit_path))
     with progress_bar() as progress:
         ev = evaluate_fit(doc, windows, model=model, n_boot=n_boot, seed=seed,
                           progress=progress)
-    click.echo(json.dumps(ev.to_dict(), indent=2) if fmt == "json" else ev.text())
+    if fmt == "json":
+        click.echo(json.dumps({**ev.to_dict(), "fit_match": match.to_dict()}, indent=2))
+    else:
+        click.echo("\n".join([*(f"[{n}]" for n in match.notes), ev.text()]))
+    for line in match.notes:
+        warn(line)
     for line in ev.warnings:
         warn(line)
     return 0

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import click
 
+from .core import ROBOT_HELP
 from .progress import progress
 
 
 @click.command("report")
 @click.option("--robot", "robot", default="utar", show_default=True, metavar="ROBOT",
-              help="Preset name (e.g. utar) or path to a robot TOML file.")
+              help=ROBOT_HELP)
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="report",
               show_default=True, help="Folder for report.html and its PNG figures.")
 @click.option("--grid", type=int, default=101, show_default=True,

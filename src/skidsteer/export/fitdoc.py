@@ -23,7 +23,8 @@ from ..base.schema import STRICT, validate
 from ..model.robot import ROBOT_KEYS, ROBOT_LIMITS, Robot
 
 __all__ = ["FitEntry", "FitDocument", "FIT_LIMITS", "FIT_PREFERENCE", "read_fit_document",
-           "select_fit", "fit_param", "fit_track", "fit_robot", "linear_coefficients"]
+           "select_fit", "fit_param", "fit_track", "fit_robot", "fitted_robot",
+           "linear_coefficients"]
 
 #: Order in which a multi-fit JSON's fits are chosen for each export.
 FIT_PREFERENCE = {"ros2-control": ("equivalent", "icr", "linear", "dynamic"),
@@ -235,3 +236,43 @@ def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, f
                              "with a track")
         b_eq = chi * track
     return gain / 2, gain / 2, -1 / b_eq, 1 / b_eq, 0.0, 0.0, gain * b_eq
+
+
+def fitted_robot(fit, model: str | None = None) -> Robot:
+    """The robot of a dynamic fit, with its fitted parameters: what ``map --fit`` maps.
+
+    Parameters
+    ----------
+    fit : path of a fit JSON, or its dict (``skidsteer calibrate -o``)
+    model : ``"dynamic"`` (the default; of an ``all`` document its dynamic fit)
+
+    The fit is read with :func:`read_fit_document` (schema) and every parameter within
+    :data:`FIT_LIMITS`. An equivalent, ICR or linear fit has no robot to map (its model is a
+    formula; see ``export ros2-control``): refused.
+
+    Examples
+    --------
+    >>> import skidsteer as ss                                          # doctest: +SKIP
+    >>> rob = ss.fitted_robot("fit.json")                               # doctest: +SKIP
+    >>> m = ss.SteadyStateMap.build(rob, v1, v2)                        # doctest: +SKIP
+    """
+    if model not in (None, "dynamic"):
+        raise InputError("model", "must be 'dynamic': only a dynamic fit has a robot to map",
+                         model)
+    doc = read_fit_document(fit)
+    if doc.get("model") == "all":
+        doc = select_fit(doc, "dynamic", "ros2-control")
+    elif doc.get("model") != "dynamic":
+        raise InputError(doc["_where"], f"is a {doc.get('model', 'equivalent')!r} fit: only "
+                         "a dynamic fit has a robot to map", doc.get("model"),
+                         hint="fit with calibrate --model dynamic (or all) and --robot")
+    rob = fit_robot(doc)
+    if rob is None:
+        raise InputError(doc["_where"], "is a dynamic fit without its robot (key 'robot')")
+    params = doc.get("parameters") or {}
+    try:
+        return rob.replace(**{k: fit_param(doc, k) for k in ROBOT_KEYS[1:]
+                              if params.get(k) is not None})
+    except InputError as exc:
+        raise InputError(f"{doc['_where']}: parameters.{exc.field}", exc.rule,
+                         exc.value) from None

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..base.errors import InputError
+from ..base.io import make_out_dir
 from ..model.robot import Robot
 from .sections import comparison, maps, robot as robot_section, verification
 from .sections.comparison import (MANOEUVRE, MANOEUVRE_DURATION, ModelComparison,
@@ -103,12 +104,7 @@ def build_report(robot="utar", out_dir="report", *, grid: int = 101,
     V = (maps.default_speed_range(rob) if speed_range is None
          else maps.check_speed_range(speed_range))
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "is a file; give a folder for the report")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(str(out), f"cannot be created ({exc.strerror})") from None
+    make_out_dir(out, "report")
     html_path = check_writable(out / "report.html")
 
     def step(name):

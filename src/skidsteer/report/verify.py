@@ -223,8 +223,9 @@ def run_verification(robot="utar", *, duration: float | None = None, out_dir=Non
     per_side_speed = float(corner.yaw_rate) / (PAPER_CORNER[1] - PAPER_CORNER[0])
     figures = []
     if out_dir is not None:
-        out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
+        from ..base.io import make_out_dir
+
+        out = make_out_dir(out_dir, "figures")
         for e, fig in zip(exps, (8, 9)):
             path = out / f"fig{fig}_experiment{e.id}.png"
             plot_experiment(e, path, figure_number=fig, robot=rob)
