@@ -314,6 +314,38 @@ CLI_CASES = [
                                     "--controller-name", "a:b"), "ROS 2 node name"),
     Case("grid-not-representable", ("map", "--v1", "999.9999999999:1000:1e-13"),
          "the same double"),
+    # --- issue 25: the first hour ----------------------------------------------------
+    Case("export-c-fit-b-eq-tiny", ("export", "c", "--fit", "{tmp}/f.json", "-o",
+                                    "{tmp}/c"), "parameters.b_eq: must be between",
+         {"f.json": '{"model": "all", "fits": {"equivalent": {"parameters": '
+                    '{"b_eq": 1e-300}}}}'}),
+    Case("export-c-fit-b-eq-string", ("export", "c", "--fit", "{tmp}/f.json", "-o",
+                                      "{tmp}/c"), "b_eq: must be a finite real number",
+         {"f.json": '{"model": "equivalent", "parameters": {"b_eq": "0.9"}}'}),
+    Case("export-c-model-not-in-fit", ("export", "c", "--fit", "{tmp}/f.json", "--model",
+                                       "dynamic", "-o", "{tmp}/c"), "model: is not",
+         {"f.json": '{"model": "equivalent", "parameters": {"b_eq": 0.9}}'}),
+    Case("export-c-no-parent", ("export", "c", "--robot", "utar", "-o", "{tmp}/a/b/c"),
+         "does not exist"),
+    Case("calibrate-dataset-typo", ("calibrate", "warthog_asfalt"),
+         "did you mean 'warthog_asphalt'"),
+    Case("predict-dataset-typo", ("predict", "husky_deflated_tiles", "--fit", "{tmp}/f.json"),
+         "did you mean 'husky_deflated_tile'", {"f.json": _FIT}),
+    Case("calibrate-wheel-radius-flag", ("calibrate", "{tmp}/d.csv"),
+         "--wheel-radius: is needed",
+         {"d.csv": "wheel_left_rad_s,wheel_right_rad_s,v_x,v_y,yaw_rate\n1,2,0.1,0,0.2\n"}),
+    Case("simulate-dt-flag", ("simulate", "--v1", "0.1", "--v2", "0.2", "--dt", "1e-7"),
+         "use a longer --dt"),
+    Case("verify-no-parent", ("verify", "--out", "{tmp}/a/b"), "folder"),
+    Case("report-no-parent", ("report", "--out", "{tmp}/a/b"), "does not exist"),
+    Case("map-fit-equivalent", ("map", "--fit", "{tmp}/f.json"),
+         "only a dynamic fit has a robot to map", {"f.json": _FIT}),
+    Case("predict-other-robot", ("predict", "husky_deflated_tile", "--fit", "{tmp}/f.json"),
+         "is a fit of 'Clearpath Warthog W200'",
+         {"f.json": '{"model": "equivalent", "parameters": {"b_eq": 1.76}, "track": 1.136, '
+                    '"uncertainty": {}, "rmse": {}, "data": {}, "robot": {"name": "Clearpath Warthog W200", "mass": 260.0, '
+                    '"yaw_inertia": 93.7, "track": 1.13642, "wheelbase": 0.914734, '
+                    '"cog_position": 0.5, "friction": 0.61, "slip_stiffness": 21666.7}}'}),
 ]
 
 
