@@ -51,7 +51,7 @@ def plot_calibration(report: CalibrationReport, path, *, title: str = ""):
             ax.set_ylim(lims[c])
             ax.set_aspect("equal", adjustable="box")
             ax.grid(True, alpha=0.3)
-            ax.set_title(f"{label}: RMSE {err[c]:.3g} {CHANNEL_UNITS[c]}", fontsize=9)
+            ax.set_title(f"{label}: RMSE {err[c]:.4f} {CHANNEL_UNITS[c]}", fontsize=9)   # as the text
             ax.set_xlabel(f"measured {names[c]}", fontsize=8)
             ax.set_ylabel(f"predicted {names[c]}", fontsize=8)
             ax.tick_params(labelsize=7)

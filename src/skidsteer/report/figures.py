@@ -51,6 +51,14 @@ def contour_levels(lo: float, hi: float, n: int = 8):
 
 
 # ----- section 1: the robot -------------------------------------------------------------
+def _sketch_size(width: float, height: float) -> tuple[float, float]:
+    """Figure size (inches) of a top view whose data span ``width`` x ``height`` (m) at
+    equal aspect, legend below: the axes fill the width (no empty half)."""
+    h = 5.0                                              # axes height, in
+    w = min(max(h * width / max(height, 1e-9), 4.0), 11.0)
+    return (max(w + 1.2, 6.6), h + 1.6)
+
+
 def plot_chassis(robot, path) -> Path:
     """Top view of the chassis in the body frame (x forward to the right, y left up):
     wheels 1..4 at their contact points (MODEL.md, "The robot"), the COG, the axes, the
@@ -64,9 +72,10 @@ def plot_chassis(robot, path) -> Path:
     a, b, p = robot.wheelbase, robot.track, robot.cog_position
     wl, ww = min(0.3 * a, 0.4 * b), 0.12 * b        # drawn wheel length, width, m
     with figure_style() as plt:
-        fig, ax = plt.subplots(figsize=(8.6, 5.6), layout="constrained")
         margin = 0.5 * b                                  # room around the wheels, m
         xmargin = max(0.3 * a, 0.4 * b)
+        fig, ax = plt.subplots(figsize=_sketch_size(a + 2 * xmargin, b + 2 * margin),
+                               layout="constrained")
         body = Rectangle((pos[2, 0] - 0.12 * a, -b / 2 + 0.75 * ww), a * 1.24, b - 1.5 * ww,
                          facecolor="#dde6f0", edgecolor="#4a6a8a", lw=1.5, label="chassis")
         ax.add_patch(body)
@@ -119,7 +128,7 @@ def plot_chassis(robot, path) -> Path:
         ax.set_ylabel("body y [m] (left)")
         ax.set_title(f"{robot.name}: top view, wheel numbering and normal loads")
         ax.grid(True, alpha=0.25)
-        fig.legend(loc="outside right upper", fontsize=10)
+        fig.legend(loc="outside lower center", ncol=3, fontsize=10)
         return save_figure(fig, path)
 
 
@@ -137,7 +146,9 @@ def _plot_layout(robot, path) -> Path:
     span_x = float(np.ptp(pos[:, 0])) or b
     side_col = {"left": "#2b6cb0", "right": "#c05621"}
     with figure_style() as plt:
-        fig, ax = plt.subplots(figsize=(8.6, 5.6), layout="constrained")
+        fig, ax = plt.subplots(figsize=_sketch_size(
+            float(np.ptp(pos[:, 0])) + 2 * max(0.3 * span_x, 0.4 * b),
+            float(np.ptp(pos[:, 1])) + b), layout="constrained")
         ww = 0.12 * b                                  # drawn wheel or track width, m
         seen = set()
         if robot.tracks:
@@ -188,7 +199,7 @@ def _plot_layout(robot, path) -> Path:
         kind = "tracks" if robot.tracks else f"{len(robot.wheels)} wheels"
         ax.set_title(f"{robot.name}: top view, {kind} and normal loads")
         ax.grid(True, alpha=0.25)
-        fig.legend(loc="outside right upper", fontsize=10)
+        fig.legend(loc="outside lower center", ncol=3, fontsize=10)
         return save_figure(fig, path)
 
 

@@ -264,8 +264,7 @@ def plot_dead_reckoning(dr, path, *, robot_name: str = "") -> Path:
                 ah.plot(dr.t, np.unwrap(dr.heading_error[n]), color=colour[n], lw=1.5,
                         label=n)
             what = ", ".join(group)
-            ap.set_title(f"position error: {what}")
-            ah.set_title(f"heading error: {what}")
+            ap.set_title(what)          # the column's models; the y labels say what is drawn
             ap.set_ylabel("position error [m]")
             ah.set_ylabel("heading error [rad] (unwrapped)")
             ap.set_ylim(bottom=0.0)
