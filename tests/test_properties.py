@@ -33,8 +33,11 @@ masses = st.floats(0.0, np.log10(5000.0)).map(lambda e: 10.0 ** e)
 stiffnesses = st.floats(2.0, 6.0).map(lambda e: 10.0 ** e)
 robots = st.builds(box_robot, masses, st.floats(0.05, 0.95), st.floats(0.05, 1.5), stiffnesses)
 
-N_MIRROR, N_EQUAL, N_POWER, N_SIM, N_MAP = 200, 300, 3000, 10, 150
-N_TOTAL = N_MIRROR + N_EQUAL + N_POWER + N_SIM + N_MAP      # 3660 examples
+N_MIRROR, N_EQUAL, N_POWER, N_SIM = 200, 300, 3000, 10
+N_TOTAL = N_MIRROR + N_EQUAL + N_POWER + N_SIM              # 3510 hypothesis examples
+#: Random points per robot of the map-error test (besides every cell centre and edge
+#: midpoint), drawn seeded and solved in one batch.
+N_MAP = 150
 pairs = st.lists(st.tuples(speeds, speeds), min_size=4, max_size=4)   # 4 speed pairs
 
 
@@ -143,14 +146,20 @@ def _map(name):
 MAP_ERROR_FACTOR = 2.0
 
 
-@settings(max_examples=N_MAP, **SETTINGS)
-@given(st.sampled_from(sorted(MAP_ROBOTS)), pairs)
-def test_quasi_kinematic_map_within_stated_error(name, pairs_):
+@pytest.mark.parametrize("name", sorted(MAP_ROBOTS))
+def test_quasi_kinematic_map_within_stated_error(name):
     """Between grid points the bilinear map matches the direct solver within
-    MAP_ERROR_FACTOR x its measured interpolation_error (cell centres, edge midpoints)."""
+    MAP_ERROR_FACTOR x its measured interpolation_error: at every cell centre and edge
+    midpoint of the grid, and at N_MAP seeded random points of [-3, 3]^2 m/s, solved in
+    one batch (one call: the solver's cost per call, not per point, dominated when they
+    were drawn four at a time)."""
     m = _map(name)
     assert m.success
-    v1, v2 = _arrays(pairs_)
+    ax, mid = m.v1, 0.5 * (m.v1[1:] + m.v1[:-1])
+    rng = np.random.default_rng(sorted(MAP_ROBOTS).index(name))
+    grids = [np.meshgrid(a, b, indexing="ij") for a, b in ((mid, mid), (mid, ax), (ax, mid))]
+    v1 = np.concatenate([g[0].ravel() for g in grids] + [rng.uniform(-3, 3, N_MAP)])
+    v2 = np.concatenate([g[1].ravel() for g in grids] + [rng.uniform(-3, 3, N_MAP)])
     direct = solve_steady_state(m.robot, v1, v2)
     ok = direct.converged        # a point that did not converge is flagged, not hidden
     assert np.all(np.isnan(direct.V_F[~ok]))
