@@ -70,9 +70,12 @@ def test_fit_json_is_self_contained(tmp_path, run_cli):
     assert d["robot_preset"] == "warthog" and d["robot"]["track"] == 1.13642
     assert d["software"] == {"name": "skidsteer", "version": skidsteer.__version__}
     assert d["data"]["format"] == "steady-csv"
-    # predict needs nothing but the file
+    # predict needs nothing but the file; a Warthog fit on the Husky's data set is refused
+    # (issue 25) unless asked for with --other-robot
+    status, _, err = run_cli("predict", "--fit", out, "husky_deflated_tile")
+    assert status == 2 and "is a fit of 'Clearpath Warthog W200'" in err
     status, text, err = run_cli("predict", "--fit", out, "husky_deflated_tile", "--format",
-                                "json")
+                                "json", "--other-robot")
     assert status == 0
     ev = json.loads(text)
     assert set(ev["verdicts"]) == {"ideal_diff_drive", "vendor"}

@@ -4,8 +4,6 @@ import html.parser
 import json
 import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import markupsafe
@@ -224,7 +222,9 @@ def test_b_eq_grid_masks_the_diagonal(utar):
 
 
 # ----- a TOML robot, through the command line ---------------------------------------------
-def test_report_for_a_toml_robot_through_the_cli(tmp_path):
+def test_report_for_a_toml_robot_through_the_cli(tmp_path, run_cli):
+    """In this process (the entry point `python -m skidsteer` is run by test_progress and
+    test_atomic): standard output and error are not a terminal, as in a pipe."""
     from skidsteer import Robot
 
     rob = Robot.preset("utar").replace(name='<b>Big & "wide"</b>', mass=90.0, track=0.62,
@@ -232,12 +232,10 @@ def test_report_for_a_toml_robot_through_the_cli(tmp_path):
     toml = tmp_path / "big.toml"
     toml.write_text(rob.to_toml(), encoding="utf-8")
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "skidsteer", "report", "--robot", str(toml),
-                           "--out", str(out), "--grid", "11"],
-                          capture_output=True, text=True, cwd=tmp_path, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.strip() == str(out / "report.html")
-    assert "\x1b[" not in proc.stderr and "report" not in proc.stderr  # no bar off a terminal
+    status, stdout, stderr = run_cli("report", "--robot", toml, "--out", out, "--grid", "11")
+    assert status == 0, stderr
+    assert stdout.strip() == str(out / "report.html")
+    assert "\x1b[" not in stderr and "report" not in stderr  # no bar off a terminal
     text = (out / "report.html").read_text(encoding="utf-8")
     assert str(markupsafe.escape(rob.name)) in text    # the name, escaped
     assert "&lt;b&gt;Big &amp; " in text and "<b>Big" not in text
