@@ -85,7 +85,7 @@ def test_bad_fit_refused_like_ros2_control(export_c_cli, tmp_path, bad, needle):
     f.write_text(json.dumps(doc))
     for args in (["export", "c", "--fit", f, "-o", tmp_path / "c"],
                  ["export", "ros2-control", "--fit", f]):
-        status, out, err = export_c_cli(*args)
+        status, _, err = export_c_cli(*args)
         lines = [ln for ln in err.splitlines() if ln.strip()]
         assert status == 2 and len(lines) == 1, (args, err)
         assert lines[0].startswith("skidsteer: error: ") and needle in lines[0], err

@@ -3,10 +3,10 @@ limit of b_eq from the contact points, axle loads per axle, the b_eq heat map's 
 scale, and the robot-file templates."""
 
 import re
-import tomllib
 
 import numpy as np
 import pytest
+import tomllib
 
 import skidsteer as ss
 from skidsteer.kinematic.equivalent import linear_friction_b_eq
@@ -76,7 +76,9 @@ def test_report_numbers_use_contact_points():
 
     rob = ss.Robot.preset("osr")
     assert linear_friction_b_eq(rob) < rob.track + rob.wheelbase ** 2 / rob.track - 0.1
-    src = open(figures.__file__).read()
+    from pathlib import Path
+
+    src = Path(figures.__file__).read_text()
     assert "linear_friction_b_eq(robot)" in src and "a * a / track" not in src
 
 

@@ -169,8 +169,8 @@ def _from_fit(doc: dict, where: str, v1, v2, model: str | None = None) -> CModel
         e = equivalent_drive(fitted)
         return CModel(f"dynamic fit {where}: the steady-state map of the fitted robot",
                       m, fitted, e.b_eq, 1.0,
-                      [f"equivalent drive: b_eq {B_EQ_DEFINITIONS['fitted_robot_spin']}, "
-                       "forward_gain 1"])
+                      [(f"equivalent drive: b_eq {B_EQ_DEFINITIONS['fitted_robot_spin']}, "
+                        "forward_gain 1")])
     if kind != "equivalent":
         raise InputError(where, f"is a {kind!r} fit: the C runtime takes a dynamic fit "
                          "(as a map) or an equivalent fit (b_eq, forward_gain)", kind,
@@ -190,8 +190,8 @@ def _from_fit(doc: dict, where: str, v1, v2, model: str | None = None) -> CModel
     gain = 1.0 if gain is None else gain
     robot = fit_robot(doc) if isinstance(doc.get("robot"), dict) else None
     return CModel(f"equivalent fit {where}", None, robot, b_eq, gain,
-                  [f"equivalent drive: b_eq {B_EQ_DEFINITIONS['fit']}; forward_gain "
-                   "its forward gain"])
+                  [(f"equivalent drive: b_eq {B_EQ_DEFINITIONS['fit']}; forward_gain "
+                    "its forward gain")])
 
 
 def load_source(source, *, v1=None, v2=None, where: str | None = None,
@@ -298,7 +298,7 @@ def map_header(source, *, name: str = "robot", real: str = "double", v1=None,
     """The text of ``NAME_map.h`` for ``source`` (see :func:`write_c_runtime`)."""
     name = check_c_name(name)
     real = _check_real(real)
-    model = source if isinstance(source, CModel) else load_source(source, v1=v1, v2=v2, model=model)
+    model = source if isinstance(source, CModel) else load_source(source, v1=v1, v2=v2)
     return _header_text(model, name, real)
 
 
