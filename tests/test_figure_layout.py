@@ -47,10 +47,20 @@ def _titles_inside(lay):
 
 
 def test_dead_reckoning_titles_not_clipped(captured, tmp_path):
-    from skidsteer.kinematic.odometry import dead_reckoning
+    from types import SimpleNamespace
+
     from skidsteer.report.plots import plot_dead_reckoning
 
-    dr = dead_reckoning("utar", duration=6.0, seed=1)
+    # the layout, not the physics: a DeadReckoningResult's fields, from a seeded walk
+    rng = np.random.default_rng(4)
+    t = np.linspace(0.0, 60.0, 301)
+    path = SimpleNamespace(t=t, x=np.cumsum(rng.normal(0, 0.01, t.size)),
+                           y=np.cumsum(rng.normal(0, 0.01, t.size)))
+    names = ("diff", "multiplier", "quasi")
+    dr = SimpleNamespace(t=t, truth=path, estimates={n: path for n in names}, seed=0,
+                         position_error={n: np.abs(rng.normal(0, 1, t.size)) for n in names},
+                         heading_error={n: rng.normal(0, 0.1, t.size) for n in names},
+                         distance=np.linspace(0.0, 6.0, t.size))
     plot_dead_reckoning(dr, tmp_path / "dr.png", robot_name="U.T.A.R.")
     lay = captured[-1]
     _titles_inside(lay)
