@@ -88,11 +88,30 @@ def _start_long_map(target: Path):
                             cwd=str(target.parent))
 
 
-def _wait_running(proc, seconds: float = 4.0) -> None:
+def _handlers_installed(pid: int) -> bool | None:
+    """True once skidsteer's handlers of SIGTERM and SIGHUP are installed in ``pid`` (its
+    caught-signal mask, /proc/PID/status SigCgt); None where /proc cannot tell."""
+    try:
+        with open(f"/proc/{pid}/status") as fh:
+            line = next(ln for ln in fh if ln.startswith("SigCgt:"))
+    except (OSError, StopIteration):
+        return None
+    mask = int(line.split()[1], 16)
+    return all(mask >> (sig - 1) & 1 for sig in (signal.SIGTERM, signal.SIGHUP))
+
+
+def _wait_running(proc, seconds: float = 4.0, after: float = 1.5) -> None:
+    """Wait until the command runs: its stop handlers installed (then ``after`` s more, into
+    the long map), or ``seconds`` where /proc is not there to tell; it must not have
+    ended meanwhile."""
     deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
+    ready_at = None
+    while time.monotonic() < (deadline if ready_at is None else ready_at):
         assert proc.poll() is None, proc.communicate()
-        time.sleep(0.1)
+        if ready_at is None and _handlers_installed(proc.pid):
+            ready_at = time.monotonic() + after
+        time.sleep(0.05)
+    assert proc.poll() is None, proc.communicate()
 
 
 @pytest.mark.parametrize("sig,line", [
