@@ -42,6 +42,18 @@ def test_other_robot_refused_on_a_shipped_data_set():
     assert same.data_robot == same.fit_robot and not same.in_sample
 
 
+def test_other_robot_refused_when_the_caller_names_it(tmp_path):
+    """A log file of unknown origin: the robot the caller names (predict --robot) decides."""
+    data = tmp_path / "log.csv"
+    data.write_text("v_left,v_right,v_x,v_y,yaw_rate\n0.1,0.2,0.15,0,0.1\n")
+    with pytest.raises(InputError, match="recorded on 'Clearpath Husky A200'"):
+        check_fit_matches_data(_fit("warthog"), str(data), robot="husky")
+    m = check_fit_matches_data(_fit("warthog"), str(data), robot="warthog")
+    assert m.data_robot == m.fit_robot and m.notes == []
+    m = check_fit_matches_data(_fit("warthog"), str(data))       # unknown: no verdict
+    assert m.data_robot is None and m.notes == []
+
+
 def test_predict_cli_flags_in_sample(run_cli, tmp_path):
     f = tmp_path / "fit.json"
     f.write_text(json.dumps(_fit(sha=sha256_of(dataset_path("warthog_asphalt")))))

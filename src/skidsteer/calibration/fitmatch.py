@@ -4,8 +4,8 @@ A fit JSON records its robot (name and dimensions), the wheel radius its logs we
 with and the SHA-256 of its data file (:mod:`skidsteer.calibration.provenance`). Before a
 fit is evaluated on DATA, :func:`check_fit_matches_data` compares them with what is known of
 DATA: its checksum (the same file: the evaluation is *in-sample*, not a test of the fit),
-the robot of a shipped data set (a fit of another robot is refused) and that data set's
-wheel radius.
+the robot DATA was recorded on (a shipped data set's, or one the caller names: a fit of
+another robot is refused) and a shipped data set's wheel radius.
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ class FitMatch:
         return {k: getattr(self, k) for k in self.__dataclass_fields__}
 
 
-def check_fit_matches_data(doc: dict, data, windows=None, *, other_robot: bool = False,
-                           where: str = "fit") -> FitMatch:
+def check_fit_matches_data(doc: dict, data, windows=None, *, robot=None,
+                           other_robot: bool = False, where: str = "fit") -> FitMatch:
     """Compare a fit document with the data it is about to be scored on.
 
     Parameters
@@ -50,6 +50,8 @@ def check_fit_matches_data(doc: dict, data, windows=None, *, other_robot: bool =
     doc : dict, the fit JSON (one fit or ``"model": "all"``)
     data : str, DATA as given (a path or a shipped data set name)
     windows : SteadyWindows or None, as loaded (its ``source`` is the file checksummed)
+    robot : Robot, preset name or robot file, optional: the robot DATA was recorded on, where
+        the caller knows it (``predict --robot``); a shipped data set's robot otherwise
     other_robot : bool, allow a fit of another robot than the shipped data set's (a note
         instead of an error)
     where : str, the fit's name in messages
@@ -65,8 +67,8 @@ def check_fit_matches_data(doc: dict, data, windows=None, *, other_robot: bool =
 
     data_info = doc.get("data") or {}
     fit_sha = data_info.get("sha256")
-    robot = doc.get("robot") or {}
-    fit_robot = robot.get("name") if isinstance(robot, dict) else None
+    fit_rob = doc.get("robot") or {}
+    fit_robot = fit_rob.get("name") if isinstance(fit_rob, dict) else None
     shipped = shipped_name(data, DATASETS)
     source = getattr(windows, "source", None) or (dataset_path(shipped) if shipped else data)
     data_sha = sha256_of(source) if source else None
@@ -77,21 +79,27 @@ def check_fit_matches_data(doc: dict, data, windows=None, *, other_robot: bool =
                      f"{data_sha[:12]}...): the RMSE is not out-of-sample; score the fit on "
                      "other data, or use calibrate --cv")
     data_robot = None
-    if shipped:
+    if robot is not None:
+        from ..model.robot import Robot
+
+        data_robot = Robot.load(robot).name
+    elif shipped:
         from .prediction import dataset_robot
 
         data_robot = dataset_robot(shipped).name
+    if data_robot is not None:
         if fit_robot is not None and fit_robot != data_robot:
             msg = (f"is a fit of {fit_robot!r}, but {data} was recorded on {data_robot!r}: a "
                    "calibration holds for its own robot")
             if not other_robot:
                 raise InputError(where, msg, hint="give --other-robot to score it anyway")
             notes.append(f"{where} {msg} (scored anyway: --other-robot)")
+    if shipped:
         r_fit, r_data = doc.get("wheel_radius"), DATASETS[shipped][1]
         if r_fit is not None and abs(float(r_fit) - r_data) > 1e-9 * r_data \
                 and fit_robot == data_robot:
             notes.append(f"the fit's wheel radius {float(r_fit):g} m differs from {data}'s "
                          f"{r_data:g} m")
-    elif fit_robot is None:
+    if fit_robot is None:
         notes.append(f"{where} records no robot: it cannot be checked against {data}")
     return FitMatch(in_sample, data_sha, fit_sha, fit_robot, data_robot, notes)
