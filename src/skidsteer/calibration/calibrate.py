@@ -15,6 +15,8 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .dynamic import fit_dynamic
@@ -115,6 +117,11 @@ class CalibrationReport:
         prov = dict(self.provenance)
         data = {"source": self.windows.source, "n_windows": len(self.windows),
                 "n_total": self.n_total}
+        if len(self.windows):       # m/s, the side speeds fitted (export c sizes its grid)
+            w = self.windows
+            data["speed_range"] = {
+                "v_left": [float(w.v_left.min()), float(w.v_left.max())],
+                "v_right": [float(w.v_right.min()), float(w.v_right.max())]}
         data.update({k: v for k, v in prov.items() if k != "source"})
         head = {"robot": None if self.robot is None else self.robot.to_dict(),
                 "robot_preset": preset_of(self.robot),
@@ -174,10 +181,19 @@ class CalibrationReport:
             r = self.robot
             lines.append(f"robot: {r.name}: track {r.track:g} m, wheelbase {r.wheelbase:g} m, "
                          f"mass {r.mass:g} kg")
+            from ..kinematic.equivalent import B_EQ_DEFINITIONS, SPIN_SPEED
+            from ..solve.steady import solve_steady_state
+
             pb = self.predicted_b_eq()
             if pb is not None:
-                lines.append(f"b_eq predicted from the dimensions: {pb:.4f} m "
-                             f"(chi {pb / r.track:.4f} for track {r.track:g} m)")
+                lines.append(f"b_eq {pb:.4f} m (chi {pb / r.track:.4f} for track {r.track:g}"
+                             f" m): {B_EQ_DEFINITIONS['data_speeds']}, "
+                             f"{int(self.prediction.converged.sum())} windows")
+            spin = solve_steady_state(r, -SPIN_SPEED, SPIN_SPEED)
+            if bool(np.all(spin.converged)) and float(spin.yaw_rate) > 0:
+                bs = 2 * SPIN_SPEED / float(spin.yaw_rate)
+                lines.append(f"b_eq {bs:.4f} m (chi {bs / r.track:.4f}): "
+                             f"{B_EQ_DEFINITIONS['spin']}")
         gy = self.windows.info.get("gyro") if self.windows.info else None
         if gy:
             from .gyro import gyro_text
@@ -209,6 +225,15 @@ class CalibrationReport:
             if k == "dynamic":
                 for name, why in f.info.get("reasons", {}).items():
                     lines.append(f"  not fitted: {name}: {why}")
+            if k == "equivalent" and "b_eq" in f.parameters:
+                from ..kinematic.equivalent import B_EQ_DEFINITIONS
+
+                lines.append(f"  b_eq {f.parameters['b_eq']:.4f} m: "
+                             f"{B_EQ_DEFINITIONS['fit']}")
+                if "forward_gain" in f.parameters:
+                    g = f.parameters["forward_gain"]
+                    lines.append(f"  S = {g * f.parameters['b_eq']:.4f} m: "
+                                 f"{B_EQ_DEFINITIONS['effective_separation']}")
             parts = f.info.get("uncertainty_parts", {}).get("b_eq")
             if parts:
                 lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + "

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..base.errors import InputError
+from ..base.io import make_out_dir
 from ..model.robot import Robot
 from .sections import comparison, maps, robot as robot_section, verification
 from .sections.comparison import (MANOEUVRE, MANOEUVRE_DURATION, ModelComparison,
@@ -103,12 +104,7 @@ def build_report(robot="utar", out_dir="report", *, grid: int = 101,
     V = (maps.default_speed_range(rob) if speed_range is None
          else maps.check_speed_range(speed_range))
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(str(out), "is a file; give a folder for the report")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise InputError(str(out), f"cannot be created ({exc.strerror})") from None
+    make_out_dir(out, "report")
     html_path = check_writable(out / "report.html")
 
     def step(name):
@@ -161,7 +157,14 @@ def build_report(robot="utar", out_dir="report", *, grid: int = 101,
     numbers["speed_range"] = V
     spin_s, spin_b = cuts["spin in place: v1 = -s, v2 = +s"]
     numbers["b_eq_spin_smallest"] = {"spin_speed": float(spin_s[0]), "b_eq": float(spin_b[0])}
-    numbers["b_eq_linear_friction"] = rob.track + rob.wheelbase ** 2 / rob.track
+    from ..kinematic.equivalent import linear_friction_b_eq
+
+    numbers["b_eq_linear_friction"] = linear_friction_b_eq(rob)    # from the contact points
+    numbers["b_eq_linear_formula"] = (
+        "for any p, b_eq = b + a²/b" if not rob.has_layout else
+        f"from the linear force and moment balances of its {rob.chassis().n_points} contact "
+        "points (for equal wheels at y = ±b/2 this is b + 4⟨(x − x̄)²⟩/b, x̄ their mean x: "
+        "b + 8d²/(3b) for six wheels at x = d, 0, −d; b + a²/b only for four wheels), b_eq")
     page = render(
         "report.html", robot_name=rob.name, version=__version__, problems=problems,
         robot=robot_section.context(rob, figs["robot"]),
