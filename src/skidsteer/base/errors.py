@@ -139,7 +139,7 @@ def check_time_samples(field: str, duration: object, sample_dt: object, *,
     if d / dt > max_samples:
         raise InputError(field, f"asks for {d / dt:.3g} samples of {dt:g} s; at most "
                          f"{max_samples:,} (a duration of at most {max_samples * dt:g} s "
-                         "at this sampling)", d)
+                         f"at this sampling: use a longer {dt_field} or a shorter {field})", d)
     return d
 
 
