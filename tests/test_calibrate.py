@@ -185,23 +185,22 @@ def warthog():
 
 
 def test_warthog_reference_numbers(warthog):
-    # issue 6: a plain least-squares fit of b_eq on the Warthog asphalt windows gives about
-    # 1.74 m and cuts the yaw-rate RMSE from about 0.64 rad/s (ideal drive, the data set's
-    # nominal track 1.08 m) to about 0.16 rad/s
+    # issue 6 quoted, on DRIVE's biased window means (data/README.md), b_eq about 1.74 m and
+    # a yaw-rate RMSE cut from 0.64 rad/s (ideal drive, the data set's nominal track 1.08 m)
+    # to 0.16 rad/s. Issue 19 replaced those columns by the lidar-pose slopes: b_eq 1.81 m
+    # (the issue: "1.82 m, not 1.73 m"), ideal drive 0.668 rad/s, fit 0.142 rad/s over all
+    # 198 moving windows; the old gross outlier (v_y = -0.98 m/s) was an artefact of the
+    # biased estimator and is gone
     w = warthog.moving()
     ls = fit_equivalent(w, track=DATASETS["warthog_asphalt"][2], robust=False)
-    assert ls.parameters["b_eq"] == pytest.approx(1.745, abs=0.005)
-    assert ideal_drive(w, 1.08).rmse(w)["yaw_rate"] == pytest.approx(0.645, abs=0.005)
-    # over all 198 moving windows the RMSE is 0.185 rad/s; the issue's 0.16 is that RMSE
-    # without the single gross outlier (v_y = -0.98 m/s at 0.04 rad/s, |error| 1.28 rad/s)
+    assert ls.parameters["b_eq"] == pytest.approx(1.808, abs=0.005)
+    assert ideal_drive(w, 1.08).rmse(w)["yaw_rate"] == pytest.approx(0.668, abs=0.005)
     err = ls.prediction.yaw_rate - w.yaw_rate
-    assert ls.rmse["yaw_rate"] == pytest.approx(0.185, abs=0.002)
-    keep = np.abs(err) < 1.0
-    assert np.count_nonzero(~keep) == 1
-    assert np.sqrt(np.mean(err[keep] ** 2)) == pytest.approx(0.16, abs=0.005)
+    assert ls.rmse["yaw_rate"] == pytest.approx(0.142, abs=0.002)
+    assert np.abs(err).max() < 1.0
     # the robust fit agrees with least squares within 2 %
     rob = fit_equivalent(w)
-    assert rob.parameters["b_eq"] == pytest.approx(1.745, rel=0.02)
+    assert rob.parameters["b_eq"] == pytest.approx(1.808, rel=0.02)
 
 
 def geometry_robot(name):
@@ -214,7 +213,7 @@ def geometry_robot(name):
 
 
 def test_dataset_robot_has_the_data_sets_dimensions():
-    for name in DATASETS:
+    for name in DATASETS:      # every shipped set has a preset robot (DATASET_CONTEXT)
         rob = dataset_robot(name)
         assert rob.track == pytest.approx(DATASETS[name][3], rel=0.06)
         assert rob.mass == pytest.approx(DATASETS[name][5], rel=0.2)

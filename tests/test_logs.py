@@ -16,7 +16,9 @@ def _file_rows(name):
 
 
 # ----- the shipped DRIVE tables ---------------------------------------------------------
-@pytest.mark.parametrize("name, n", [("warthog_asphalt", 200), ("husky_deflated_tile", 400)])
+@pytest.mark.parametrize("name, n", [("warthog_asphalt", 200), ("husky_deflated_tile", 400),
+                                     ("warthog_sand", 200), ("husky_wetgrass", 81),
+                                     ("warthog_asphalt_all", 300)])
 def test_drive_tables_load_as_they_are(name, n):
     rows = _file_rows(name)             # reference: the CSV file itself, read by the csv module
     for w in (load_steady_csv(name), load_log(name), load_log(dataset_path(name))):
@@ -28,16 +30,21 @@ def test_drive_tables_load_as_they_are(name, n):
 
 
 def test_drive_first_rows_values():
-    # data/husky_deflated_tile_steady.csv, row 1; data/warthog_asphalt_steady.csv, row 3
+    # data/husky_deflated_tile_steady.csv, row 1; data/warthog_asphalt_steady.csv, row 3.
+    # Since issue 19: v = wheel speed x 0.1651 m (the URDF radius; before, 0.165 m) and
+    # v_x, v_y, yaw_rate the lidar-pose slopes (DRIVE's v_x_pose ...); DRIVE's biased window
+    # means (-0.310512, 0.0197914, 0.274052 before) are kept as v_x_icp, v_y_icp, yaw_rate_icp
     h = load_steady_csv("husky_deflated_tile")
     assert (h.v_left[0], h.v_right[0], h.v_x[0], h.v_y[0], h.yaw_rate[0]) == \
-        (-0.39157, -0.171052, -0.310512, 0.0197914, 0.274052)
+        (-0.391807, -0.171156, -0.26277, 0.020071, 0.221995)
+    row = _file_rows("husky_deflated_tile")[0]
+    assert (float(row["v_x_icp"]), float(row["yaw_rate_icp"])) == (-0.310512, 0.274052)
     w = load_steady_csv("warthog_asphalt")
-    assert w.v_left[2] == 0.972847
+    assert w.v_left[2] == 0.972846
 
 
 def test_wheel_rad_s_columns_times_radius(tmp_path):
-    # data/README.md: v = wheel angular speed x wheel radius (0.165 m for the Husky)
+    # data/README.md: v = wheel angular speed x wheel radius (0.1651 m for the Husky, its URDF radius)
     rows = _file_rows("husky_deflated_tile")
     p = tmp_path / "rad.csv"
     p.write_text("wheel_left_rad_s,wheel_right_rad_s,v_x,v_y,yaw_rate\n" + "".join(

@@ -36,15 +36,37 @@ import numpy as np
 from ..base.errors import InputError, check_finite
 from .windows import _OPTIONAL, STEADY_DEFAULTS, SteadyWindows, TimeSeries, body_twist_from_poses
 
-__all__ = ["load_steady_csv", "dataset_path", "DATASETS", "load_timeseries_csv",
+__all__ = ["load_steady_csv", "dataset_path", "DATASETS", "DATASET_CONTEXT", "load_timeseries_csv",
            "load_timeseries", "load_log", "LOG_FORMATS"]
 
 #: Shipped data sets: name -> (file, wheel radius m, nominal track m, vendor track m,
-#: vendor wheelbase m, robot mass kg). From the DRIVE data sets (data/README.md).
+#: vendor wheelbase m, robot mass kg). From the DRIVE data sets (data/README.md). Since
+#: issue 19 the files' ``v_x, v_y, yaw_rate`` are the lidar-pose slopes (DRIVE's own window
+#: means, biased high by 2-21 %, are kept as ``*_icp``); the names of the first two sets are
+#: unchanged and now load the corrected columns. ``*_all`` hold every window of a run (the
+#: first, transitory window of each 6-s command step too) with ``steady``/``transitory``.
 DATASETS = {
     "warthog_asphalt": ("warthog_asphalt_steady.csv", 0.30, 1.08, 1.136, 0.915, 260.0),
-    "husky_deflated_tile": ("husky_deflated_tile_steady.csv", 0.165, 0.55, 0.571, 0.512, 50.0),
+    "husky_deflated_tile": ("husky_deflated_tile_steady.csv", 0.1651, 0.55, 0.571, 0.512,
+                            50.0),
+    "warthog_sand": ("warthog_sand_steady.csv", 0.30, 1.08, 1.136, 0.915, 260.0),
+    "husky_wetgrass": ("husky_wetgrass_steady.csv", 0.1651, 0.55, 0.571, 0.512, 50.0),
+    "warthog_asphalt_all": ("warthog_asphalt_all.csv", 0.30, 1.08, 1.136, 0.915, 260.0),
+    "husky_deflated_tile_all": ("husky_deflated_tile_all.csv", 0.1651, 0.55, 0.571, 0.512,
+                                50.0),
+    "warthog_sand_all": ("warthog_sand_all.csv", 0.30, 1.08, 1.136, 0.915, 260.0),
+    "husky_wetgrass_all": ("husky_wetgrass_all.csv", 0.1651, 0.55, 0.571, 0.512, 50.0),
 }
+
+#: The robot preset and the terrain (:mod:`skidsteer.model.terrain`) of each shipped set.
+DATASET_CONTEXT = {
+    "warthog_asphalt": ("warthog", "asphalt"),
+    "husky_deflated_tile": ("husky", "tile"),
+    "warthog_sand": ("warthog", "sand"),
+    "husky_wetgrass": ("husky", "grass"),
+}
+for _k in list(DATASET_CONTEXT):
+    DATASET_CONTEXT[_k + "_all"] = DATASET_CONTEXT[_k]
 
 
 def dataset_path(name: str) -> Path:

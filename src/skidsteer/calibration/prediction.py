@@ -15,7 +15,7 @@ import numpy as np
 
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
-from .logs import DATASETS
+from .logs import DATASET_CONTEXT, DATASETS
 from .windows import SteadyWindows
 
 __all__ = ["Prediction", "ideal_drive", "predict", "dataset_robot", "CHANNELS",
@@ -102,7 +102,7 @@ def dataset_robot(name: str) -> Robot:
 
     if name not in DATASETS:
         raise InputError("dataset", "is not a shipped data set", name)
-    preset = {"warthog_asphalt": "warthog", "husky_deflated_tile": "husky"}[name]
+    preset = DATASET_CONTEXT[name][0]
     if preset in PRESETS:
         return Robot.preset(preset)
     _, _, _, track, wheelbase, mass = DATASETS[name]

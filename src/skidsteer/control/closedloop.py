@@ -255,7 +255,8 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
     from ..solve.backend import choose_backend, rk4_numba
 
     # the plant in the compiled RK4 kernel when numba is there (same steps, to 1e-12)
-    compiled = choose_backend("auto", B * duration / h_max, "rk4_steps") == "numba"
+    compiled = (choose_backend("auto", B * duration / h_max, "rk4_steps") == "numba"
+                and chassis.compiled)
     every = max(1, K // 100)
     for k in range(K):
         tk = float(t[k])

@@ -16,13 +16,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..base.errors import InputError
-from .tyres import LAW_CODES, TYRE_LAWS
+from .tyres import COMPILED_LAWS, LAW_CODES, TYRE_LAWS
 
 __all__ = ["Chassis", "LEFT", "RIGHT", "POINT_FIELDS"]
 
 #: Per-point arrays of a Chassis (last axis the contact points), in constructor order.
 POINT_FIELDS = ("x", "y", "load", "friction", "slip_stiffness", "friction_lateral",
-                "slip_stiffness_lateral", "transfer_x", "transfer_y")
+                "slip_stiffness_lateral", "transfer_x", "transfer_y", "rolling_resistance")
 
 
 #: Side index of a contact point driven by the left motor (input ``v1``).
@@ -64,6 +64,9 @@ class Chassis:
     transfer_x, transfer_y : ndarray, shape (..., n), N/(m/s^2)
         Quasi-static load transfer per unit longitudinal and lateral acceleration
         (:func:`skidsteer.model.loads.transfer_coefficients`; default 0: no transfer).
+    rolling_resistance : ndarray, shape (..., n), dimensionless
+        Rolling-resistance coefficient ``c_rr >= 0`` of each point (default 0: none;
+        :func:`skidsteer.model.tyres.rolling_force`).
     tyre_law : str
         One of :data:`skidsteer.model.tyres.TYRE_LAWS` (default ``"coulomb"``, eq. 2.4).
     """
@@ -80,6 +83,7 @@ class Chassis:
     slip_stiffness_lateral: np.ndarray | None = None
     transfer_x: np.ndarray | None = None
     transfer_y: np.ndarray | None = None
+    rolling_resistance: np.ndarray | None = None
     tyre_law: str = "coulomb"
 
     def __post_init__(self) -> None:
@@ -90,7 +94,7 @@ class Chassis:
                          ("slip_stiffness_lateral", "slip_stiffness")):
             if getattr(self, lat) is None:
                 object.__setattr__(self, lat, getattr(self, lon))
-        for name in ("transfer_x", "transfer_y"):
+        for name in ("transfer_x", "transfer_y", "rolling_resistance"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, 0.0)
         side = np.asarray(self.side)
@@ -106,7 +110,11 @@ class Chassis:
             elif arr.shape[-1] != n:
                 raise InputError(name, f"must be a scalar or have last axis of length {n} "
                                  "(one value per contact point)", arr.shape)
-            _check_array(name, arr, positive=not name.startswith(("x", "y", "transfer")))
+            _check_array(name, arr, positive=not name.startswith(("x", "y", "transfer",
+                                                                   "rolling")))
+            if name == "rolling_resistance" and not np.all(arr >= 0):
+                raise InputError(name, "must be >= 0", arr.tolist() if arr.size < 8 else
+                                 "array")
             object.__setattr__(self, name, _readonly(arr))
         for name in ("mass", "yaw_inertia"):
             arr = np.asarray(getattr(self, name), dtype=float)
@@ -120,7 +128,10 @@ class Chassis:
                              {k: getattr(self, k).shape for k in ("x", "load", "mass")}) from None
         transfer = bool(np.any(self.transfer_x != 0) or np.any(self.transfer_y != 0))
         object.__setattr__(self, "_transfer", transfer)
-        object.__setattr__(self, "_coulomb", self.tyre_law == "coulomb" and not transfer)
+        rolling = bool(np.any(self.rolling_resistance != 0))
+        object.__setattr__(self, "_rolling", rolling)
+        object.__setattr__(self, "_coulomb", self.tyre_law == "coulomb" and not transfer
+                           and not rolling)
 
     @property
     def n_points(self) -> int:
@@ -137,6 +148,17 @@ class Chassis:
     def has_load_transfer(self) -> bool:
         """True if some transfer coefficient is non-zero (``load_transfer`` is on)."""
         return self._transfer
+
+    @property
+    def has_rolling_resistance(self) -> bool:
+        """True if some point has a rolling-resistance coefficient ``c_rr > 0``."""
+        return self._rolling
+
+    @property
+    def compiled(self) -> bool:
+        """True if the compiled (numba) kernels implement this chassis's physics; the
+        ``friction-ellipse`` law and rolling resistance run on the numpy reference path."""
+        return self.tyre_law in COMPILED_LAWS and not self._rolling
 
     @property
     def is_coulomb(self) -> bool:

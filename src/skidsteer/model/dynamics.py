@@ -91,7 +91,8 @@ def contact_state(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right) -> Cont
         from .tyres import contact_forces, effective_loads
 
         load, active = effective_loads(chassis, V_F, V_S, yaw_rate)
-        speed, gain, F, S, extra = contact_forces(chassis, slip, lateral, load)
+        speed, gain, F, S, extra = contact_forces(chassis, slip, lateral, load,
+                                                  vf - chassis.y * r)
         return ContactState(slip, lateral, speed, gain, F, S, load, extra, active)
     speed = np.hypot(slip, lateral)                                     # eq. 2.3
     gain = friction_gain(chassis, speed)                                # eq. 2.4

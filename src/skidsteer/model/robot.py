@@ -77,6 +77,17 @@ class Robot:
         Names of the wheel joints of each side (ROS), for bags and exports.
     max_wheel_speed : float, m/s, optional
         Circumferential wheel-speed limit.
+    rolling_resistance : float
+        Rolling-resistance coefficient ``c_rr >= 0`` (default 0, as in the paper):
+        a force ``c_rr W_i`` against each contact's forward motion
+        (:func:`skidsteer.model.tyres.rolling_force`).
+    actuator_lag : float, s
+        Time constant ``tau >= 0`` of a first-order lag between commanded and actual side
+        speeds (default 0: none). Steady states ignore it; it shapes the window averages
+        after a command change (:func:`skidsteer.model.inputs.lagged_window_mean`).
+    terrain : str, optional
+        Name (or TOML path) of the terrain whose parameters were applied
+        (:mod:`skidsteer.model.terrain`); a robot file's ``terrain = "..."`` applies them.
 
     Examples
     --------
@@ -106,6 +117,9 @@ class Robot:
     left_joints: tuple | None = None
     right_joints: tuple | None = None
     max_wheel_speed: float | None = None
+    rolling_resistance: float = 0.0
+    actuator_lag: float = 0.0
+    terrain: str | None = None
     source: str = field(default="", compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -123,7 +137,18 @@ class Robot:
         """
         from .robotfile import robot_kwargs
 
-        return cls(**robot_kwargs(data), source=source)
+        kw = robot_kwargs(data)
+        terrain = kw.pop("terrain", None)
+        if terrain is None:
+            return cls(**kw, source=source)
+        from .terrain import apply_terrain, get_terrain
+
+        ter = get_terrain(terrain)
+        given = {k: kw.pop(k) for k in list(kw) if k in ter.ROBOT_FIELDS}
+        kw.setdefault("friction", ter.friction)
+        kw.setdefault("slip_stiffness", 1.0)     # replaced by the terrain's just below
+        rob = apply_terrain(cls(**kw, source=source), ter)
+        return rob.replace(**given) if given else rob
 
     @classmethod
     def from_toml(cls, path: str | Path) -> "Robot":
@@ -268,6 +293,8 @@ class Robot:
         if self.tyre_law != "coulomb":
             kw = dict(tyre_law=self.tyre_law, friction_lateral=self.friction_lateral,
                       slip_stiffness_lateral=self.slip_stiffness_lateral)
+        if self.rolling_resistance:
+            kw["rolling_resistance"] = self.rolling_resistance
         if self.load_transfer:
             from .loads import transfer_coefficients
 

@@ -33,7 +33,7 @@ _REQUIRED = PAPER_KEYS[:-1]
 #: arrays of tables (``[[wheel]]``, ``[[track]]``) replace track/wheelbase/cog_position.
 V2_KEYS = ("tyre_law", "friction_lateral", "slip_stiffness_lateral", "load_transfer",
            "cog_height", "wheel_radius", "left_joints", "right_joints", "max_wheel_speed",
-           "wheel")
+           "rolling_resistance", "actuator_lag", "terrain", "wheel")
 
 #: Every key a robot file may hold (``track`` is the track width, or ``[[track]]`` tables).
 ROBOT_KEYS = PAPER_KEYS + V2_KEYS
@@ -55,6 +55,8 @@ ROBOT_LIMITS = {
     "cog_height": (1e-4, 1e3),      # m
     "wheel_radius": (1e-4, 1e2),    # m
     "max_wheel_speed": (1e-4, 1e3),  # m/s
+    "rolling_resistance": (0.0, 1.0),   # dimensionless, 0 allowed
+    "actuator_lag": (0.0, 10.0),        # s, 0 allowed
 }
 
 ROBOT_TEMPLATE = '''\
@@ -221,6 +223,15 @@ def _check_options(rob, put):
     if rob.load_transfer and rob.cog_height is None:
         raise InputError("cog_height", "is missing (load_transfer = true needs the height of "
                          "the centre of gravity, m)")
+    for key in ("rolling_resistance", "actuator_lag"):       # issue 19; 0 = off
+        lo, hi = ROBOT_LIMITS[key]
+        v = getattr(rob, key)
+        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
+                or not lo <= float(v) <= hi:
+            raise InputError(key, f"must be a number in [{lo:g}, {hi:g}]", v)
+        put(rob, key, float(v))
+    if rob.terrain is not None and not isinstance(rob.terrain, str):
+        raise InputError("terrain", "must be a terrain name or TOML path", rob.terrain)
     put(rob, "left_joints", _joints("left_joints", rob.left_joints))
     put(rob, "right_joints", _joints("right_joints", rob.right_joints))
 
@@ -241,6 +252,8 @@ def robot_kwargs(data: dict[str, Any]) -> dict[str, Any]:
         kw["wheels"] = kw.pop("wheel")
     required = ("name", "mass", "yaw_inertia", "friction", "slip_stiffness") if layout \
         else PAPER_KEYS[:-1]
+    if "terrain" in kw:         # the terrain gives friction and slip stiffness
+        required = tuple(k for k in required if k not in ("friction", "slip_stiffness"))
     for key in required:
         if key not in kw:
             raise InputError(key, "is missing (required robot key)")
@@ -251,7 +264,8 @@ def robot_dict(rob) -> dict[str, Any]:
     """The robot as the tables of a robot file (inverse of :func:`robot_kwargs`)."""
     skip = _GEOMETRY if rob.has_layout else ()
     d = {k: getattr(rob, k) for k in PAPER_KEYS if k not in skip}
-    defaults = {"tyre_law": "coulomb", "load_transfer": False}
+    defaults = {"tyre_law": "coulomb", "load_transfer": False, "rolling_resistance": 0.0,
+                "actuator_lag": 0.0}
     for k in V2_KEYS:
         if k == "wheel":
             continue

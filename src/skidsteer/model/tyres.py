@@ -31,6 +31,31 @@ measured in units of the friction limits. The shape ``h`` saturates the force:
     (``h(0) = 1``; evaluated by its series below ``z = 0.01``). It saturates more slowly
     than ``coulomb``: at ``z = 1`` it gives 63 % of the limit.
 
+``friction-ellipse`` (issue 19), the anisotropic law made sound when sliding: linear
+    ``F = C_x s``, ``S = -C_y v^S`` up to the friction ellipse, and beyond it the force of
+    sliding friction, opposite to the slip velocity with the ellipse's magnitude in that
+    direction. With the sliding gain
+    ``k_sat = mu_x W / sqrt(s^2 + (mu_x/mu_y)^2 (v^S)^2)`` (then
+    ``k_sat (s, v^S)`` lies on the ellipse), each component takes the smaller gain:
+    ``F = min(C_x, k_sat) s``, ``S = -min(C_y, k_sat) v^S``. The force never leaves the
+    ellipse, is continuous, dissipates, and once both components slide it is exactly
+    antiparallel to the slip, as Coulomb friction must be (the ``anisotropic`` law above
+    instead leans the sliding force towards the stiffer axis when ``C_y != C_x``). With
+    ``C_y = C_x`` it equals ``anisotropic``. The ellipse is the classical anisotropic
+    Coulomb limit (Goyal, Ruina, Papadopoulos, "Planar sliding with dry friction", Wear
+    143 (1991)); different longitudinal and lateral resistance of wheels in skid steering:
+    Kozlowski and Pazderski, "Modeling and control of a 4-wheel skid-steering mobile robot",
+    Int. J. Appl. Math. Comput. Sci. 14 (2004). Numpy only (no compiled kernel).
+
+**Rolling (motion) resistance** (any law, ``rolling_resistance`` ``c_rr`` >= 0, default 0):
+a force ``F_rr = -c_rr W v^F / sqrt((v^F)^2 + eps^2)`` at each point, opposite to the
+contact's forward ground velocity ``v^F = V_F - y phi'`` (eq. 2.2), regularised below
+``eps = 0.05 m/s`` (:data:`ROLLING_EPS`), added to ``F``. The driving force must overcome
+it, so straight running needs a drive slip ``s = c_rr W / C`` and the forward gain
+``V_F / ((v1+v2)/2)`` drops below 1. The constant-coefficient law is the textbook model
+(J. Y. Wong, "Theory of Ground Vehicles", 4th ed., Wiley 2008, section 1.2, Table 1.1).
+Numpy only (no compiled kernel).
+
 The gain's derivatives, for the exact Jacobian of the steady solver: ``dk/du_a`` and
 ``dk/dW`` (:func:`gain_and_derivatives`). ``friction power = -sum(F s - S v^S) =
 -sum k (s^2 + rho (v^S)^2) <= 0`` for every law (``k >= 0``, ``rho > 0``).
@@ -40,15 +65,23 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["TYRE_LAWS", "LAW_CODES", "gain_and_derivatives", "shape", "effective_loads",
-           "contact_forces", "force_partials"]
+__all__ = ["TYRE_LAWS", "LAW_CODES", "COMPILED_LAWS", "ROLLING_EPS", "gain_and_derivatives",
+           "shape", "effective_loads", "contact_forces", "force_partials", "rolling_force",
+           "ellipse_gains"]
 
 #: Names of the tyre laws, as written in a robot file's ``tyre_law``.
-TYRE_LAWS = ("coulomb", "anisotropic", "janosi-hanamoto")
+TYRE_LAWS = ("coulomb", "anisotropic", "janosi-hanamoto", "friction-ellipse")
 
 #: Integer code of each law's saturation shape (used by the compiled kernels):
-#: 0 the Coulomb limit, 1 the Janosi-Hanamoto exponential.
-LAW_CODES = {"coulomb": 0, "anisotropic": 0, "janosi-hanamoto": 1}
+#: 0 the Coulomb limit, 1 the Janosi-Hanamoto exponential, 2 the friction ellipse with
+#: sliding along the slip (numpy only).
+LAW_CODES = {"coulomb": 0, "anisotropic": 0, "janosi-hanamoto": 1, "friction-ellipse": 2}
+
+#: Laws the compiled kernels implement (others run on the numpy reference path).
+COMPILED_LAWS = ("coulomb", "anisotropic", "janosi-hanamoto")
+
+#: Regularisation speed of the rolling resistance, m/s.
+ROLLING_EPS = 0.05
 
 _SERIES_Z = 0.01
 
@@ -110,21 +143,78 @@ def effective_loads(chassis, V_F, V_S, yaw_rate):
     return np.where(active, w, floor), active
 
 
-def contact_forces(chassis, slip, lateral, load):
+def rolling_force(c_rr, load, forward):
+    """Rolling resistance ``F_rr`` (N) and its partials ``dF_rr/ds`` (N s/m, with the side
+    speed held: ``dv^F = -ds``) and ``dF_rr/dW`` (1); arrays like ``forward`` (m/s)."""
+    root = np.sqrt(forward * forward + ROLLING_EPS ** 2)
+    unit = forward / root
+    f = -c_rr * load * unit
+    df_ds = c_rr * load * ROLLING_EPS ** 2 / root ** 3
+    return f, df_ds, -c_rr * unit
+
+
+def ellipse_gains(slip, lateral, load, mu_x, mu_y, c_x, c_y):
+    """Gains ``(k_x, k_y)`` (N s/m) of the ``friction-ellipse`` law and what the partials
+    need: ``(k_x, k_y, k_sat, sat_x, sat_y, u_e, q)`` with ``q = mu_x / mu_y`` and
+    ``u_e = sqrt(s^2 + q^2 (v^S)^2)`` (m/s). ``k_sat`` is floored at ``max(C_x, C_y)``
+    (where it is larger both components are linear), so it is finite at zero slip."""
+    q = mu_x / mu_y
+    u_e = np.hypot(slip, q * lateral)
+    muw = mu_x * load
+    cmax = np.maximum(c_x, c_y)
+    k_sat = muw / np.maximum(u_e, muw / cmax)
+    sat_x = k_sat < c_x
+    sat_y = k_sat < c_y
+    return (np.where(sat_x, k_sat, c_x), np.where(sat_y, k_sat, c_y), k_sat, sat_x, sat_y,
+            u_e, q)
+
+
+def contact_forces(chassis, slip, lateral, load, forward=None):
     """Forces of the chassis's law at given slips and loads (module docstring).
 
-    Returns ``(u, k, F, S, extra)`` with ``u = hypot(s, v^S)`` (m/s), the gain ``k``
-    (N s/m), the forces ``F, S`` (N) and ``extra = (u_a, kappa, rho, dk/du_a, dk/dW)``.
+    ``forward`` (m/s): the contact points' forward ground velocity ``v^F``, needed when the
+    chassis has rolling resistance. Returns ``(u, k, F, S, extra)`` with
+    ``u = hypot(s, v^S)`` (m/s), the longitudinal gain ``k`` (N s/m), the forces ``F, S``
+    (N) and ``extra``, what :func:`force_partials` needs.
     """
     mux, cx = chassis.friction, chassis.slip_stiffness
     muy, cy = chassis.friction_lateral, chassis.slip_stiffness_lateral
-    kappa = (cy * mux) / (cx * muy)
-    rho = cy / cx
-    u_a = np.hypot(slip, kappa * lateral)
-    k, dk_du, dk_dw = gain_and_derivatives(chassis.law_code, u_a, load, mux, cx)
-    F = k * slip
-    S = -(rho * k) * lateral
-    return np.hypot(slip, lateral), k, F, S, (u_a, kappa, rho, dk_du, dk_dw)
+    if chassis.law_code == 2:
+        kx, ky, k_sat, sat_x, sat_y, u_e, q = ellipse_gains(slip, lateral, load, mux, muy,
+                                                            cx, cy)
+        F = kx * slip
+        S = -ky * lateral
+        extra = ("ellipse", kx, ky, k_sat, sat_x, sat_y, u_e, q, load)
+        k = kx
+    else:
+        kappa = (cy * mux) / (cx * muy)
+        rho = cy / cx
+        u_a = np.hypot(slip, kappa * lateral)
+        k, dk_du, dk_dw = gain_and_derivatives(chassis.law_code, u_a, load, mux, cx)
+        F = k * slip
+        S = -(rho * k) * lateral
+        extra = (u_a, kappa, rho, dk_du, dk_dw)
+    if chassis.has_rolling_resistance:
+        f_rr, drr_ds, drr_dw = rolling_force(chassis.rolling_resistance, load, forward)
+        F = F + f_rr
+        extra = extra + (drr_ds, drr_dw)
+    return np.hypot(slip, lateral), k, F, S, extra
+
+
+def _ellipse_partials(slip, lateral, extra):
+    _, kx, ky, k_sat, sat_x, sat_y, u_e, q, load = extra[:9]
+    pos = u_e > 0
+    ue2 = np.where(pos, u_e * u_e, 1.0)
+    dks_ds = np.where(pos, -k_sat * slip / ue2, 0.0)
+    dks_dl = np.where(pos, -k_sat * q * q * lateral / ue2, 0.0)
+    dks_dw = k_sat / load
+    fs = kx + np.where(sat_x, slip * dks_ds, 0.0)
+    fl = np.where(sat_x, slip * dks_dl, 0.0)
+    ss_ = -np.where(sat_y, lateral * dks_ds, 0.0)
+    sl = -(ky + np.where(sat_y, lateral * dks_dl, 0.0))
+    fw = np.where(sat_x, slip * dks_dw, 0.0)
+    sw = -np.where(sat_y, lateral * dks_dw, 0.0)
+    return fs, fl, ss_, sl, fw, sw
 
 
 def force_partials(slip, lateral, k, extra):
@@ -132,15 +222,25 @@ def force_partials(slip, lateral, k, extra):
 
     ``du_a/ds = s/u_a``, ``du_a/dv^S = kappa^2 v^S / u_a`` (zero at ``u_a = 0``, where the
     product with the slip vanishes anyway): returns ``(dF/ds, dF/dv^S, dS/ds, dS/dv^S,
-    dF/dW, dS/dW)`` in N s/m and 1 (forces per newton of load).
+    dF/dW, dS/dW)`` in N s/m and 1 (forces per newton of load). The rolling resistance's
+    partials (side speeds held, so ``dv^F = -ds``) are added to ``dF/ds`` and ``dF/dW``.
     """
-    u_a, kappa, rho, dk_du, dk_dw = extra
-    pos = u_a > 0
-    ua = np.where(pos, u_a, 1.0)
-    es = np.where(pos, slip / ua, 0.0)
-    el = np.where(pos, lateral / ua, 0.0) * kappa * kappa
-    fs = k + dk_du * slip * es
-    fl = dk_du * slip * el
-    ss_ = -rho * dk_du * lateral * es
-    sl = -rho * (k + dk_du * lateral * el)
-    return fs, fl, ss_, sl, dk_dw * slip, -rho * dk_dw * lateral
+    if isinstance(extra[0], str):               # friction-ellipse
+        out = list(_ellipse_partials(slip, lateral, extra))
+        rest = extra[9:]
+    else:
+        u_a, kappa, rho, dk_du, dk_dw = extra[:5]
+        pos = u_a > 0
+        ua = np.where(pos, u_a, 1.0)
+        es = np.where(pos, slip / ua, 0.0)
+        el = np.where(pos, lateral / ua, 0.0) * kappa * kappa
+        fs = k + dk_du * slip * es
+        fl = dk_du * slip * el
+        ss_ = -rho * dk_du * lateral * es
+        sl = -rho * (k + dk_du * lateral * el)
+        out = [fs, fl, ss_, sl, dk_dw * slip, -rho * dk_dw * lateral]
+        rest = extra[5:]
+    if rest:
+        out[0] = out[0] + rest[0]
+        out[4] = out[4] + rest[1]
+    return tuple(out)

@@ -245,6 +245,8 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     n_rob = math.prod(batch)
     work = (duration / h_max + t_out.size) * max(1.0, n_rob / 500)   # numpy-step units
     use = choose_backend(backend, work, "rk4_steps")
+    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
+        use = "numpy"
     if use == "numba" and isinstance(inp, FunctionInput):
         if backend == "numba":
             raise InputError("backend", "'numba' takes constant or Schedule inputs, not a "
@@ -293,6 +295,8 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
     use = resolve_backend(backend)
+    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
+        use = "numpy"
     if isinstance(inp, FunctionInput):
         raise InputError("method", f"'{method}' takes constant or Schedule inputs, not a "
                          "function of time; use method='rk4'", method)
