@@ -14,7 +14,7 @@ import numpy as np
 
 from ..base.errors import InputError, check_speed_pair, check_speeds
 
-__all__ = ["Constant", "Schedule", "FunctionInput", "as_inputs"]
+__all__ = ["Constant", "Schedule", "FunctionInput", "as_inputs", "lagged_window_mean"]
 
 
 @dataclass(frozen=True)
@@ -131,3 +131,24 @@ def as_inputs(inputs) -> "Constant | Schedule | FunctionInput":
     if a1.ndim == 0:
         return Constant(float(a1), float(a2))
     return Constant(a1, a2)
+
+
+def lagged_window_mean(v_prev, v_cmd, window: float, tau: float, delay: float = 0.0):
+    """Mean over a window of a first-order lagged signal after a step (issue 19).
+
+    A side speed (or any output) that follows its command with a first-order lag of time
+    constant ``tau`` (s), ``tau v' = v_cmd - v``, sits at ``v_prev`` when the command steps
+    to ``v_cmd`` at ``t = 0``: ``v(t) = v_cmd - (v_cmd - v_prev) exp(-t / tau)``. A sensor
+    that reports ``v`` ``delay`` seconds late (a localisation lag) sees, over the window
+    ``[0, window]``, the mean
+
+        v_cmd - (v_cmd - v_prev) [delay + tau (1 - exp(-(window - delay) / tau))] / window
+
+    (for ``0 <= delay <= window``; ``tau = 0`` is no lag). Arrays broadcast; units those of
+    ``v_prev``/``v_cmd``; ``window``, ``tau``, ``delay`` in s.
+    """
+    vp, vc = np.asarray(v_prev, dtype=float), np.asarray(v_cmd, dtype=float)
+    d = min(max(float(delay), 0.0), float(window))
+    rest = float(window) - d
+    part = tau * -np.expm1(-rest / tau) if tau > 0 else 0.0
+    return vc - (vc - vp) * (d + part) / float(window)
