@@ -19,7 +19,7 @@ from .logs import DATASET_CONTEXT, DATASETS
 from .windows import SteadyWindows
 
 __all__ = ["Prediction", "ideal_drive", "predict", "dataset_robot", "CHANNELS",
-           "CHANNEL_UNITS"]
+           "CHANNEL_UNITS", "PhysicsScore", "score_physics"]
 
 #: The measured channels, their units.
 CHANNELS = ("v_x", "v_y", "yaw_rate")
@@ -111,3 +111,82 @@ def dataset_robot(name: str) -> Robot:
                  wheelbase=wheelbase, cog_position=0.5, friction=0.61,
                  slip_stiffness=5000.0 * mass / 60.0,
                  source="skidsteer.calibration.logs.DATASETS vendor geometry; mu0 and C/M of U.T.A.R.")
+
+
+@dataclass(frozen=True)
+class PhysicsScore:
+    """The physics of a robot (and terrain) scored against recorded windows, nothing fitted
+    on them (issue 19). ``predictions`` in order: ideal drive (the robot's track), the
+    vendor's odometry (track x multiplier, presets that ship one), the map (the steady state,
+    eq. 3.1, at the measured side speeds), and the map's equivalent drive (``b_eq`` at spin
+    in place, eq. 3.2). ``rmse[name]`` as :meth:`Prediction.rmse`; ``b_eq`` m."""
+
+    robot: str
+    terrain: str | None
+    n_windows: int
+    b_eq: float
+    predictions: tuple
+    rmse: dict
+
+    def to_dict(self) -> dict:
+        return {"robot": self.robot, "terrain": self.terrain, "n_windows": self.n_windows,
+                "b_eq_spin": self.b_eq, "rmse": self.rmse}
+
+    def text(self) -> str:
+        head = (f"robot {self.robot}" + (f" on terrain {self.terrain}" if self.terrain else "")
+                + f": {self.n_windows} moving windows, nothing fitted on them")
+        lines = [head, "RMSE            v_x (m/s)  v_y (m/s)  yaw rate (rad/s)  model"]
+        for p in self.predictions:
+            r = self.rmse[p.name]
+            lines.append(f"                {r['v_x']:9.4f}  {r['v_y']:9.4f}  {r['yaw_rate']:16.4f}"
+                         f"  {p.name}" + (f" ({p.n_failed} not converged)" if p.n_failed
+                                          else ""))
+        r0 = self.rmse["zero v_y"]
+        lines.append(f"                {'':9}  {r0:9.4f}  {'':16}  predicting v_y = 0")
+        return "\n".join(lines) + "\n"
+
+
+
+def score_physics(robot, windows: SteadyWindows, *, terrain=None,
+                  vendor: str | None = None) -> PhysicsScore:
+    """Score the physics of ``robot`` (with ``terrain`` applied, if given) on ``windows``:
+    the map and its equivalent drive beside the ideal drive and the vendor's multiplier
+    (``vendor`` a preset name of :data:`skidsteer.model.presets.VENDOR_ODOMETRY`; default:
+    ``robot`` itself when it is such a name). Uses the moving windows; nothing is fitted.
+    """
+    from ..model.presets import VENDOR_ODOMETRY
+    from ..solve.steady import solve_steady_state
+
+    if vendor is None and isinstance(robot, str):
+        vendor = robot.lower()
+    rob = Robot.load(robot)
+    if terrain is not None:
+        from ..model.terrain import apply_terrain
+
+        rob = apply_terrain(rob, terrain)
+    w = windows.moving()
+    if len(w) == 0:
+        raise InputError("data", "has no moving windows (all side speeds zero)")
+    preds = [ideal_drive(w, rob.track)]
+    preds[0] = dataclasses_replace(preds[0], name=f"ideal drive (b = {rob.track:.3f} m)")
+    if vendor in VENDOR_ODOMETRY:
+        sep, mult, _ = VENDOR_ODOMETRY[vendor]
+        preds.append(dataclasses_replace(ideal_drive(w, sep * mult),
+                                         name=f"vendor odometry ({sep:g} m x {mult:g})"))
+    preds.append(predict(rob, w, name="map (steady state, eq. 3.1)"))
+    st = solve_steady_state(rob, -0.25, 0.25)
+    if not bool(st.converged):
+        raise InputError("robot", "has no converged steady state at spin in place")
+    b_eq = 0.5 / float(st.yaw_rate)
+    preds.append(dataclasses_replace(ideal_drive(w, b_eq),
+                                     name=f"its equivalent drive (b_eq = {b_eq:.3f} m)"))
+    rmse = {p.name: p.rmse(w) for p in preds}
+    rmse["zero v_y"] = float(np.sqrt(np.mean(w.v_y ** 2)))
+    return PhysicsScore(robot=rob.name, terrain=rob.terrain, n_windows=len(w), b_eq=b_eq,
+                        predictions=tuple(preds), rmse=rmse)
+
+
+def dataclasses_replace(obj, **kw):
+    import dataclasses
+
+    return dataclasses.replace(obj, **kw)

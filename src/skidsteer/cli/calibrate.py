@@ -6,6 +6,8 @@ import json
 
 import click
 
+from .core import terrain_option, with_terrain
+
 MODEL_CHOICES = ["equivalent", "icr", "linear", "dynamic", "all"]
 
 
@@ -58,6 +60,7 @@ def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, 
 
 @click.command("calibrate")
 @click.argument("data", metavar="DATA")
+@terrain_option
 @click.option("--robot", "robot", default=None, metavar="ROBOT",
               help="Preset name or robot TOML file: its dimensions give the prediction and "
                    "the start of the dynamic fit. Default: the data set's robot for a "
@@ -134,7 +137,7 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
     shipped = shipped_name(data, DATASETS)       # a local file of that name wins
     if wheel_radius is None and shipped:
         wheel_radius = DATASETS[shipped][1]
-    rob_file = Robot.load(robot) if robot is not None else None
+    rob_file = with_terrain(Robot.load(robot)) if robot is not None else None
     if wheel_radius is None and rob_file is not None:     # the robot file's, else a preset's
         wheel_radius = rob_file.wheel_radius or preset_wheel_radius(robot)
     if rob_file is not None:                               # its joints, unless given here

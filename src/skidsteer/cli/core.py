@@ -11,15 +11,53 @@ from .progress import progress
 ROBOT_HELP = "Preset name (e.g. utar) or path to a robot TOML file."
 
 
+TERRAIN_HELP = ("Terrain name (asphalt, concrete, tile, grass, gravel, sand, snow, ice, "
+                "paper) or a terrain TOML file: its friction, lateral friction, rolling "
+                "resistance and slip stiffness replace the robot's (doc/robots.md).")
+
+
+def _store_terrain(ctx, _param, value):
+    if value is not None:
+        ctx.meta["skidsteer.terrain"] = value
+    return value
+
+
+def terrain_option(f):
+    """``--terrain NAME``: stored for :func:`load_robot` / :func:`with_terrain` (so a
+    command gains the option with one decorator line and no new argument)."""
+    return click.option("--terrain", default=None, metavar="TERRAIN", help=TERRAIN_HELP,
+                        expose_value=False, callback=_store_terrain, is_eager=True)(f)
+
+
 def robot_option(f):
+    f = terrain_option(f)
     return click.option("--robot", "robot", default="utar", show_default=True,
                         metavar="ROBOT", help=ROBOT_HELP)(f)
+
+
+def with_terrain(rob):
+    """``rob`` with the command line's ``--terrain`` applied (unchanged without one)."""
+    ctx = click.get_current_context(silent=True)
+    name = None if ctx is None else ctx.meta.get("skidsteer.terrain")
+    if name is None or rob is None:
+        return rob
+    from ..model.terrain import apply_terrain
+
+    return apply_terrain(rob, name)
+
+
+def terrain_robot(spec):
+    """A robot spec with ``--terrain`` applied: the spec itself without one, else a Robot."""
+    ctx = click.get_current_context(silent=True)
+    if spec is None or ctx is None or ctx.meta.get("skidsteer.terrain") is None:
+        return spec
+    return load_robot(spec)
 
 
 def load_robot(spec):
     from ..model.robot import Robot
 
-    return Robot.load(spec)
+    return with_terrain(Robot.load(spec))
 
 
 def emit(text: str, output) -> None:

@@ -6,7 +6,7 @@ import json
 
 import click
 
-from .core import check_output, emit
+from .core import check_output, emit, terrain_option, terrain_robot
 
 def _source_options(f):
     f = click.option("--spin-speed", type=float, default=0.25, show_default=True,
@@ -16,6 +16,7 @@ def _source_options(f):
                           "dynamic for ros2-control; icr first for icr).")(f)
     f = click.option("--fit", "fit_path", type=click.Path(dir_okay=False), default=None,
                      metavar="FIT.json", help="A fit JSON from `skidsteer calibrate -o`.")(f)
+    f = terrain_option(f)
     f = click.option("--robot", default=None, metavar="ROBOT",
                      help="Preset name (husky, jackal, warthog, pioneer3at, utar) or robot "
                           "TOML file.")(f)
@@ -63,6 +64,7 @@ def ros2_control_cmd(robot, fit_path, fit_model, spin_speed, wheel_radius, left_
     robot's dimensions) and --fit (a fit JSON written by `skidsteer calibrate -o`).
     """
     _one_source(robot, fit_path)
+    robot = terrain_robot(robot)
     check_output(output)
     from ..export.ros2 import ros2_control_yaml
 
@@ -84,6 +86,7 @@ def icr_cmd(robot, fit_path, fit_model, spin_speed, output):
     fit JSON written by `skidsteer calibrate -o`).
     """
     _one_source(robot, fit_path)
+    robot = terrain_robot(robot)
     check_output(output)
     from ..export.icr import icr_model
 

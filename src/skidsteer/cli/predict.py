@@ -7,12 +7,18 @@ import json
 import click
 
 from .calibrate import _log_kwargs, log_options
+from .core import terrain_option
 
 
 @click.command("predict")
 @click.argument("data", metavar="DATA")
-@click.option("--fit", "fit_path", required=True, type=click.Path(dir_okay=False),
+@click.option("--fit", "fit_path", default=None, type=click.Path(dir_okay=False),
               metavar="FIT.json", help="A fit written by `skidsteer calibrate -o`.")
+@click.option("--robot", "robot", default=None, metavar="ROBOT",
+              help="Score the physics of this robot (preset or TOML) instead of a fit: the "
+                   "map and its equivalent drive from the dimensions (and --terrain), "
+                   "beside the ideal drive and the vendor's multiplier.")
+@terrain_option
 @click.option("--model", "model", default=None,
               type=click.Choice(["equivalent", "icr", "linear", "dynamic"]),
               help="Which fit of a --model all file (default: equivalent).")
@@ -26,8 +32,13 @@ from .calibrate import _log_kwargs, log_options
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True, help="Report on standard output.")
 @log_options
-def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **log):
-    """Evaluate the fit FIT.json on the recorded DATA (any format `calibrate` reads).
+def predict(data, fit_path, robot, model, wheel_radius, n_boot, seed, no_check, fmt, **log):
+    """Evaluate the fit FIT.json, or the physics of --robot (with --terrain), on the
+    recorded DATA (any format `calibrate` reads).
+
+    With --robot and no --fit nothing is fitted on DATA: the map from the robot's
+    dimensions and terrain, and its equivalent drive (b_eq at spin in place), are scored
+    beside the ideal drive and the vendor's odometry multiplier.
 
     Prints the RMSE of the fit, of the ideal differential drive (the robot's track) and of
     the vendor's configured odometry (wheel_separation x wheel_separation_multiplier, for
@@ -46,6 +57,13 @@ def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **
 
     if wheel_radius is not None:
         check_finite("--wheel-radius", wheel_radius, positive=True)
+    if fit_path is None and robot is None:
+        raise InputError("--fit", "is missing: give --fit FIT.json, or --robot ROBOT to score "
+                         "the physics with nothing fitted")
+    if fit_path is not None and robot is not None:
+        raise InputError("--robot", "and --fit exclude each other")
+    if fit_path is None:
+        return _physics(data, robot, wheel_radius, fmt, log)
     check_int("--boot", n_boot, minimum=100)
     doc = read_fit(fit_path)
     _, head = fit_document(doc, model)
@@ -68,4 +86,24 @@ def predict(data, fit_path, model, wheel_radius, n_boot, seed, no_check, fmt, **
     click.echo(json.dumps(ev.to_dict(), indent=2) if fmt == "json" else ev.text())
     for line in ev.warnings:
         warn(line)
+    return 0
+
+
+def _physics(data, robot, wheel_radius, fmt, log):
+    """``predict --robot``: the physics scored on DATA (calibration.prediction)."""
+    from ..calibration.logs import DATASETS, load_log
+    from ..calibration.prediction import score_physics
+    from ..model.presets import preset_wheel_radius
+    from ..model.robot import Robot
+    from .core import with_terrain
+
+    rob = with_terrain(Robot.load(robot))
+    if wheel_radius is None:
+        wheel_radius = rob.wheel_radius or preset_wheel_radius(robot)
+    if wheel_radius is None and data in DATASETS:
+        wheel_radius = DATASETS[data][1]
+    windows = load_log(data, wheel_radius=wheel_radius, **_log_kwargs(**log))
+    score = score_physics(rob, windows, vendor=str(robot).lower())
+    click.echo(json.dumps(score.to_dict(), indent=2) if fmt == "json" else score.text(),
+               nl=fmt == "json")
     return 0

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import click
 
+from .core import terrain_option, terrain_robot
 from .progress import progress
 
 
 @click.command("report")
+@terrain_option
 @click.option("--robot", "robot", default="utar", show_default=True, metavar="ROBOT",
               help="Preset name (e.g. utar) or path to a robot TOML file.")
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), default="report",
@@ -36,7 +38,7 @@ def report_cmd(robot, out_dir, grid, speed_range, quiet):
             update(completed=k, description=REPORT_STEPS[k] if k < len(REPORT_STEPS)
                    else "done")
 
-        result = build_report(robot, out_dir, grid=grid, speed_range=speed_range,
+        result = build_report(terrain_robot(robot), out_dir, grid=grid, speed_range=speed_range,
                               progress=advance)
     if not quiet:
         click.echo(str(result.path))
