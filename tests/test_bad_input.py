@@ -314,6 +314,19 @@ CLI_CASES = [
                                     "--controller-name", "a:b"), "ROS 2 node name"),
     Case("grid-not-representable", ("map", "--v1", "999.9999999999:1000:1e-13"),
          "the same double"),
+    # --- issue 19: terrains --------------------------------------------------------------
+    Case("terrain-unknown", ("equivalent", "--robot", "warthog", "--terrain", "asfalt"),
+         "known terrains: asphalt"),
+    Case("terrain-missing-field", ("equivalent", "--terrain", "{tmp}/t.toml"),
+         "rolling_resistance: is missing", {"t.toml": 'name = "x"\nfriction = 0.5\n'
+                                            'friction_lateral = 0.6\n'
+                                            'slip_stiffness_per_load = 30.0\n'}),
+    Case("terrain-out-of-range", ("predict", "--robot", "husky", "--terrain", "{tmp}/t.toml",
+                                  "husky_deflated_tile"), "friction: must be a number in",
+         {"t.toml": 'name = "x"\nfriction = -0.5\nfriction_lateral = 0.6\n'
+                    'rolling_resistance = 0.01\nslip_stiffness_per_load = 30.0\n'}),
+    Case("predict-robot-and-fit", ("predict", "--robot", "husky", "--fit", "{tmp}/f.json",
+                                   "husky_deflated_tile"), "--robot", {"f.json": _FIT}),
 ]
 
 

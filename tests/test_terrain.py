@@ -1,0 +1,157 @@
+"""Issue 19: the friction-ellipse law, rolling resistance, the terrain library, prediction
+from dimensions and terrain, and the first-order lag's window mean."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import skidsteer as ss
+from skidsteer.base.errors import InputError
+from skidsteer.calibration.logs import DATASET_CONTEXT, load_steady_csv
+from skidsteer.calibration.prediction import score_physics
+from skidsteer.model.inputs import lagged_window_mean
+from skidsteer.model.robot import Robot
+from skidsteer.model.terrain import (TERRAIN_FIELDS, apply_terrain, get_terrain,
+                                     read_terrain, terrain_names)
+from skidsteer.model.tyres import ROLLING_EPS
+from skidsteer.solve.equations import steady_jacobian
+
+FITTED = ("asphalt", "sand", "tile", "grass")
+
+
+def test_every_terrain_number_has_its_provenance():
+    assert {"asphalt", "concrete", "tile", "grass", "gravel", "sand", "snow", "ice"} <= \
+        set(terrain_names())
+    for name in terrain_names():
+        t = get_terrain(name)
+        for k in TERRAIN_FIELDS:
+            assert t.source.get(k), (name, k)
+        kind = "fitted" if name in FITTED else ("the paper" if name == "paper" else "literature")
+        assert t.source["friction"].startswith(kind), (name, t.source["friction"])
+    # the literature values quoted: Wong, Theory of Ground Vehicles, Table 1.3 (sliding
+    # adhesion: concrete 0.75, ice 0.07) and Table 1.1 (car tyres on concrete c_rr 0.015)
+    assert get_terrain("concrete").friction == 0.75
+    assert get_terrain("ice").friction == 0.07
+    assert get_terrain("concrete").rolling_resistance == 0.015
+
+
+def test_terrain_file_errors_name_field_and_rule(tmp_path):
+    p = tmp_path / "t.toml"
+    p.write_text('name = "x"\nfriction = 0.5\nfriction_lateral = 0.6\n'
+                 'slip_stiffness_per_load = 30.0\n')
+    with pytest.raises(InputError, match="rolling_resistance: is missing"):
+        read_terrain(p)
+    p.write_text(p.read_text() + "rolling_resistance = 0.7\n")
+    with pytest.raises(InputError, match=r"rolling_resistance: must be a number in \[0, 0.5\]"):
+        read_terrain(p)
+    p.write_text(p.read_text().replace("0.7", "0.02"))
+    t = read_terrain(p)
+    assert get_terrain(p) == t and Robot.preset("husky").replace(terrain=None)
+    with pytest.raises(InputError, match="known terrains: asphalt"):
+        get_terrain("asfalt")
+
+
+def test_apply_terrain_and_robot_file_key(tmp_path):
+    war = Robot.preset("warthog")
+    t = get_terrain("asphalt")
+    r = apply_terrain(war, "asphalt")
+    # C = slip_stiffness_per_load x M g / 4 wheels (model/terrain.py)
+    assert r.slip_stiffness == pytest.approx(t.slip_stiffness_per_load * 260.0 * 9.81 / 4)
+    assert (r.tyre_law, r.friction, r.friction_lateral, r.rolling_resistance, r.terrain) == \
+        ("friction-ellipse", t.friction, t.friction_lateral, t.rolling_resistance, "asphalt")
+    d = war.to_dict()
+    for k in ("friction", "slip_stiffness"):
+        d.pop(k)
+    d["terrain"] = "asphalt"
+    assert Robot.from_dict(d) == r
+    assert Robot.from_dict(r.to_dict()) == r             # round trip
+    d["friction"] = 0.9                                   # an explicit key wins
+    assert Robot.from_dict(d).friction == 0.9
+
+
+def test_friction_ellipse_equals_anisotropic_with_equal_stiffness_and_slides_along_slip():
+    base = Robot.preset("utar")
+    kw = dict(friction=0.6, friction_lateral=1.2, slip_stiffness_lateral=5000.0)
+    ell = base.replace(tyre_law="friction-ellipse", **kw).chassis()
+    ani = base.replace(tyre_law="anisotropic", **kw).chassis()
+    rng = np.random.default_rng(3)
+    q = rng.normal(0, 0.3, (3, 50))
+    v = rng.normal(0, 0.5, (2, 50))
+    a = ss.contact_state(ell, *q, *v)
+    b = ss.contact_state(ani, *q, *v)
+    np.testing.assert_allclose(a.F, b.F, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(a.S, b.S, rtol=1e-12, atol=1e-9)
+    # unequal stiffness: inside the ellipse always; fully sliding -> antiparallel to slip
+    ell2 = base.replace(tyre_law="friction-ellipse", friction=0.6, friction_lateral=1.2,
+                        slip_stiffness_lateral=20000.0).chassis()
+    c = ss.contact_state(ell2, *q, *v)
+    w = ell2.load
+    assert np.all((c.F / (0.6 * w)) ** 2 + (c.S / (1.2 * w)) ** 2 <= 1 + 1e-12)
+    cross = c.F * c.lateral + c.S * c.slip          # (F, S) x (s, -v^S) = 0 when parallel
+    big = np.hypot(c.slip, c.lateral) > 0.05        # both components saturated there
+    np.testing.assert_allclose(cross[big], 0, atol=1e-9)
+    assert np.all(c.F * c.slip - c.S * c.lateral >= 0)      # dissipative
+
+
+@pytest.mark.parametrize("law", ["friction-ellipse", "anisotropic", "coulomb"])
+def test_jacobian_is_exact_with_rolling_resistance(law):
+    kw = {} if law == "coulomb" else dict(friction_lateral=1.1,
+                                          slip_stiffness_lateral=9000.0)
+    ch = Robot.preset("utar").replace(tyre_law=law, rolling_resistance=0.05, **kw).chassis()
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        q = rng.normal(0, 0.2, 3)
+        v = rng.normal(0, 0.3, 2)
+        R, J = steady_jacobian(ch, *q, *v)
+        num = np.empty((3, 3))
+        for j in range(3):
+            dq = np.zeros(3)
+            dq[j] = 1e-7
+            num[:, j] = (steady_jacobian(ch, *(q + dq), *v)[0]
+                         - steady_jacobian(ch, *(q - dq), *v)[0]) / 2e-7
+        np.testing.assert_allclose(J, num, rtol=2e-5, atol=1e-3)
+
+
+def test_rolling_resistance_gives_drive_slip_in_straight_running():
+    # straight at v: sum F = 0 -> 4 C s = c_rr M g vF / sqrt(vF^2 + eps^2) (tyres.py)
+    rob = Robot.preset("utar").replace(rolling_resistance=0.05)
+    v = 0.5
+    st = ss.solve_steady_state(rob, v, v, backend="numba")   # numpy-only physics: falls back
+    vf = float(st.V_F)
+    s = 0.05 * 60 * 9.81 * vf / np.hypot(vf, ROLLING_EPS) / (4 * 5000.0)
+    assert vf == pytest.approx(v - s, rel=1e-9) and vf < v
+    assert not rob.chassis().compiled and Robot.preset("utar").chassis().compiled
+
+
+def test_lagged_window_mean_matches_integration():
+    t = np.linspace(0, 2.0, 200001)
+    tau, d, v0, v1 = 0.4, 0.3, -0.2, 0.8
+    te = np.clip(t - d, 0, None)
+    v = np.where(t < d, v0, v1 - (v1 - v0) * np.exp(-te / tau))
+    assert lagged_window_mean(v0, v1, 2.0, tau, d) == pytest.approx(np.trapezoid(v, t) / 2,
+                                                                    abs=1e-8)
+    assert lagged_window_mean(v0, v1, 2.0, 0.0) == v1
+
+
+@pytest.mark.parametrize("name", ["warthog_asphalt", "warthog_sand", "husky_deflated_tile",
+                                  "husky_wetgrass"])
+def test_map_beats_its_own_constant(name):
+    # issue 19, goal 4: on every shipped set the map's yaw RMSE from the robot's dimensions
+    # and the set's terrain is at most that of its own equivalent drive (b_eq at spin)
+    preset, terrain = DATASET_CONTEXT[name]
+    sc = score_physics(preset, load_steady_csv(name), terrain=terrain)
+    names = [p.name for p in sc.predictions]
+    mp = sc.rmse[names[-2]]["yaw_rate"]
+    eq = sc.rmse[names[-1]]["yaw_rate"]
+    assert names[-2].startswith("map") and names[-1].startswith("its equivalent")
+    assert mp <= eq, (name, mp, eq)
+    assert sc.rmse[names[-2]]["n"] == sc.n_windows        # every window converged
+
+
+def test_predict_command_scores_the_physics(run_cli):
+    status, text, err = run_cli("predict", "--robot", "warthog", "--terrain", "asphalt",
+                                "warthog_asphalt")
+    assert status == 0, err
+    assert "nothing fitted" in text and "vendor odometry (1.5 m x 1.125)" in text
+    assert "its equivalent drive (b_eq = " in text and "predicting v_y = 0" in text
