@@ -230,7 +230,8 @@ def test_calibrate_report_on_husky():
     # the prediction from dimensions lies between (0.08 rad/s, doc/calibration.md)
     assert rm["equivalent"]["yaw_rate"] < rm["prediction"]["yaw_rate"] < \
         rm["ideal_diff_drive"]["yaw_rate"]
-    assert rep.fits["equivalent"].parameters["b_eq"] == pytest.approx(0.89, abs=0.02)
+    # 1.05 m on the lidar-pose columns (issue 19; 0.89 m on DRIVE's biased window means)
+    assert rep.fits["equivalent"].parameters["b_eq"] == pytest.approx(1.05, abs=0.02)
     text = rep.text()
     assert "ideal diff drive (b = 0.571 m)" in text and "b_eq" in text and "+-" in text
     # b_eq the dimensions predict, least squares over the predicted yaw rates (eq. 3.2)
@@ -303,7 +304,7 @@ def test_cli_text_and_files(run_cli, tmp_path):
     assert "prediction from dimensions" in text and "equivalent fit" in text
     d = json.loads(out.read_text())
     assert d["model"] == "equivalent"
-    assert d["parameters"]["b_eq"] == pytest.approx(0.89, abs=0.02)
+    assert d["parameters"]["b_eq"] == pytest.approx(1.05, abs=0.02)   # issue 19 columns
     assert d["robot"]["track"] == d["track"] == d["parameters"]["track"]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

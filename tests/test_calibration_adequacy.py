@@ -95,13 +95,14 @@ def test_report_json_and_one_warning_line(run_cli, tmp_path):
 
 
 def test_shipped_sets_are_adequate():
-    # DRIVE data sets (skidsteer/data/README.md): chi varies by less than 10 % between bins
-    # on both (Warthog: 8.5 % with speed; Husky: 6.4 % with curvature), forward gains 1.02
-    # and 1.12 (doc/calibration.md, "Adequacy")
+    # DRIVE data sets (skidsteer/data/README.md), on the lidar-pose columns (issue 19): chi
+    # varies by less than 10 % between bins on the Husky tile (2.5 %), Warthog sand (9.8 %)
+    # and Husky wet grass (6.7 %) sets. The Warthog asphalt set, adequate on DRIVE's biased
+    # window means (8.5 %), is not on the corrected ones: chi falls by 12 % at 3.4-4.1 m/s
     from skidsteer.calibration.logs import DATASETS, load_steady_csv
 
-    for name in DATASETS:
+    for name in ("husky_deflated_tile", "warthog_sand", "husky_wetgrass", "warthog_asphalt"):
         w = load_steady_csv(name).moving()
         a = adequacy(w, fit_equivalent(w, DATASETS[name][3]), DATASETS[name][3])
-        assert a.adequate, (name, a.message)
-        assert max(v["relative"] for v in a.spread.values()) > 0.05
+        assert a.adequate == (name != "warthog_asphalt"), (name, a.message)
+        assert max(v["relative"] for v in a.spread.values()) > 0.02
