@@ -2,11 +2,12 @@
 
 import json
 
+import numpy as np
 import pytest
 
 from skidsteer.kinematic.equivalent import equivalent_drive
 from skidsteer.model.presets import (PRESET_WHEEL_JOINTS, PRESET_WHEEL_RADIUS, PRESETS, VENDOR_ODOMETRY, preset_names, preset_wheel_radius)
-from skidsteer.model.robot import get_preset
+from skidsteer.model.robot import Robot, get_preset
 
 ROBOTS = ["husky", "jackal", "warthog", "pioneer3at"]
 
@@ -89,3 +90,59 @@ def test_every_preset_cites_a_source():
     for name, (params, source) in PRESETS.items():
         assert len(source) > 80, name
         assert get_preset(name).name == params["name"]
+
+
+def _cited():
+    # skidsteer/model/preset_sources.toml: the public numbers with their sources
+    import tomllib
+    from pathlib import Path
+
+    import skidsteer.model.presets as presets
+
+    path = Path(presets.__file__).with_name("preset_sources.toml")
+    data = tomllib.loads(path.read_text())
+    for rob in data.values():
+        for entry in rob.values():
+            assert entry["source"]                      # every number carries its source
+    return {r: {k: v["value"] for k, v in d.items()} for r, d in data.items()}
+
+
+def test_osr_is_its_public_specification():
+    # issue 19: 12.7 kg (open-source-rover README) and the wheel positions of
+    # osr-rover-code physical_properties.yaml (d1..d4), not the Gazebo placeholders (42 kg)
+    c = _cited()["osr"]
+    r = Robot.preset("osr")
+    assert r.mass == c["mass"] == 12.7
+    pos = r.contact_positions()
+    ref = [(c["d3"], c["d1"]), (c["d3"], -c["d1"]), (0.0, c["d4"]), (0.0, -c["d4"]),
+           (-c["d2"], c["d1"]), (-c["d2"], -c["d1"])]
+    np.testing.assert_allclose(pos, ref, atol=1e-12)
+    assert r.wheel_radius == c["wheel_radius"]
+    # J: a uniform plate of the published footprint, M (L^2 + W^2) / 12
+    assert r.yaw_inertia == pytest.approx(
+        c["mass"] * (c["footprint_length"] ** 2 + c["footprint_width"] ** 2) / 12, abs=1e-4)
+
+
+def test_bunker_tracks_under_the_road_wheels():
+    # qcr bunker.xacro: road wheels' mid-planes 0.072 m inboard of the joints at +-0.3495 m;
+    # AgileX's driver (bunker_params.hpp) says track 0.58306 m
+    c = _cited()["bunker"]
+    r = Robot.preset("bunker")
+    ys = [t.y for t in r.tracks]
+    assert ys[0] - ys[1] == pytest.approx(2 * (c["road_wheel_joint_y"]
+                                               - c["road_wheel_midplane_offset"]), abs=1e-9)
+    assert ys[0] - ys[1] == pytest.approx(c["driver_track"], rel=0.05)
+
+
+def test_husky_and_warthog_have_cited_cog_heights():
+    c = _cited()
+    assert Robot.preset("husky").cog_height == c["husky"]["cog_height"]
+    assert Robot.preset("warthog").cog_height == c["warthog"]["cog_height"]
+    # by hand from the URDF inertials (preset_sources.toml): husky
+    # (46.034 (0.13228 + 0.062) + 4 x 2.637 x 0.1651) / 56.582
+    assert c["husky"]["cog_height"] == pytest.approx(
+        (46.034 * (0.1651 - 0.03282 + 0.062) + 4 * 2.637 * 0.1651) / 56.582, abs=1e-4)
+    # warthog: (100 (h + 0.025) + 100 (h + 0.222) + 60 x 0.3) / 260, h = 0.3 - 0.012023
+    h = 0.3 - (0.025 - 0.012977)
+    assert c["warthog"]["cog_height"] == pytest.approx(
+        (100 * (h + 0.025) + 100 * (h + 0.222) + 60 * 0.3) / 260, abs=1e-4)

@@ -155,3 +155,24 @@ def test_predict_command_scores_the_physics(run_cli):
     assert status == 0, err
     assert "nothing fitted" in text and "vendor odometry (1.5 m x 1.125)" in text
     assert "its equivalent drive (b_eq = " in text and "predicting v_y = 0" in text
+
+
+@pytest.mark.parametrize("ratio, offset", [(1.0, 0.15), (2.0, 0.15), (1.0, 0.0)])
+def test_default_track_points_within_their_stated_error(ratio, offset):
+    # model/layout.py: the default point count keeps b_eq at spin within 0.1 % of the
+    # converged value for a ground run centred on the COG, 0.2 % off centre (issue 19
+    # restated it: 0.16 % measured at L/B = 1, offset 0.15 L); converged: 600 points
+    def b_eq(n):
+        B, L = 0.5, 0.5 * ratio
+        off = offset * L
+        tr = [dict(side=s, x_front=off + L / 2, x_rear=off - L / 2, y=y, contact_points=n)
+              for s, y in (("left", B / 2), ("right", -B / 2))]
+        r = Robot(name="t", mass=50, yaw_inertia=5, friction=0.61, slip_stiffness=4000,
+                  tracks=tr)
+        return 0.5 / float(ss.solve_steady_state(r, -0.25, 0.25).yaw_rate)
+
+    from skidsteer.model.layout import default_track_points
+    err = abs(b_eq(default_track_points(0.5 * ratio, 0.5)) / b_eq(600) - 1)
+    assert err < (0.001 if offset == 0 else 0.002)
+    if offset:
+        assert err > 0.001 or ratio != 1.0      # the off-centre case the old text missed

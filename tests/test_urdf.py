@@ -35,18 +35,26 @@ def test_husky_xacro_gives_the_husky_preset():
     assert (x.max() + x.min()) / 2 == pytest.approx(46.034 * 0.00065 / r.mass, abs=1e-12)
 
 
-def test_osr_rocker_bogie_gives_the_six_wheel_preset():
-    # mesh wheels: the radius has to be given (presets.py "osr": 0.085491 m)
+#: What osr.urdf.xacro (the rover's Gazebo description, placeholder masses) imports to; the
+#: ``osr`` preset was these numbers until issue 19 moved it to the rover's published
+#: specification (12.7 kg, physical_properties.yaml), which this description does not match
+OSR_URDF = dict(yaw_inertia=10.8912, cog_height=0.2393,
+                xy=[(0.270400, 0.200345), (0.270400, -0.200963), (-0.000709, 0.281571),
+                    (-0.000709, -0.281519), (-0.317528, 0.189267), (-0.317528, -0.189215)])
+
+
+def test_osr_rocker_bogie_gives_the_six_wheel_description():
+    # mesh wheels: the radius has to be given (the description's 0.085491 m)
     with pytest.raises(InputError, match="--wheel-radius: is needed"):
         robot_from_urdf(DATA / "osr.urdf.xacro")
     r = robot_from_urdf(DATA / "osr.urdf.xacro", wheel_radius=0.085491)
     p = Robot.preset("osr")
     assert len(r.wheels) == 6 and r.mass == pytest.approx(42.0, abs=1e-12)   # 25 inertials
-    assert r.yaw_inertia == pytest.approx(p.yaw_inertia, abs=1e-4)
-    np.testing.assert_allclose(r.contact_positions(), p.contact_positions(), atol=1e-6)
+    assert r.yaw_inertia == pytest.approx(OSR_URDF["yaw_inertia"], abs=1e-4)
+    np.testing.assert_allclose(r.contact_positions(), OSR_URDF["xy"], atol=1e-6)
     assert [w.side for w in r.wheels] == [w.side for w in p.wheels]
     assert r.left_joints == p.left_joints and r.right_joints == p.right_joints
-    assert r.cog_height == pytest.approx(p.cog_height, abs=1e-4)
+    assert r.cog_height == pytest.approx(OSR_URDF["cog_height"], abs=1e-4)
     # by hand, osr.urdf.xacro: front wheel x in base_link = -0.071275 + 0.071558
     # + 0.016004 + 0.099618 + 0.170113 + 0.006231 = 0.292249 m; COG 0.0218 m ahead
     assert r.wheels[0].x + 0.0218 == pytest.approx(0.292249, abs=1e-4)

@@ -8,8 +8,10 @@ along the run). Its friction forces are smooth along the run, so the error of th
 midpoint rule falls as ``1/n^2`` (measured: the error quarters per doubling from about
 32 points on), and is about ``0.1 (L/B)^2 / n^2`` of ``b_eq`` at spin in place for a ground
 run ``L`` and a track width ``B`` (both laws; doc/robots.md has the table). The default,
-:func:`default_track_points` ``= max(12, ceil(11 L / B))``, keeps it within 0.1 %
-(``tests/test_tyres_track.py``).
+:func:`default_track_points` ``= max(12, ceil(11 L / B))``, keeps it within 0.1 % when the
+ground run is centred on the centre of gravity and within 0.2 % when it is not (measured
+0.11-0.16 % at offsets up to ``L/6``, the most the equal-stiffness loads allow;
+``tests/test_tyres_track.py``, ``tests/test_terrain.py``).
 """
 
 from __future__ import annotations
@@ -32,7 +34,8 @@ DEFAULT_TRACK_POINTS = 12
 
 def default_track_points(length: float, width: float) -> int:
     """Contact points for a ground run ``length`` (m) of tracks ``width`` (m) apart that
-    put ``b_eq`` within 0.1 % of the converged value: ``max(12, ceil(11 L / B))``."""
+    put ``b_eq`` within 0.1 % of the converged value (0.2 % for a ground run off the centre
+    of gravity): ``max(12, ceil(11 L / B))``."""
     return max(DEFAULT_TRACK_POINTS, int(np.ceil(11.0 * length / max(width, 1e-9) - 1e-9)))
 
 #: Two wheels closer than this (m) are the same contact point: an error.

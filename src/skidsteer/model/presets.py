@@ -44,13 +44,15 @@ PRESETS: dict[str, tuple[dict[str, Any], str]] = {
     "husky": (
         dict(name="Clearpath Husky A200", mass=56.58, yaw_inertia=3.58, track=0.5708,
              wheelbase=0.512, cog_position=0.501, friction=_MU0,
-             slip_stiffness=round(_C_PER_KG * 56.58, 1)),
+             slip_stiffness=round(_C_PER_KG * 56.58, 1), cog_height=0.1888),
         "Geometry and masses from Clearpath's husky_description (github.com/husky/husky, "
         "husky_description/urdf/husky.urdf.xacro: track 0.5708 m, wheelbase 0.5120 m, wheel "
         "radius 0.1651 m, inertial_link 46.034 kg with izz 2.0296 kg m^2 and COG x -0.00065 "
         "m; wheel.urdf.xacro: 2.637 kg per wheel). M = 46.034 + 4 x 2.637 = 56.58 kg "
         "(Clearpath's spec sheet says about 50 kg). J = izz + wheels as point masses at "
-        "(+-0.256, +-0.2854) m = 3.58 kg m^2. p = (0.256 + 0.00053)/0.512 = 0.501. " + _ASSUMED,
+        "(+-0.256, +-0.2854) m = 3.58 kg m^2. p = (0.256 + 0.00053)/0.512 = 0.501. cog_height "
+        "0.1888 m: the same file's inertials above base_footprint (preset_sources.toml). "
+        + _ASSUMED,
     ),
     "jackal": (
         dict(name="Clearpath Jackal J100", mass=18.43, yaw_inertia=0.549, track=0.37559,
@@ -66,7 +68,7 @@ PRESETS: dict[str, tuple[dict[str, Any], str]] = {
     "warthog": (
         dict(name="Clearpath Warthog W200", mass=260.0, yaw_inertia=93.7, track=1.13642,
              wheelbase=0.914734, cog_position=0.5, friction=_MU0,
-             slip_stiffness=round(_C_PER_KG * 260.0, 1)),
+             slip_stiffness=round(_C_PER_KG * 260.0, 1), cog_height=0.3858),
         "Geometry and masses from Clearpath's ROS 2 description (github.com/"
         "clearpathrobotics/clearpath_common, clearpath_platform_description/urdf/w200/"
         "w200.urdf.xacro: wheels at x = +-axle_x_offset 0.457367 m on diff units at y = "
@@ -74,7 +76,8 @@ PRESETS: dict[str, tuple[dict[str, Any], str]] = {
         "chassis 100 kg (1.35 x 0.70 m box), two diff units 50 kg (1.34 x 0.28 m), four "
         "wheels 15 kg). M = 260 kg. J = chassis box 100 (1.35^2 + 0.70^2)/12 + diff units "
         "(box + 50 x 0.51821^2 each, their COG 0.05 m inboard) + wheels as point masses = "
-        "93.7 kg m^2. Fore-aft symmetric: p = 0.5. " + _ASSUMED,
+        "93.7 kg m^2. Fore-aft symmetric: p = 0.5. cog_height 0.3858 m: the same inertials above "
+        "the ground (preset_sources.toml). " + _ASSUMED,
     ),
     "pioneer3at": (
         dict(name="Adept MobileRobots Pioneer 3-AT", mass=25.8, yaw_inertia=0.607,
@@ -89,46 +92,48 @@ PRESETS: dict[str, tuple[dict[str, Any], str]] = {
         "p = 0.135/0.269 = 0.502. " + _ASSUMED,
     ),
     "osr": (
-        dict(name="NASA JPL Open Source Rover", mass=42.0, yaw_inertia=10.8912,
-             friction=_MU0, slip_stiffness=round(_C_PER_KG * 42.0, 1),
-             wheel=[dict(x=0.270400, y=0.200345, side="left"),
-                    dict(x=0.270400, y=-0.200963, side="right"),
-                    dict(x=-0.000709, y=0.281571, side="left"),
-                    dict(x=-0.000709, y=-0.281519, side="right"),
-                    dict(x=-0.317528, y=0.189267, side="left"),
-                    dict(x=-0.317528, y=-0.189215, side="right")],
-             wheel_radius=0.085491, cog_height=0.2393,
+        dict(name="NASA JPL Open Source Rover", mass=12.7, yaw_inertia=0.4916,
+             friction=_MU0, slip_stiffness=round(_C_PER_KG * 12.7, 1),
+             wheel=[dict(x=0.267, y=0.184, side="left"),
+                    dict(x=0.267, y=-0.184, side="right"),
+                    dict(x=0.0, y=0.2556, side="left"),
+                    dict(x=0.0, y=-0.2556, side="right"),
+                    dict(x=-0.267, y=0.184, side="left"),
+                    dict(x=-0.267, y=-0.184, side="right")],
+             wheel_radius=0.075, cog_height=0.2393,
              left_joints=["front_wheel_joint_left", "middle_wheel_joint_left",
                           "rear_wheel_joint_left"],
              right_joints=["front_wheel_joint_right", "middle_wheel_joint_right",
                            "rear_wheel_joint_right"]),
-        "Six wheels on a rocker-bogie, corner wheels held straight (skid-steered). Geometry "
-        "and masses from the rover's ROS description (github.com/nasa-jpl/osr-rover-code, "
-        "ROS/osr_gazebo/urdf/osr.urdf.xacro): the wheel joints' origins composed through "
-        "the differential bar, rocker, bogie and corner links at zero joint angles, "
-        "relative to the centre of gravity of the file's inertials (42.0 kg in 25 links; "
-        "COG 0.0218 m ahead of base_link). The middle wheels sit 0.7 mm behind the COG and "
-        "further out (y +-0.2815 m) than the corner wheels (+-0.20, +-0.19 m). J = 10.89 "
-        "kg m^2: the links' izz rotated into the body frame plus m d^2 (parallel axes; "
-        "the file's rocker links alone give 6.7 kg m^2). Loads: the equal-stiffness "
-        "distribution. The file's wheels are meshes: wheel_radius 0.085491 m is the front "
-        "wheel centre's height above base_footprint in it (the rover's own radius is not "
-        "in the file). tests/data/urdf/osr.urdf.xacro re-creates the description and "
-        "imports to these numbers. " + _ASSUMED,
+        "Six wheels on a rocker-bogie, corner wheels held straight (skid-steered). Mass "
+        "12.7 kg (28 lb) from the rover's own specification (github.com/nasa-jpl/"
+        "open-source-rover, README.md). Wheel positions and radius from the rover's "
+        "control code (github.com/nasa-jpl/osr-rover-code, ROS/osr_bringup/config/"
+        "physical_properties.yaml: corner wheels d3 = 0.267 m ahead of and d2 = 0.267 m "
+        "behind the centre at d1 = 0.184 m to each side, middle wheels at d4 = 0.2556 m to "
+        "each side, wheel_radius 0.075 m), taken from the centre, where the COG is assumed "
+        "(no COG is published). J = 0.4916 kg m^2: a uniform plate of the published "
+        "footprint, 0.6096 x 0.3048 m (an estimate). Loads: the equal-stiffness "
+        "distribution. cog_height 0.2393 m: from the Gazebo description "
+        "(ROS/osr_gazebo/urdf/osr.urdf.xacro), whose placeholder masses sum to 42 kg "
+        "(an estimate). Numbers and sources: preset_sources.toml. " + _ASSUMED,
     ),
     "bunker": (
         dict(name="AgileX Bunker", mass=28.49, yaw_inertia=3.1265,
              friction=_MU0, slip_stiffness=round(_C_PER_KG * 28.49, 1),
-             track=[dict(side="left", x_front=0.2917, x_rear=-0.2298, y=0.3458),
-                    dict(side="right", x_front=0.2917, x_rear=-0.2298, y=-0.3532)],
+             track=[dict(side="left", x_front=0.2917, x_rear=-0.2298, y=0.2738),
+                    dict(side="right", x_front=0.2917, x_rear=-0.2298, y=-0.2812)],
              cog_height=0.1176),
         "Two rubber tracks. Geometry and masses from a public ROS description of the "
         "AgileX Bunker (github.com/qcr/bunker_ros, bunker_description/urdf/bunker.xacro, a "
         "SolidWorks export): the ground run from the rear to the front lower road wheel "
-        "(base_link x -0.23111 to +0.29039 m, z -0.277 and -0.281 m), at y +-0.3495 m; "
-        "the file's inertials (base_link 22 kg at x +0.0212, y +0.0048 m, izz 1.842; 16 "
+        "(base_link x -0.23111 to +0.29039 m, z -0.277 and -0.281 m), under the road wheels' "
+        "mid-planes at y +-(0.3495 - 0.072) = +-0.2775 m (the joints sit at +-0.3495 m, each "
+        "wheel's mass 0.072 m inboard along its axle), a 0.555 m track; AgileX's own driver "
+        "(github.com/agilexrobotics/bunker_ros, bunker_params.hpp) uses track 0.58306 m, "
+        "wheelbase 0.498 m, wheel radius 0.165 m. The file's inertials (base_link 22 kg at x +0.0212, y +0.0048 m, izz 1.842; 16 "
         "road wheels and sprockets, 6.49 kg) give M = 28.49 kg, the COG at base_link x "
-        "-0.0013, y +0.0037 m (so the tracks sit at +0.3458 and -0.3532 m from it) and "
+        "-0.0013, y +0.0037 m (so the tracks sit at +0.2738 and -0.2812 m from it) and "
         "J = 3.127 kg m^2 (parallel axes). These are the description's masses; AgileX's "
         "product sheet lists a heavier robot. cog_height: COG above base_footprint. Each "
         "track is 12 contact points (the default). " + _ASSUMED,
@@ -139,7 +144,7 @@ PRESETS: dict[str, tuple[dict[str, Any], str]] = {
 #: Used as the default ``wheel_radius`` by ``skidsteer export ros2-control`` and the log
 #: loaders. U.T.A.R.'s wheel radius is not given by the paper.
 PRESET_WHEEL_RADIUS: dict[str, float] = {
-    "osr": 0.085491,
+    "osr": 0.075,
     "husky": 0.1651,
     "jackal": 0.098,
     "warthog": 0.3,

@@ -376,7 +376,8 @@ def robot_template(kind: str = "four-wheel") -> str:
                          "the equal-stiffness distribution, MODEL.md notes).\n",
             "tracked": "# Two tracks (the AgileX Bunker; see `skidsteer robot show bunker`)."
                        "\n# Each [[track]]: side, ground run x_rear..x_front and y (m), "
-                       "contact_points\n# (default 12: b_eq within 0.1 %), optional loads "
+                       "contact_points\n# (default 12: b_eq within 0.1 %, 0.2 % off the "
+                       "COG), optional loads "
                        "(N, one per point, rear to front).\n"}[kind]
     text = robot_toml(rob)
     cut = text.index("\n[[")
