@@ -176,3 +176,19 @@ def test_default_track_points_within_their_stated_error(ratio, offset):
     assert err < (0.001 if offset == 0 else 0.002)
     if offset:
         assert err > 0.001 or ratio != 1.0      # the off-centre case the old text missed
+
+
+def test_extended_dynamic_fit_on_real_data():
+    # issue 19: the extended model (friction-ellipse + rolling resistance) fitted to a real
+    # log ends inside its bounds with every parameter determined (DRIVE husky_deflated_tile)
+    from skidsteer.calibration.dynamic import fit_dynamic
+
+    w = load_steady_csv("husky_deflated_tile").moving()
+    f = fit_dynamic(w, apply_terrain(Robot.preset("husky"), "tile"))
+    assert f.success, f.message
+    assert f.info["at_bound"] == {}
+    for k in ("friction", "friction_lateral", "rolling_resistance"):
+        assert f.info["identifiable"][k], (k, f.info["reasons"].get(k))
+    # it fits at least as well as the terrain it started from (in-terrain table of
+    # doc/fidelity.md: yaw RMSE 0.0136 rad/s)
+    assert f.rmse["yaw_rate"] <= 0.0137

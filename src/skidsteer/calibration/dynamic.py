@@ -23,11 +23,18 @@ __all__ = ["fit_dynamic", "REL_SE_LIMIT"]
 #: Units of the dynamic-model parameters a steady-state fit may free.
 _DYN_UNITS = {"track": "m", "wheelbase": "m", "cog_position": "1", "friction": "1",
               "slip_stiffness": "N s/m", "friction_lateral": "1",
-              "slip_stiffness_lateral": "N s/m"}
+              "slip_stiffness_lateral": "N s/m", "rolling_resistance": "1"}
 #: Candidates that only the ``anisotropic`` tyre law has (doc/robots.md).
 _LATERAL = ("friction_lateral", "slip_stiffness_lateral")
 #: Parameters fitted by default.
 _DYN_DEFAULT_FREE = ("wheelbase", "cog_position", "friction")
+#: Parameters fitted by default for the extended physics (a robot with the
+#: ``friction-ellipse`` law, e.g. with a terrain applied; issue 19): the ground's
+#: longitudinal and lateral friction and its rolling resistance, the geometry held at the
+#: robot's dimensions.
+_DYN_EXTENDED_FREE = ("friction", "friction_lateral", "rolling_resistance")
+#: Start of a freed rolling resistance when the robot has none (log coordinates need > 0).
+_CRR_START = 0.02
 #: Why a candidate left out of ``free`` is held.
 _DYN_HELD = {
     "slip_stiffness": "held at the robot's value (a default, not a finding): it sets only the "
@@ -84,7 +91,12 @@ def _dyn_bounds(robot: Robot, names):
             hi.append(math.log(5.0))
         elif k == "friction":
             lo.append(math.log(0.05))
-            hi.append(math.log(2.0))
+            # the extended law separates lateral resistance, and its effective friction may
+            # exceed 2 (it absorbs sinkage on soft ground); the paper's law keeps 2
+            hi.append(math.log(5.0 if robot.tyre_law == "friction-ellipse" else 2.0))
+        elif k == "rolling_resistance":
+            lo.append(math.log(1e-4))
+            hi.append(math.log(0.5))
         else:
             lo.append(math.log(v * 1e-3))
             hi.append(math.log(v * 1e3))
@@ -122,19 +134,35 @@ class _DynamicModel:
         self.failed_evaluations = 0
         self.failed_points = 0
 
-    def solve(self, theta):
+    def solve(self, theta, guess=None):
         from ..model.chassis import Chassis
         from ..solve.steady import solve_steady_state
 
         nat = self.from_theta(theta)
         robots = [self.robot.replace(**dict(zip(self.names, map(float, row)))) for row in nat]
         fleet = Chassis.stack([r.chassis() for r in robots])
-        st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None])
+        st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None],
+                                guess=guess)
+        ok = np.asarray(st.converged)
+        if np.shape(theta)[0] == 1 and ok.all():
+            # the solution at one parameter vector: the start of the Jacobian's nearby
+            # evaluations (jac_guess), which then take a Newton step or two
+            self._last = (np.array(theta, float).copy(),
+                          tuple(np.asarray(a)[:, :1].copy()
+                                for a in (st.V_F, st.V_S, st.yaw_rate)))
         pred = np.stack([st.V_F.T, st.V_S.T, st.yaw_rate.T], axis=1)    # (k, 3, N)
-        return pred, np.asarray(st.converged).T                          # (k, N)
+        return pred, ok.T                                                # (k, N)
 
-    def resid(self, theta):
-        pred, ok = self.solve(theta)
+    def jac_guess(self, th):
+        """The stored solution if it was computed at ``th`` (else None)."""
+        last = getattr(self, "_last", None)
+        if last is not None and last[0].shape == (1, np.size(th)) and \
+                np.array_equal(last[0][0], np.asarray(th, float)):
+            return last[1]
+        return None
+
+    def resid(self, theta, guess=None):
+        pred, ok = self.solve(theta, guess)
         bad = ~ok
         if bad.any():
             self.failed_evaluations += int(np.count_nonzero(bad.any(axis=-1)))
@@ -162,6 +190,14 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     is never dropped for its standard error, which then tells how well it is determined;
     at a bound it is held like any other.)
 
+    **The extended physics** (issue 19): for a robot with the ``friction-ellipse`` law (for
+    example with a terrain applied, :func:`skidsteer.model.terrain.apply_terrain`) the
+    default ``free`` is ``friction``, ``friction_lateral`` and ``rolling_resistance`` (the
+    geometry held at the robot's dimensions), ``friction`` may reach 5 (the paper's law: 2),
+    and a freed rolling resistance starts at 0.02 if the robot has none. A fit whose
+    least-squares search or steady states fail returns ``success = False`` and says why in
+    ``message``.
+
     Parameters
     ----------
     windows : SteadyWindows; robot : Robot, preset name or TOML path (start and fixed values)
@@ -177,7 +213,11 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     """
     rob = Robot.load(robot)
     w = _check_windows(windows, 6)
-    names = list(_DYN_DEFAULT_FREE if free is None else free)
+    default_free = _DYN_EXTENDED_FREE if rob.tyre_law == "friction-ellipse" else \
+        _DYN_DEFAULT_FREE
+    names = list(default_free if free is None else free)
+    if "rolling_resistance" in names and rob.rolling_resistance <= 0:
+        rob = rob.replace(rolling_resistance=_CRR_START)
     for k in names:
         if k not in _DYN_FREE:
             raise InputError("free", "is not a dynamic-model parameter the steady state can "
@@ -285,7 +325,7 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     final_rel = rel.tolist()
     info = {"identifiable": identifiable,
             "reasons": {k: v for k, v in reasons.items() if not identifiable.get(k, False)},
-            "candidates": list(_DYN_DEFAULT_FREE if free is None else free),
+            "candidates": list(default_free if free is None else free),
             "singular_values": sv.tolist(),
             "weakest_direction": weakest,
             "relative_se_first_fit": first_rel,
@@ -297,6 +337,10 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
             "not_converged_at_start": n_start_failed}
     res = _result("dynamic", fixed_fit, names, units, w_all, fixed=fixed, robust=robust,
                   info=info, robot=base)
+    if not fixed_fit.success:
+        return dataclasses.replace(res, success=False,
+                                   message="the least-squares search did not converge: "
+                                   + str(fixed_fit.message))
     if res.prediction.n_failed or n_start_failed:
         return dataclasses.replace(
             res, success=False,

@@ -52,7 +52,7 @@ __all__ = ["FitResult", "model_twist", "fit_equivalent", "fit_icr", "fit_linear"
 MODELS = ("equivalent", "icr", "linear", "dynamic")
 #: Dynamic-model parameters a steady-state fit may free (:mod:`skidsteer.calibration.dynamic`).
 DYN_FREE = ("track", "wheelbase", "cog_position", "friction", "slip_stiffness",
-            "friction_lateral", "slip_stiffness_lateral")
+            "friction_lateral", "slip_stiffness_lateral", "rolling_resistance")
 
 
 @dataclass(frozen=True)
