@@ -192,3 +192,31 @@ def test_extended_dynamic_fit_on_real_data():
     # it fits at least as well as the terrain it started from (in-terrain table of
     # doc/fidelity.md: yaw RMSE 0.0136 rad/s)
     assert f.rmse["yaw_rate"] <= 0.0137
+
+
+def test_load_transfer_follows_the_actual_acceleration():
+    # issue 19: in a transient the loads follow a = (sum F, sum S) / M, not the
+    # steady-motion -phi' V_S, phi' V_F. From rest with both sides at 0.5 m/s the
+    # steady-motion acceleration is 0 (no transfer) but the robot accelerates forward,
+    # which loads the rear: sum x dW = -h M a_x (model/loads.py)
+    from skidsteer.model.dynamics import body_accelerations, transient_accelerations
+    from skidsteer.model.tyres import effective_loads
+
+    rob = Robot.preset("utar").replace(load_transfer=True, cog_height=0.1)
+    ch = rob.chassis()
+    ax, ay, ok = transient_accelerations(ch, 0.0, 0.0, 0.0, 0.5, 0.5)
+    assert ok and float(ax) > 1.0 and abs(float(ay)) < 1e-12
+    w, _ = effective_loads(ch, 0.0, 0.0, 0.0, (ax, ay))
+    c = ss.contact_state(ch, 0.0, 0.0, 0.0, 0.5, 0.5, accel=(ax, ay))
+    assert float(c.F.sum()) / 60.0 == pytest.approx(float(ax), rel=1e-12)   # a = sum F / M
+    assert float((ch.x * (w - ch.load)).sum()) == pytest.approx(-0.1 * 60.0 * float(ax),
+                                                                rel=1e-10)
+    assert w[2:].sum() > w[:2].sum()                    # rear (wheels 3, 4) loaded
+    # the equations of motion use it: V_F' = sum F / M at rest
+    a_f, _, _ = body_accelerations(ch, 0.0, 0.0, 0.0, 0.5, 0.5)
+    assert float(a_f) == pytest.approx(float(ax), rel=1e-12)
+    # in a steady state the two agree (the steady solver's loads)
+    st = ss.solve_steady_state(rob, 0.5, 0.3)
+    ax, ay, ok = transient_accelerations(ch, st.V_F, st.V_S, st.yaw_rate, 0.5, 0.3)
+    assert float(ax) == pytest.approx(float(-st.yaw_rate * st.V_S), abs=1e-9)
+    assert float(ay) == pytest.approx(float(st.yaw_rate * st.V_F), abs=1e-9)

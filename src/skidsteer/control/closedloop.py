@@ -256,7 +256,7 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
 
     # the plant in the compiled RK4 kernel when numba is there (same steps, to 1e-12)
     compiled = (choose_backend("auto", B * duration / h_max, "rk4_steps") == "numba"
-                and chassis.compiled)
+                and chassis.compiled_dynamics)
     every = max(1, K // 100)
     for k in range(K):
         tk = float(t[k])

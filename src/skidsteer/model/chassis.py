@@ -161,6 +161,14 @@ class Chassis:
         return self.tyre_law in COMPILED_LAWS and not self._rolling
 
     @property
+    def compiled_dynamics(self) -> bool:
+        """True if the compiled time integrators implement this chassis's dynamics: as
+        :attr:`compiled`, and no load transfer (in a transient its loads follow the actual
+        accelerations, :func:`skidsteer.model.dynamics.transient_accelerations`, which only
+        the numpy reference path computes)."""
+        return self.compiled and not self._transfer
+
+    @property
     def is_coulomb(self) -> bool:
         """True for the paper's model: the ``coulomb`` law and static loads. Such a chassis
         runs on the paper's code paths (eq. 2.4); any other on :mod:`skidsteer.model.tyres`."""

@@ -28,6 +28,7 @@ import numpy as np
 from .chassis import Chassis
 
 __all__ = ["ContactState", "contact_state", "friction_gain", "generalized_forces",
+           "transient_accelerations",
            "body_accelerations", "friction_power", "derivative", "body_velocity",
            "world_velocity"]
 
@@ -70,7 +71,8 @@ def friction_gain(chassis: Chassis, speed) -> np.ndarray:
     return muw / np.maximum(speed, muw / chassis.slip_stiffness)
 
 
-def contact_state(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right) -> ContactState:
+def contact_state(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right,
+                  accel=None) -> ContactState:
     """Slips and forces at each contact point (eqs. 2.2-2.5).
 
     Parameters
@@ -81,6 +83,9 @@ def contact_state(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right) -> Cont
     yaw_rate : array_like, rad/s
     v_left, v_right : array_like, m/s
         Circumferential speeds of the left (``v1``) and right (``v2``) side.
+    accel : pair of array_like (a_x, a_y), m/s^2, optional
+        Body accelerations for the load transfer (default: the steady-motion ones,
+        :func:`skidsteer.model.tyres.effective_loads`); ignored without load transfer.
     """
     vf = np.asarray(V_F, dtype=float)[..., None]
     vs = np.asarray(V_S, dtype=float)[..., None]
@@ -90,7 +95,7 @@ def contact_state(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right) -> Cont
     if not chassis.is_coulomb:
         from .tyres import contact_forces, effective_loads
 
-        load, active = effective_loads(chassis, V_F, V_S, yaw_rate)
+        load, active = effective_loads(chassis, V_F, V_S, yaw_rate, accel)
         speed, gain, F, S, extra = contact_forces(chassis, slip, lateral, load,
                                                   vf - chassis.y * r)
         return ContactState(slip, lateral, speed, gain, F, S, load, extra, active)
@@ -99,15 +104,74 @@ def contact_state(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right) -> Cont
     return ContactState(slip, lateral, speed, gain, gain * slip, -gain * lateral)  # eq. 2.5
 
 
+def transient_accelerations(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right,
+                            *, tol: float = 1e-12, max_iter: int = 30):
+    """The body's actual accelerations ``(a_x, a_y) = (sum F / M, sum S / M)`` (m/s^2)
+    with load transfer, where the loads depend on the accelerations they produce.
+
+    In a transient the load transfer follows the actual acceleration of the body, not the
+    steady-motion one (``-phi' V_S``, ``phi' V_F``): ``a = G(a)`` with
+    ``G(a) = (sum F(W(a)), sum S(W(a))) / M`` and ``W(a) = W0 + T^x a_x + T^y a_y``
+    (:mod:`skidsteer.model.loads`). Solved by Newton's method on the 2x2 system from the
+    steady-motion accelerations (the solution in a steady state), with
+    ``dG/da = (1/M) sum (dF/dW, dS/dW) (T^x, T^y)`` over the points not lifted off.
+    Returns ``(a_x, a_y, converged)``, each shape (...); without load transfer the
+    steady-motion values and True.
+    """
+    from .tyres import force_partials
+
+    r = np.asarray(yaw_rate, dtype=float)
+    vf, vs = np.asarray(V_F, dtype=float), np.asarray(V_S, dtype=float)
+    ax, ay = np.broadcast_arrays(-r * vs, r * vf)
+    ax, ay = ax.copy(), ay.copy()
+    if not chassis.has_load_transfer:
+        return ax, ay, np.ones(ax.shape, dtype=bool)
+    m = np.asarray(chassis.mass, dtype=float)
+    scale = np.maximum(np.abs(np.asarray(chassis.load).sum(-1)) / m, 1e-300)    # ~ g
+    ok = np.zeros(ax.shape, dtype=bool)
+    for _ in range(max_iter):
+        c = contact_state(chassis, vf, vs, r, v_left, v_right, accel=(ax, ay))
+        gx, gy = c.F.sum(-1) / m - ax, c.S.sum(-1) / m - ay
+        ok = np.maximum(np.abs(gx), np.abs(gy)) <= tol * scale
+        if ok.all():
+            break
+        _, _, _, _, fw, sw = force_partials(c.slip, c.lateral, c.gain, c.extra)
+        tx = np.where(c.active, chassis.transfer_x, 0.0)
+        ty = np.where(c.active, chassis.transfer_y, 0.0)
+        j00 = (fw * tx).sum(-1) / m - 1.0
+        j01 = (fw * ty).sum(-1) / m
+        j10 = (sw * tx).sum(-1) / m
+        j11 = (sw * ty).sum(-1) / m - 1.0
+        det = j00 * j11 - j01 * j10
+        det = np.where(np.abs(det) > 1e-300, det, 1e-300)
+        ax = ax - (j11 * gx - j01 * gy) / det
+        ay = ay - (-j10 * gx + j00 * gy) / det
+    return ax, ay, ok
+
+
 def generalized_forces(chassis: Chassis, V_F, V_S, yaw_rate, v_left, v_right):
     """Sum of forces and yaw moment on the body (right-hand sides of eq. 2.7).
+
+    With load transfer the loads follow the body's actual accelerations
+    (:func:`transient_accelerations`; issue 19), so the time simulation's transients do
+    not use the steady-motion ones; in a steady state both agree.
 
     Returns
     -------
     sum_F, sum_S : ndarray, shape (...), N
     moment : ndarray, shape (...), N m  -- ``sum(x_i S_i - y_i F_i)``
     """
-    c = contact_state(chassis, V_F, V_S, yaw_rate, v_left, v_right)
+    accel = None
+    if chassis.has_load_transfer:
+        ax, ay, ok = transient_accelerations(chassis, V_F, V_S, yaw_rate, v_left, v_right)
+        if not np.all(ok):
+            from ..base.errors import SolverError
+
+            raise SolverError("load transfer: the body accelerations did not converge at "
+                              f"{int(np.count_nonzero(~ok))} points (loads depend on the "
+                              "accelerations they produce)")
+        accel = (ax, ay)
+    c = contact_state(chassis, V_F, V_S, yaw_rate, v_left, v_right, accel=accel)
     return (c.F.sum(axis=-1), c.S.sum(axis=-1),
             (chassis.x * c.S - chassis.y * c.F).sum(axis=-1))
 

@@ -124,20 +124,27 @@ def gain_and_derivatives(code: int, u_a, load, mu_x, c_x):
     return k, c_x * dh * c_x / muw, -c_x * dh * z / load
 
 
-def effective_loads(chassis, V_F, V_S, yaw_rate):
+def effective_loads(chassis, V_F, V_S, yaw_rate, accel=None):
     """Normal loads with quasi-static load transfer, and where they are not floored.
 
-    ``W_i = W0_i + T^x_i a_x + T^y_i a_y`` with the steady-motion accelerations
-    ``a_x = -phi' V_S``, ``a_y = phi' V_F`` (eq. 2.7 with zero derivatives; see
-    :mod:`skidsteer.model.loads`). A point the transfer would lift keeps ``1e-9 W0_i``
-    (it carries no force; the model does not describe tipping over).
+    ``W_i = W0_i + T^x_i a_x + T^y_i a_y`` (:mod:`skidsteer.model.loads`) with the body's
+    accelerations ``accel = (a_x, a_y)`` (m/s^2) when given (in a transient: the sum of
+    the forces over M, :func:`skidsteer.model.dynamics.transient_accelerations`), else the
+    steady-motion ones ``a_x = -phi' V_S``, ``a_y = phi' V_F`` (eq. 2.7 with zero
+    derivatives; exact in a steady state). A point the transfer would lift keeps
+    ``1e-9 W0_i`` (it carries no force; the model does not describe tipping over).
 
     Returns ``(W, active)``, shape (..., n): N, and True where ``W`` is not floored.
     """
     vf = np.asarray(V_F, dtype=float)[..., None]
     vs = np.asarray(V_S, dtype=float)[..., None]
     r = np.asarray(yaw_rate, dtype=float)[..., None]
-    w = chassis.load + chassis.transfer_x * (-r * vs) + chassis.transfer_y * (r * vf)
+    if accel is None:
+        ax, ay = -r * vs, r * vf
+    else:
+        ax = np.asarray(accel[0], dtype=float)[..., None]
+        ay = np.asarray(accel[1], dtype=float)[..., None]
+    w = chassis.load + chassis.transfer_x * ax + chassis.transfer_y * ay
     floor = 1e-9 * chassis.load
     active = w > floor
     return np.where(active, w, floor), active

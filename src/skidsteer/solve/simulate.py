@@ -245,7 +245,8 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     n_rob = math.prod(batch)
     work = (duration / h_max + t_out.size) * max(1.0, n_rob / 500)   # numpy-step units
     use = choose_backend(backend, work, "rk4_steps")
-    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
+    if not chassis.compiled_dynamics:   # friction-ellipse, rolling resistance, transient
+        # load transfer: numpy only
         use = "numpy"
     if use == "numba" and isinstance(inp, FunctionInput):
         if backend == "numba":
