@@ -220,3 +220,24 @@ def test_load_transfer_follows_the_actual_acceleration():
     ax, ay, ok = transient_accelerations(ch, st.V_F, st.V_S, st.yaw_rate, 0.5, 0.3)
     assert float(ax) == pytest.approx(float(-st.yaw_rate * st.V_S), abs=1e-9)
     assert float(ay) == pytest.approx(float(st.yaw_rate * st.V_F), abs=1e-9)
+
+
+def test_actuator_lag_in_time_simulation():
+    # issue 19: side speeds follow the commands as tau v' = v_cmd - v (model/inputs.py);
+    # the exact response of a step from rest is v (1 - exp(-t / tau))
+    from skidsteer.model.inputs import Schedule, lagged_inputs
+
+    lag = lagged_inputs(Schedule([0.0, 1.0], [0.4, -0.2], [0.4, 0.2]), 0.3)
+    v1, v2 = lag(0.5)
+    assert v1 == pytest.approx(0.4 * (1 - np.exp(-0.5 / 0.3)), rel=1e-12)
+    w1 = 0.4 * (1 - np.exp(-1 / 0.3))
+    assert lag(1.6)[0] == pytest.approx(-0.2 + (w1 + 0.2) * np.exp(-0.6 / 0.3), rel=1e-12)
+    # the simulated robot lags behind the robot without the lag, and meets it later
+    rob = Robot.preset("utar")
+    slow = ss.simulate(rob.replace(actuator_lag=0.3), (0.3, 0.3), 3.0)
+    fast = ss.simulate(rob, (0.3, 0.3), 3.0)
+    i = np.searchsorted(fast.t, 0.3)
+    assert slow.V_F[i] < 0.75 * fast.V_F[i]
+    assert slow.V_F[-1] == pytest.approx(fast.V_F[-1], rel=1e-3)
+    with pytest.raises(InputError, match="actuator lag needs constant or Schedule"):
+        lagged_inputs(lambda t: (0.1, 0.1), 0.3)

@@ -14,7 +14,8 @@ import numpy as np
 
 from ..base.errors import InputError, check_speed_pair, check_speeds
 
-__all__ = ["Constant", "Schedule", "FunctionInput", "as_inputs", "lagged_window_mean"]
+__all__ = ["Constant", "Schedule", "FunctionInput", "as_inputs", "lagged_window_mean",
+           "lagged_inputs", "robot_lag"]
 
 
 @dataclass(frozen=True)
@@ -152,3 +153,60 @@ def lagged_window_mean(v_prev, v_cmd, window: float, tau: float, delay: float = 
     rest = float(window) - d
     part = tau * -np.expm1(-rest / tau) if tau > 0 else 0.0
     return vc - (vc - vp) * (d + part) / float(window)
+
+
+def lagged_inputs(inputs, tau: float):
+    """The side speeds a first-order actuator lag makes of the commanded ``inputs``
+    (issue 19): ``tau v' = v_cmd - v`` from rest (``v = 0`` at ``t = 0`` and before a
+    Schedule's first time), solved exactly for constant and piecewise-constant commands:
+    on each step ``v(t) = c_k + (v(t_k) - c_k) exp(-(t - t_k) / tau)``.
+
+    ``inputs`` as :func:`as_inputs` takes them (constant or Schedule; a function of time
+    has no exact response here: InputError); ``tau`` in s (0: the commands themselves).
+    Returns a :class:`FunctionInput` with the commands' breakpoints.
+    """
+    from ..base.errors import check_finite
+
+    tau = check_finite("actuator_lag", tau, nonnegative=True)
+    inp = as_inputs(inputs)
+    if tau == 0:
+        return inp
+    if isinstance(inp, FunctionInput):
+        raise InputError("inputs", "an actuator lag needs constant or Schedule inputs, not a "
+                         "function of time (filter the function yourself)")
+    if isinstance(inp, Constant):
+        times = np.array([0.0])
+        c1, c2 = np.asarray(inp.v1, float)[None], np.asarray(inp.v2, float)[None]
+    else:
+        times, c1, c2 = inp.times, inp.v1, inp.v2
+
+    def at_breaks(c):
+        vb = np.zeros_like(c)                   # v at each time t_k (from rest)
+        for k in range(1, c.shape[0]):
+            e = np.exp(-(times[k] - times[k - 1]) / tau)
+            vb[k] = c[k - 1] + (vb[k - 1] - c[k - 1]) * e
+        return vb
+
+    b1, b2 = at_breaks(c1), at_breaks(c2)
+
+    def func(t):
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        if k < 0:
+            return 0.0 * c1[0], 0.0 * c2[0]
+        e = np.exp(-(t - times[k]) / tau)
+        v1 = c1[k] + (b1[k] - c1[k]) * e
+        v2 = c2[k] + (b2[k] - c2[k]) * e
+        return (float(v1), float(v2)) if np.ndim(v1) == 0 else (v1, v2)
+
+    return FunctionInput(func, tuple(float(x) for x in times))
+
+
+def robot_lag(robot) -> float:
+    """The ``actuator_lag`` (s) of a robot spec (Robot, preset name or TOML path; 0 for a
+    Chassis, which carries no actuators)."""
+    from .chassis import Chassis
+    from .robot import Robot
+
+    if isinstance(robot, Chassis):
+        return 0.0
+    return float(Robot.load(robot).actuator_lag)

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..model.dynamics import body_accelerations, body_velocity, derivative, world_velocity
 from ..base.errors import InputError, check_body_state, check_finite
-from ..model.inputs import Schedule, as_inputs
+from ..model.inputs import Schedule, as_inputs, lagged_inputs, robot_lag
 from ..model.chassis import Chassis
 from ..model.robot import as_chassis
 from .trajectory import Trajectory, time_grid
@@ -86,7 +86,7 @@ def simulate(robot, inputs, duration: float, *, state0=None, sample_dt: float = 
     if chassis.batch_shape != ():
         raise InputError("robot", "simulate() takes one robot; use simulate_batch() for a "
                          "fleet", chassis.batch_shape)
-    inp = as_inputs(inputs)
+    inp = lagged_inputs(inputs, robot_lag(robot))   # the robot's actuator lag (issue 19)
     duration, sample_dt = _check_duration(duration, sample_dt)
     if method not in _IVP_METHODS:
         from ..base.errors import suggest
@@ -222,7 +222,7 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     Trajectory with arrays of shape (T, ...).
     """
     chassis = as_chassis(robot)
-    inp = as_inputs(inputs)
+    inp = lagged_inputs(inputs, robot_lag(robot))   # the robot's actuator lag (issue 19)
     duration, sample_dt = _check_duration(duration, sample_dt)
     if method not in BATCH_METHODS:
         from ..base.errors import suggest
