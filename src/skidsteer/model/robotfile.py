@@ -321,8 +321,9 @@ _HEADER = '''# skidsteer robot file, version 2 (doc/robots.md). SI units. Frames
 _OPTIONAL = '''
 # Optional keys (uncomment to use):
 # gravity = 9.81               # g, m/s^2
-# tyre_law = "coulomb"         # "coulomb" (the paper's), "anisotropic", "janosi-hanamoto"
-# friction_lateral = 0.61      # mu_y (anisotropic, janosi-hanamoto); default: friction
+# tyre_law = "coulomb"         # "coulomb" (the paper's), "anisotropic", "janosi-hanamoto",
+#                              # "friction-ellipse"
+# friction_lateral = 0.61      # mu_y (the laws other than coulomb); default: friction
 # slip_stiffness_lateral = 5000.0  # C_y, N s/m; default: slip_stiffness
 # load_transfer = false        # quasi-static load transfer in turns (needs cog_height)
 # cog_height = 0.2             # m, height of the COG above the ground
@@ -330,6 +331,10 @@ _OPTIONAL = '''
 # left_joints = ["front_left_wheel_joint", "rear_left_wheel_joint"]
 # right_joints = ["front_right_wheel_joint", "rear_right_wheel_joint"]
 # max_wheel_speed = 1.0        # m/s, circumferential
+# rolling_resistance = 0.0     # c_rr, force c_rr W against each contact's forward motion
+# actuator_lag = 0.0           # s, first-order lag of the side speeds behind the commands
+# terrain = "asphalt"          # a terrain's friction, lateral friction, rolling resistance
+#                              # and slip stiffness (skidsteer.model.terrain; keys above win)
 '''
 
 
