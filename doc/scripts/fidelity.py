@@ -189,6 +189,23 @@ def main(argv):
               f"| {s['eq']:.3f} (b_eq {s['b_eq']:.3f} m) | {const:.3f} | "
               f"{loo['map']['yaw_rate']:.3f} | {src} |")
     print()
+    print("Extended dynamic fit (calibration.fit_dynamic on the set itself, started from its "
+          "terrain: mu_x, mu_y, c_rr free), yaw-rate RMSE in-sample:")
+    print()
+    print("| set | yaw RMSE | mu_x | mu_y | c_rr | at a bound | success | CPU s |")
+    print("|---|---|---|---|---|---|---|---|")
+    import time
+    from skidsteer.calibration.dynamic import fit_dynamic
+    for n in SETS:
+        preset, tname = DATASET_CONTEXT[n]
+        t0 = time.process_time()
+        f = fit_dynamic(windows(n), apply_terrain(Robot.preset(preset), tname))
+        cpu = time.process_time() - t0
+        par = f.parameters
+        print(f"| {n} | {f.rmse['yaw_rate']:.4f} | {par['friction']:.3f} | "
+              f"{par['friction_lateral']:.3f} | {par['rolling_resistance']:.4f} | "
+              f"{', '.join(f.info['at_bound']) or 'none'} | {f.success} | {cpu:.1f} |")
+    print()
     print("| set | v_y RMSE map (in-terrain) | map (LOO) | predicting v_y = 0 | forward gain data "
           "| map (in-terrain) | map (LOO) | ratio map/const (in) | ratio map/const (LOO) |")
     print("|---|---|---|---|---|---|---|---|---|")

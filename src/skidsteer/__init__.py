@@ -36,6 +36,10 @@ _EXPORTS = {
     "Wheel": "model.layout", "Track": "model.layout", "robot_template": "model.robot",
     "equal_stiffness_loads": "model.loads", "TYRE_LAWS": "model.tyres",
     "robot_from_urdf": "model.urdf",
+    "Terrain": "model.terrain", "get_terrain": "model.terrain",
+    "apply_terrain": "model.terrain", "terrain_names": "model.terrain",
+    "lagged_inputs": "model.inputs", "lagged_window_mean": "model.inputs",
+    "transient_accelerations": "model.dynamics",
     # solve
     "Trajectory": "solve.trajectory", "simulate": "solve.simulate",
     "simulate_batch": "solve.simulate",
@@ -62,6 +66,7 @@ _EXPORTS = {
     "fit_dynamic": "calibration.dynamic",
     "Prediction": "calibration.prediction", "predict": "calibration.prediction",
     "ideal_drive": "calibration.prediction", "dataset_robot": "calibration.prediction",
+    "score_physics": "calibration.prediction", "PhysicsScore": "calibration.prediction",
     "robust_least_squares": "calibration.robust",
     "plot_calibration": "calibration.figure",
     # export
