@@ -98,7 +98,8 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, plot
 
     DATA is a log file (steady-window or time-series CSV, ROS 1 .bag, ROS 2 bag folder or
     .mcap/.db3; see doc/data-formats.md) or a shipped data set (warthog_asphalt,
-    husky_deflated_tile). Steady windows are detected automatically in time series and
+    husky_deflated_tile, warthog_sand, husky_wetgrass; lidar-pose velocities since
+    issue 19). Steady windows are detected automatically in time series and
     bags (thresholds --window, --max-std, --max-std-yaw, --settle).
     Prints the RMSE of v_x, v_y (m/s) and yaw rate (rad/s) for the ideal differential
     drive, the prediction from the robot's dimensions and each fit, and each fit's
