@@ -105,6 +105,7 @@ def robot_template(output):
 
 
 @robot.command("show")
+@terrain_option
 @click.argument("robot_spec", metavar="ROBOT", default="utar")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True)
@@ -122,6 +123,10 @@ def robot_show(robot_spec, fmt):
 
     lines = [f"robot: {printable(p['name'])}"]
     lines += [f"  {k:<15} {p[k]:>10g} {units[k]}" for k in units]
+    extra = {"tyre_law": "", "friction_lateral": "", "slip_stiffness_lateral": "N s/m",
+             "rolling_resistance": "", "actuator_lag": "s", "terrain": ""}
+    lines += [f"  {k:<15} {printable(str(p[k])) if isinstance(p[k], str) else f'{p[k]:g}':>10} "
+              f"{u}".rstrip() for k, u in extra.items() if p.get(k) is not None]
     lines.append("contact points (body frame, relative to the COG):")
     lines.append(f"  {'wheel':<14} {'x [m]':>8} {'y [m]':>8} {'side':>6} {'load [N]':>9} "
                  f"{'sat. slip [m/s]':>15}")
