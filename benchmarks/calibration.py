@@ -35,6 +35,14 @@ COMMANDS = [
     ("calibrate warthog_asphalt (all models)", ["calibrate", "warthog_asphalt"]),
     ("calibrate husky_deflated_tile (all models)", ["calibrate", "husky_deflated_tile"]),
     ("calibrate warthog_asphalt --cv 5", ["calibrate", "warthog_asphalt", "--cv", "5"]),
+    # issue 19: the extended dynamic fit (friction-ellipse, rolling resistance) on 200
+    # real windows; goal <= 10 s
+    ("calibrate warthog_sand --terrain sand --model dynamic",
+     ["calibrate", "warthog_sand", "--robot", "warthog", "--terrain", "sand",
+      "--model", "dynamic"]),
+    ("predict --robot warthog --terrain asphalt", ["predict", "--robot", "warthog",
+                                                  "--terrain", "asphalt",
+                                                  "warthog_asphalt"]),
     ("equivalent --vary (2000 robots)", ["equivalent", "--vary", "friction=0.4:0.9",
                                          "--vary", "cog_position=0.45:0.55"]),
 ]
