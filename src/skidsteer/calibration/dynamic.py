@@ -133,8 +133,9 @@ class _DynamicModel:
         self.scale = np.maximum(np.std(self.meas, axis=-1), 1e-6)
         self.failed_evaluations = 0
         self.failed_points = 0
+        self.max_iter = 60          # Newton iterations per start of the steady solver
 
-    def solve(self, theta, guess=None):
+    def solve(self, theta):
         from ..model.chassis import Chassis
         from ..solve.steady import solve_steady_state
 
@@ -142,27 +143,13 @@ class _DynamicModel:
         robots = [self.robot.replace(**dict(zip(self.names, map(float, row)))) for row in nat]
         fleet = Chassis.stack([r.chassis() for r in robots])
         st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None],
-                                guess=guess)
+                                max_iter=self.max_iter)
         ok = np.asarray(st.converged)
-        if np.shape(theta)[0] == 1 and ok.all():
-            # the solution at one parameter vector: the start of the Jacobian's nearby
-            # evaluations (jac_guess), which then take a Newton step or two
-            self._last = (np.array(theta, float).copy(),
-                          tuple(np.asarray(a)[:, :1].copy()
-                                for a in (st.V_F, st.V_S, st.yaw_rate)))
         pred = np.stack([st.V_F.T, st.V_S.T, st.yaw_rate.T], axis=1)    # (k, 3, N)
         return pred, ok.T                                                # (k, N)
 
-    def jac_guess(self, th):
-        """The stored solution if it was computed at ``th`` (else None)."""
-        last = getattr(self, "_last", None)
-        if last is not None and last[0].shape == (1, np.size(th)) and \
-                np.array_equal(last[0][0], np.asarray(th, float)):
-            return last[1]
-        return None
-
-    def resid(self, theta, guess=None):
-        pred, ok = self.solve(theta, guess)
+    def resid(self, theta):
+        pred, ok = self.solve(theta)
         bad = ~ok
         if bad.any():
             self.failed_evaluations += int(np.count_nonzero(bad.any(axis=-1)))
