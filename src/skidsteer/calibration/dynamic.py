@@ -23,13 +23,20 @@ __all__ = ["fit_dynamic", "REL_SE_LIMIT"]
 #: Units of the dynamic-model parameters a steady-state fit may free.
 _DYN_UNITS = {"track": "m", "wheelbase": "m", "cog_position": "1", "friction": "1",
               "slip_stiffness": "N s/m", "friction_lateral": "1",
-              "slip_stiffness_lateral": "N s/m"}
+              "slip_stiffness_lateral": "N s/m", "rolling_resistance": "1"}
 #: Candidates that only the ``anisotropic`` tyre law has (doc/robots.md).
 _LATERAL = ("friction_lateral", "slip_stiffness_lateral")
 #: The value an unset lateral parameter takes (doc/robots.md: default friction, C).
 _LATERAL_DEFAULT = {"friction_lateral": "friction", "slip_stiffness_lateral": "slip_stiffness"}
 #: Parameters fitted by default.
 _DYN_DEFAULT_FREE = ("wheelbase", "cog_position", "friction")
+#: Parameters fitted by default for the extended physics (a robot with the
+#: ``friction-ellipse`` law, e.g. with a terrain applied; issue 19): the ground's
+#: longitudinal and lateral friction and its rolling resistance, the geometry held at the
+#: robot's dimensions.
+_DYN_EXTENDED_FREE = ("friction", "friction_lateral", "rolling_resistance")
+#: Start of a freed rolling resistance when the robot has none (log coordinates need > 0).
+_CRR_START = 0.02
 #: Why a candidate left out of ``free`` is held.
 _DYN_HELD = {
     "slip_stiffness": "held at the robot's value (a default, not a finding): it sets only the "
@@ -86,7 +93,12 @@ def _dyn_bounds(robot: Robot, names):
             hi.append(math.log(5.0))
         elif k == "friction":
             lo.append(math.log(0.05))
-            hi.append(math.log(2.0))
+            # the extended law separates lateral resistance, and its effective friction may
+            # exceed 2 (it absorbs sinkage on soft ground); the paper's law keeps 2
+            hi.append(math.log(5.0 if robot.tyre_law == "friction-ellipse" else 2.0))
+        elif k == "rolling_resistance":
+            lo.append(math.log(1e-4))
+            hi.append(math.log(0.5))
         else:
             lo.append(math.log(v * 1e-3))
             hi.append(math.log(v * 1e3))
@@ -123,6 +135,7 @@ class _DynamicModel:
         self.scale = np.maximum(np.std(self.meas, axis=-1), 1e-6)
         self.failed_evaluations = 0
         self.failed_points = 0
+        self.max_iter = 60          # Newton iterations per start of the steady solver
 
     def solve(self, theta):
         from ..model.chassis import Chassis
@@ -140,7 +153,9 @@ class _DynamicModel:
                 robots.append(self.robot)
                 feasible.append(False)
         fleet = Chassis.stack([r.chassis() for r in robots])
-        st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None])
+        st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None],
+                                max_iter=self.max_iter)
+        ok = np.asarray(st.converged)
         pred = np.stack([st.V_F.T, st.V_S.T, st.yaw_rate.T], axis=1)    # (k, 3, N)
         ok = np.asarray(st.converged).T & np.asarray(feasible)[:, None]
         return pred, ok                                                  # (k, N)
@@ -174,6 +189,14 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     is never dropped for its standard error, which then tells how well it is determined;
     at a bound it is held like any other.)
 
+    **The extended physics** (issue 19): for a robot with the ``friction-ellipse`` law (for
+    example with a terrain applied, :func:`skidsteer.model.terrain.apply_terrain`) the
+    default ``free`` is ``friction``, ``friction_lateral`` and ``rolling_resistance`` (the
+    geometry held at the robot's dimensions), ``friction`` may reach 5 (the paper's law: 2),
+    and a freed rolling resistance starts at 0.02 if the robot has none. A fit whose
+    least-squares search or steady states fail returns ``success = False`` and says why in
+    ``message``.
+
     Parameters
     ----------
     windows : SteadyWindows; robot : Robot, preset name or TOML path (start and fixed values)
@@ -189,10 +212,14 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     """
     rob = Robot.load(robot)
     w = _check_windows(windows, 6)
-    names = list(_DYN_DEFAULT_FREE if free is None else free)
+    default_free = _DYN_EXTENDED_FREE if rob.tyre_law == "friction-ellipse" else \
+        _DYN_DEFAULT_FREE
+    names = list(default_free if free is None else free)
     if rob.tyre_law != "coulomb":   # a free lateral value unset: start at its default
         rob = rob.replace(**{k: getattr(rob, _LATERAL_DEFAULT[k]) for k in _LATERAL
                              if k in names and getattr(rob, k) is None})
+    if "rolling_resistance" in names and rob.rolling_resistance <= 0:
+        rob = rob.replace(rolling_resistance=_CRR_START)
     for k in names:
         if k not in _DYN_FREE:
             raise InputError("free", "is not a dynamic-model parameter the steady state can "
@@ -300,7 +327,7 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     final_rel = rel.tolist()
     info = {"identifiable": identifiable,
             "reasons": {k: v for k, v in reasons.items() if not identifiable.get(k, False)},
-            "candidates": list(_DYN_DEFAULT_FREE if free is None else free),
+            "candidates": list(default_free if free is None else free),
             "singular_values": sv.tolist(),
             "weakest_direction": weakest,
             "relative_se_first_fit": first_rel,
@@ -312,6 +339,10 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
             "not_converged_at_start": n_start_failed}
     res = _result("dynamic", fixed_fit, names, units, w_all, fixed=fixed, robust=robust,
                   info=info, robot=base)
+    if not fixed_fit.success:
+        return dataclasses.replace(res, success=False,
+                                   message="the least-squares search did not converge: "
+                                   + str(fixed_fit.message))
     if res.prediction.n_failed or n_start_failed:
         return dataclasses.replace(
             res, success=False,

@@ -6,7 +6,7 @@ import json
 
 import click
 
-from .core import PRESET_LIST
+from .core import PRESET_LIST, terrain_option, with_terrain
 
 MODEL_CHOICES = ["equivalent", "icr", "linear", "dynamic", "all"]
 
@@ -106,6 +106,7 @@ def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, 
 
 @click.command("calibrate")
 @click.argument("data", metavar="DATA")
+@terrain_option
 @click.option("--robot", "robot", default=None, metavar="ROBOT",
               help=f"Preset name ({PRESET_LIST}) or robot TOML file: its dimensions give "
                    "the prediction and "
@@ -148,7 +149,8 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, rl_p
 
     DATA is a log file (steady-window or time-series CSV, ROS 1 .bag, ROS 2 bag folder or
     .mcap/.db3; see doc/data-formats.md) or a shipped data set (warthog_asphalt,
-    husky_deflated_tile). Steady windows are detected automatically in time series and
+    husky_deflated_tile, warthog_sand, husky_wetgrass; lidar-pose velocities since
+    issue 19). Steady windows are detected automatically in time series and
     bags (thresholds --window, --max-std, --max-std-yaw, --settle).
     Prints the RMSE of v_x, v_y (m/s) and yaw rate (rad/s) for the ideal differential
     drive, the prediction from the robot's dimensions and each fit, and each fit's
@@ -191,7 +193,7 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, rl_p
     shipped = shipped_name(data, DATASETS)       # a local file of that name wins
     if wheel_radius is None and shipped:
         wheel_radius = DATASETS[shipped][1]
-    rob_file = Robot.load(robot) if robot is not None else None
+    rob_file = with_terrain(Robot.load(robot)) if robot is not None else None
     if wheel_radius is None and rob_file is not None:     # the robot file's, else a preset's
         wheel_radius = rob_file.wheel_radius or preset_wheel_radius(robot)
     if rob_file is not None:                               # its joints, unless given here

@@ -13,15 +13,53 @@ PRESET_LIST = "utar, husky, jackal, warthog, pioneer3at, osr, bunker"
 ROBOT_HELP = f"Preset name ({PRESET_LIST}) or path to a robot TOML file."
 
 
+TERRAIN_HELP = ("Terrain name (asphalt, concrete, tile, grass, gravel, sand, snow, ice, "
+                "paper) or a terrain TOML file: its friction, lateral friction, rolling "
+                "resistance and slip stiffness replace the robot's (doc/robots.md).")
+
+
+def _store_terrain(ctx, _param, value):
+    if value is not None:
+        ctx.meta["skidsteer.terrain"] = value
+    return value
+
+
+def terrain_option(f):
+    """``--terrain NAME``: stored for :func:`load_robot` / :func:`with_terrain` (so a
+    command gains the option with one decorator line and no new argument)."""
+    return click.option("--terrain", default=None, metavar="TERRAIN", help=TERRAIN_HELP,
+                        expose_value=False, callback=_store_terrain, is_eager=True)(f)
+
+
 def robot_option(f):
+    f = terrain_option(f)
     return click.option("--robot", "robot", default="utar", show_default=True,
                         metavar="ROBOT", help=ROBOT_HELP)(f)
+
+
+def with_terrain(rob):
+    """``rob`` with the command line's ``--terrain`` applied (unchanged without one)."""
+    ctx = click.get_current_context(silent=True)
+    name = None if ctx is None else ctx.meta.get("skidsteer.terrain")
+    if name is None or rob is None:
+        return rob
+    from ..model.terrain import apply_terrain
+
+    return apply_terrain(rob, name)
+
+
+def terrain_robot(spec):
+    """A robot spec with ``--terrain`` applied: the spec itself without one, else a Robot."""
+    ctx = click.get_current_context(silent=True)
+    if spec is None or ctx is None or ctx.meta.get("skidsteer.terrain") is None:
+        return spec
+    return load_robot(spec)
 
 
 def load_robot(spec):
     from ..model.robot import Robot
 
-    return Robot.load(spec)
+    return with_terrain(Robot.load(spec))
 
 
 def emit(text: str, output) -> None:
@@ -85,6 +123,7 @@ def robot_template(output):
 
 
 @robot.command("show")
+@terrain_option
 @click.argument("robot_spec", metavar="ROBOT", default="utar")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text",
               show_default=True)
@@ -102,6 +141,10 @@ def robot_show(robot_spec, fmt):
 
     lines = [f"robot: {printable(p['name'])}"]
     lines += [f"  {k:<15} {p[k]:>10g} {units[k]}" for k in units]
+    extra = {"tyre_law": "", "friction_lateral": "", "slip_stiffness_lateral": "N s/m",
+             "rolling_resistance": "", "actuator_lag": "s", "terrain": ""}
+    lines += [f"  {k:<15} {printable(str(p[k])) if isinstance(p[k], str) else f'{p[k]:g}':>10} "
+              f"{u}".rstrip() for k, u in extra.items() if p.get(k) is not None]
     lines.append("contact points (body frame, relative to the COG):")
     lines.append(f"  {'wheel':<14} {'x [m]':>8} {'y [m]':>8} {'side':>6} {'load [N]':>9} "
                  f"{'sat. slip [m/s]':>15}")

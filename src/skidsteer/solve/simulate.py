@@ -19,7 +19,7 @@ import numpy as np
 
 from ..model.dynamics import body_accelerations, body_velocity, derivative, world_velocity
 from ..base.errors import InputError, check_body_state, check_finite
-from ..model.inputs import Schedule, as_inputs
+from ..model.inputs import Schedule, as_inputs, lagged_inputs, robot_lag
 from ..model.chassis import Chassis
 from ..model.robot import as_chassis
 from .trajectory import Trajectory, time_grid
@@ -86,7 +86,7 @@ def simulate(robot, inputs, duration: float, *, state0=None, sample_dt: float = 
     if chassis.batch_shape != ():
         raise InputError("robot", "simulate() takes one robot; use simulate_batch() for a "
                          "fleet", chassis.batch_shape)
-    inp = as_inputs(inputs)
+    inp = lagged_inputs(inputs, robot_lag(robot))   # the robot's actuator lag (issue 19)
     duration, sample_dt = _check_duration(duration, sample_dt)
     if method not in _IVP_METHODS:
         from ..base.errors import suggest
@@ -222,7 +222,7 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     Trajectory with arrays of shape (T, ...).
     """
     chassis = as_chassis(robot)
-    inp = as_inputs(inputs)
+    inp = lagged_inputs(inputs, robot_lag(robot))   # the robot's actuator lag (issue 19)
     duration, sample_dt = _check_duration(duration, sample_dt)
     if method not in BATCH_METHODS:
         from ..base.errors import suggest
@@ -245,6 +245,9 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     n_rob = math.prod(batch)
     work = (duration / h_max + t_out.size) * max(1.0, n_rob / 500)   # numpy-step units
     use = choose_backend(backend, work, "rk4_steps")
+    if not chassis.compiled_dynamics:   # friction-ellipse, rolling resistance, transient
+        # load transfer: numpy only
+        use = "numpy"
     if use == "numba" and isinstance(inp, FunctionInput):
         if backend == "numba":
             raise InputError("backend", "'numba' takes constant or Schedule inputs, not a "
@@ -293,6 +296,8 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
     use = resolve_backend(backend)
+    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
+        use = "numpy"
     if isinstance(inp, FunctionInput):
         raise InputError("method", f"'{method}' takes constant or Schedule inputs, not a "
                          "function of time; use method='rk4'", method)
