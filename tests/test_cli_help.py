@@ -36,13 +36,14 @@ def test_group_summaries_name_their_commands(run_cli):
 def test_missing_column_message_lists_every_column(run_cli, tmp_path):
     cols = ["window", "calib_step", "wheel_left_rad_s", "wheel_right_rad_s", "v_left",
             "v_right", "v_y", "yaw_rate", "yaw_rate_imu", "cmd_left_rad_s", "cmd_right_rad_s",
-            "v_x_pose", "v_y_pose", "yaw_rate_pose", "n_icp_updates", "used_in_fit"]
-    f = tmp_path / "d.csv"              # the DRIVE steady columns without v_x
+            "v_y_pose", "yaw_rate_pose", "n_icp_updates", "used_in_fit"]
+    f = tmp_path / "d.csv"      # the DRIVE steady columns without v_x and v_x_pose: no twist
     f.write_text(",".join(cols) + "\n" + ",".join(["1"] * len(cols)) + "\n")
-    status, _, err = run_cli("calibrate", f)
+    status, _, err = run_cli("calibrate", f, "--yaw-source", "pose")
     assert status == 2
     line = err.strip()
-    assert "needs the columns v_x" in line and "..." not in line
+    assert "has no pose or body twist (v_x, v_y, yaw_rate" in line and "..." not in line
+    assert f"it has {len(cols)}: " in line
     for c in cols:
         assert c in line
 

@@ -244,7 +244,7 @@ def test_timeseries_csv_with_poses_and_wheel_rad_s(tmp_path, utar_run):
 def test_timeseries_csv_errors(tmp_path):
     p = tmp_path / "bad.csv"
     p.write_text("t,v_left,v_right,v_x\n0,0,0,0\n")
-    with pytest.raises(InputError, match="v_x, v_y, yaw_rate or the pose columns x, y, yaw"):
+    with pytest.raises(InputError, match=r"a body twist \(v_x, v_y, yaw_rate\), a pose \(x, y, yaw\) or a gyro"):
         load_log(p)
     p.write_text("t,v_left,v_right,v_x,v_y,yaw_rate\n0,0,0,0,0,0\n0,0,0,0,0,zero\n")
     with pytest.raises(InputError, match="yaw_rate: has a value that is not a number"):

@@ -143,7 +143,11 @@ YAW_SOURCES = ("auto", "pose", "imu")
 GYRO_COLUMNS = ("gyro_z", "yaw_rate_imu")
 
 
-def _yaw_source(yaw_source: str, has_pose: bool, has_gyro: bool, where: str) -> str:
+def _yaw_source(yaw_source: str, has_pose: bool, has_gyro: bool, where: str,
+                cols=None) -> str:
+    """The yaw source to use; an error names what is missing and, given ``cols`` (a CSV's
+    column names), every column the file has."""
+    hint = f"it has {len(cols)}: " + ", ".join(cols) if cols is not None else ""
     if yaw_source not in YAW_SOURCES:
         raise InputError("yaw_source", "must be one of " + ", ".join(YAW_SOURCES), yaw_source)
     if yaw_source == "auto":
@@ -153,12 +157,13 @@ def _yaw_source(yaw_source: str, has_pose: bool, has_gyro: bool, where: str) -> 
             return "imu"
         raise InputError(where, "needs the columns of a body twist (v_x, v_y, yaw_rate), a "
                          "pose (x, y, yaw) or a gyro (gyro_z or yaw_rate_imu, rad/s): no yaw "
-                         "ground truth")
+                         "ground truth", hint=hint)
     if yaw_source == "imu" and not has_gyro:
         raise InputError(where, "has no gyro (columns gyro_z or yaw_rate_imu, a sensor_msgs/Imu "
-                         "topic, or --imu FILE) for yaw_source 'imu'")
+                         "topic, or --imu FILE) for yaw_source 'imu'", hint=hint)
     if yaw_source == "pose" and not has_pose:
-        raise InputError(where, "has no pose or body twist for yaw_source 'pose'")
+        raise InputError(where, "has no pose or body twist (v_x, v_y, yaw_rate, or their "
+                         "*_pose columns) for yaw_source 'pose'", hint=hint)
     return yaw_source
 
 
@@ -185,7 +190,8 @@ def load_steady_csv(path, *, wheel_radius: float | None = None,
     pose = ("v_x_pose", "v_y_pose", "yaw_rate_pose")
     twist = pose if tab.has(*pose) else ("v_x", "v_y", "yaw_rate")
     gcol = next((c for c in GYRO_COLUMNS if tab.has(c)), None)
-    src = _yaw_source(yaw_source, tab.has(*twist), gcol is not None, str(tab.path))
+    src = _yaw_source(yaw_source, tab.has(*twist), gcol is not None, str(tab.path),
+                      tab.cols)
     if src == "pose":
         tab.need(twist)
     elif not tab.rows:
@@ -327,7 +333,7 @@ def _gyro_log(path, fmt, yaw_source, *, imu, imu_topic, wheel_radius, **bag):
         has_pose = tab.has("v_x", "v_y", "yaw_rate") or tab.has("x", "y", "yaw")
         has_gyro = (imu is not None or _gyro_of(tab) is not None
                     or _imu_sibling(tab.path) is not None)
-        if _yaw_source(yaw_source, has_pose, has_gyro, str(tab.path)) != "imu":
+        if _yaw_source(yaw_source, has_pose, has_gyro, str(tab.path), tab.cols) != "imu":
             return None
         return load_gyro_csv(path, imu=imu, wheel_radius=wheel_radius)
     from .bags import bag_has, read_bag_gyro
