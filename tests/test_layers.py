@@ -101,11 +101,11 @@ def test_an_upward_import_would_be_caught(graph):
 
 
 def test_a_cycle_would_be_caught(graph):
-    graph.add_import(importer="skidsteer.solve._kernels", imported="skidsteer.solve.steady",
+    graph.add_import(importer="skidsteer.solve._engine", imported="skidsteer.solve.steady",
                      line_number=1, line_contents="from .steady import X")
     modules = {m for m in graph.modules if m.startswith("skidsteer")}
     try:
         assert any(len(c) > 1 for c in _sccs(graph, modules))
     finally:
-        graph.remove_import(importer="skidsteer.solve._kernels",
+        graph.remove_import(importer="skidsteer.solve._engine",
                             imported="skidsteer.solve.steady")

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..model.dynamics import contact_state
 from ..base.errors import InputError, check_finite
+from ..solve._arith import bilinear_cell, bilinear_slopes
 from ..solve.equations import _scaled, _scales, _solve3, contact_partials, steady_jacobian
 from ..solve.steady import solve_steady_state
 
@@ -538,8 +539,6 @@ def _bilinear_with_gradient(m, q):
     vals, grads = [], []
     for g in (m.V_F, m.V_S, m.yaw_rate):
         g00, g01, g10, g11 = g[i, j], g[i, j + 1], g[i + 1, j], g[i + 1, j + 1]
-        vals.append((1 - fi) * (1 - fj) * g00 + (1 - fi) * fj * g01
-                    + fi * (1 - fj) * g10 + fi * fj * g11)
-        grads.append([((1 - fj) * (g10 - g00) + fj * (g11 - g01)) / s1,
-                      ((1 - fi) * (g01 - g00) + fi * (g11 - g10)) / s2])
+        vals.append(bilinear_cell(g00, g01, g10, g11, fi, fj))
+        grads.append(list(bilinear_slopes(g00, g01, g10, g11, fi, fj, s1, s2)))
     return vals, grads

@@ -25,6 +25,7 @@ from ..base.grid import check_grid_size, paper_axis
 from . import mapfile
 from .mapfile import format_table
 from ..model.robot import Robot
+from ..solve._arith import bilinear_cell
 from ..solve.steady import SolverError, solve_steady_state
 from ..solve.by_simulation import steady_state_by_simulation
 
@@ -34,10 +35,12 @@ __all__ = ["SteadyStateMap", "QUANTITIES", "format_table"]
 QUANTITIES = {"V_F": ("m/s", "forward speed f1"), "V_S": ("m/s", "lateral speed f2"),
               "yaw_rate": ("rad/s", "yaw rate f3")}
 _FORMAT_VERSION = 1
-#: Queries from which :meth:`SteadyStateMap.twist` uses the compiled kernel (if numba is
-#: installed and its kernels are loaded, or from 1e6 queries on); smaller arrays stay on
-#: numpy, where the kernel's call overhead would show.
-_KERNEL_MIN = 4096
+
+
+def _bounds_tol(lo: float, hi: float) -> float:
+    """How far (m/s) a query may lie outside an axis ``[lo, hi]`` and still count as on
+    the grid (rounding of the caller's arithmetic): every query path uses this one."""
+    return 1e-9 * max(1.0, abs(lo), abs(hi))
 
 
 @dataclass(frozen=True, eq=False)
@@ -238,7 +241,7 @@ class SteadyStateMap:
         q = np.asarray(q, dtype=float)
         if not np.all(np.isfinite(q)):
             raise InputError(f"v{axis + 1}", "must be finite")
-        tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+        tol = _bounds_tol(lo, hi)
         if bounds == "error":
             if np.any(q < lo - tol) or np.any(q > hi + tol):
                 bad = q[(q < lo - tol) | (q > hi + tol)].ravel()[0]
@@ -281,7 +284,7 @@ class SteadyStateMap:
                 and abs(v1) <= MAX_SPEED and abs(v2) <= MAX_SPEED:    # False for NaN
             return self._twist_scalar(float(v1), float(v2), bounds, strict)
         v1, v2 = check_speed_pair(v1, v2)
-        if v1.size >= _KERNEL_MIN and bounds in ("error", "clip"):
+        if bounds in ("error", "clip"):
             from ..solve.backend import choose_backend
 
             if choose_backend("auto", v1.size, "queries") == "numba":
@@ -290,11 +293,8 @@ class SteadyStateMap:
         j, fj = self._cell(v2, 1, bounds)
         i1 = np.minimum(i + 1, self.v1.size - 1)
         j1 = np.minimum(j + 1, self.v2.size - 1)
-        w00, w01 = (1 - fi) * (1 - fj), (1 - fi) * fj
-        w10, w11 = fi * (1 - fj), fi * fj
-        out = []
-        for a in (self.V_F, self.V_S, self.yaw_rate):
-            out.append(w00 * a[i, j] + w01 * a[i, j1] + w10 * a[i1, j] + w11 * a[i1, j1])
+        out = [bilinear_cell(a[i, j], a[i, j1], a[i1, j], a[i1, j1], fi, fj)
+               for a in (self.V_F, self.V_S, self.yaw_rate)]
         if not self.success:
             c = self.converged
             bad = ~(c[i, j] & c[i, j1] & c[i1, j] & c[i1, j1])
@@ -323,6 +323,7 @@ class SteadyStateMap:
         cell_ok = (c[:-1, :-1] & c[:-1, 1:] & c[1:, :-1] & c[1:, 1:])
         bad = None if cell_ok.all() else set(np.flatnonzero(~cell_ok.ravel()).tolist())
         m1, m2, w = n1 - 2, n2 - 2, n2 - 1
+        cell = bilinear_cell
 
         def fast(v1, v2):
             if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN
@@ -344,15 +345,8 @@ class SteadyStateMap:
             f01, s01, r01 = G[k + 1]
             f10, s10, r10 = G[k + n2]
             f11, s11, r11 = G[k + n2 + 1]
-            gi = 1 - fi
-            gj = 1 - fj
-            w00 = gi * gj
-            w01 = gi * fj
-            w10 = fi * gj
-            w11 = fi * fj
-            return (w00 * f00 + w01 * f01 + w10 * f10 + w11 * f11,
-                    w00 * s00 + w01 * s01 + w10 * s10 + w11 * s11,
-                    w00 * r00 + w01 * r01 + w10 * r10 + w11 * r11)
+            return (cell(f00, f01, f10, f11, fi, fj), cell(s00, s01, s10, s11, fi, fj),
+                    cell(r00, r01, r10, r11, fi, fj))
 
         object.__setattr__(self, "_fast", fast)
         return fast
@@ -370,14 +364,12 @@ class SteadyStateMap:
         j, fj = self._cell_scalar(v2, 1, n2, bounds)
         i1 = i + 1 if i + 1 < n1 else n1 - 1
         j1 = j + 1 if j + 1 < n2 else n2 - 1
-        w00, w01 = (1 - fi) * (1 - fj), (1 - fi) * fj
-        w10, w11 = fi * (1 - fj), fi * fj
         if not (conv[i][j] and conv[i][j1] and conv[i1][j] and conv[i1][j1]):
             if strict:
                 raise SolverError(f"the map has no converged steady state next to "
                                   f"v1={v1:.4g}, v2={v2:.4g} m/s")
             return (float("nan"),) * 3
-        return tuple(w00 * a[i][j] + w01 * a[i][j1] + w10 * a[i1][j] + w11 * a[i1][j1]
+        return tuple(bilinear_cell(a[i][j], a[i][j1], a[i1][j], a[i1][j1], fi, fj)
                      for a in (f_, s_, r_))
 
     def _cell_scalar(self, q: float, axis: int, n: int, bounds: str):
@@ -386,7 +378,7 @@ class SteadyStateMap:
         if not math.isfinite(q):
             raise InputError(f"v{axis + 1}", "must be finite")
         if bounds == "error":
-            tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+            tol = _bounds_tol(lo, hi)
             if q < lo - tol or q > hi + tol:
                 raise InputError(f"v{axis + 1}", f"is outside the map's grid [{lo:g}, {hi:g}] "
                                  "m/s (use bounds='clip' to hold the edge value)", q)
@@ -400,27 +392,28 @@ class SteadyStateMap:
         return i, pos - i
 
     def _twist_kernel(self, v1, v2, bounds: str, strict: bool):
-        """:meth:`twist` for large arrays with the compiled kernel (same values)."""
-        from ..solve._kernels_batch import bilinear_flat
+        """:meth:`twist` for large arrays with the compiled engine (same values: the
+        cell arithmetic of :func:`skidsteer.solve._arith.bilinear_cell`)."""
+        from ..solve.backend import bilinear_numba
 
         for axis, q in enumerate((v1, v2)):
             lo, hi = self._lo[axis], self._hi[axis]
             qmin, qmax = float(q.min()), float(q.max())
-            tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+            tol = _bounds_tol(lo, hi)
             if not (math.isfinite(qmin) and math.isfinite(qmax)) or (
                     bounds == "error" and (qmin < lo - tol or qmax > hi + tol)):
                 self._cell(q, axis, bounds)         # raises the numpy path's error
         cache = self.__dict__.get("_table")
         if cache is None:
             cache = (np.stack([self.V_F, self.V_S, self.yaw_rate]),
-                     np.array(self.converged, dtype=bool))
+                     np.array(self.converged, dtype=bool),
+                     np.array([self._lo[0], self._hi[0], self._step[0], self._lo[1],
+                               self._hi[1], self._step[1]]))
             object.__setattr__(self, "_table", cache)
-        table, conv = cache
-        out = np.empty((3, v1.size))
-        q1 = np.array(v1, dtype=float, order="C", copy=True).reshape(-1)
-        q2 = np.array(v2, dtype=float, order="C", copy=True).reshape(-1)
-        n_bad = bilinear_flat(q1, q2, self._lo[0], self._hi[0], self._step[0], self._lo[1],
-                              self._hi[1], self._step[1], table, conv, out)
+        table, conv, grid = cache
+        q1 = np.ascontiguousarray(v1, dtype=float).reshape(-1)
+        q2 = np.ascontiguousarray(v2, dtype=float).reshape(-1)
+        out, n_bad = bilinear_numba(q1, q2, grid, table, conv)
         if n_bad and strict:
             k = int(np.flatnonzero(np.isnan(out[0]))[0])
             raise SolverError(f"the map has no converged steady state next to "

@@ -6,8 +6,9 @@
 - :mod:`~skidsteer.solve.by_simulation`: the paper's method, simulation to steady state;
 - :mod:`~skidsteer.solve.trajectory` and :mod:`~skidsteer.solve.simulate`: time
   simulation (adaptive ``solve_ivp`` and a batched fixed-step RK4);
-- :mod:`~skidsteer.solve.backend`: the choice of numpy or the compiled kernels of
-  :mod:`~skidsteer.solve._kernels` (which import nothing of the package).
+- :mod:`~skidsteer.solve.backend`: the choice of numpy or the compiled engine
+  :mod:`~skidsteer.solve._engine` (tyre laws in :mod:`~skidsteer.solve._laws`; the
+  kernels import nothing of the package).
 
 Imports only :mod:`skidsteer.model` and :mod:`skidsteer.base`.
 """

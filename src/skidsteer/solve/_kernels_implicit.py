@@ -4,7 +4,8 @@ velocities and exact rigid-body motion for the pose.
 Imported only through :mod:`skidsteer.solve.backend` (it imports numba at its top). The
 body-frame equations of motion (eq. 2.7) are ``D v' = R(v)`` with ``D = diag(M, M, J)``
 and ``R`` the left-hand sides of the steady-state equations (eq. 3.1), whose exact
-Jacobian the steady solver's kernel already evaluates (:func:`._kernels._eval4`). In the
+Jacobian the steady solver's engine already evaluates (:func:`._engine.contact_eval`,
+any number of contact points and any tyre law of :mod:`._laws`). In the
 unsaturated friction range this system is stiff (rates up to ``max_rate``, about 1400/s
 for U.T.A.R.), which bounds an explicit method's step; this one is L-stable, so its step
 is set by accuracy alone:
@@ -31,34 +32,23 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._kernels import _eval4, _pack4, _twin
+from ._engine import _twin, contact_eval
 
-__all__ = ["rosenbrock_flat", "rosenbrock_flat_serial", "pack_fleet"]
-
-
-
-@njit(cache=True, error_model="numpy")
-def pack_fleet(x, y, side, load, friction, stiffness):
-    """:func:`._kernels._pack4` for each of K robots: float64 (K, 20)."""
-    K = x.shape[0]
-    P = np.empty((K, 20))
-    for kk in range(K):
-        muw = friction[kk] * load[kk]
-        P[kk] = _pack4(x[kk], y[kk], side, muw, muw / stiffness[kk])
-    return P
+__all__ = ["rosenbrock_flat", "rosenbrock_flat_serial"]
 
 
 @njit(inline="always", error_model="numpy")
-def _rates(P, a1, a2, vf, vs, r, m, jz):
+def _rates(law, Pk, a1, a2, vf, vs, r, m, jz):
     """``v' = D^-1 R(v)`` (eq. 2.7) and its Jacobian ``D^-1 dR/dv``, row by row."""
-    R0, R1, R2, j00, j01, j02, j10, j11, j12, j20, j21, j22 = _eval4(P, a1, a2, vf, vs, r, m)
+    R0, R1, R2, j00, j01, j02, j10, j11, j12, j20, j21, j22 = contact_eval(law, Pk, a1, a2,
+                                                                           vf, vs, r, m)
     im, ij = 1.0 / m, 1.0 / jz
     return (R0 * im, R1 * im, R2 * ij, j00 * im, j01 * im, j02 * im, j10 * im, j11 * im,
             j12 * im, j20 * ij, j21 * ij, j22 * ij)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def rosenbrock_flat(P, mass, yaw_inertia, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
+def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
                     order, rtol, atol, h0, out, stats):
     """Integrate N robots over the sample times ``t_out`` (s), one robot per thread, with
     the Rosenbrock method ``(gamma, A, C, bw, ew, reuse, order)`` of
@@ -66,7 +56,8 @@ def rosenbrock_flat(P, mass, yaw_inertia, s0, v1, v2, t_out, gamma, A, C, bw, ew
 
     Parameters
     ----------
-    P : float64 (K, 20), :func:`pack_fleet`;  mass, yaw_inertia : float64 (K,), kg, kg m^2
+    law : int, a code of :data:`._laws.LAWS`;  P : float64 (K, n, cols), RB : float64 (K, 4):
+        the packed robots of :mod:`._engine`
     s0 : float64 (6, N), initial body-frame state [x, y, yaw, V_F, V_S, yaw_rate]
     v1, v2 : float64 (T-1, N), m/s, side speeds held over sample interval k
     t_out : float64 (T,), s;  rtol, atol : velocity error tolerances (-, m/s or rad/s)
@@ -82,7 +73,7 @@ def rosenbrock_flat(P, mass, yaw_inertia, s0, v1, v2, t_out, gamma, A, C, bw, ew
     for p in prange(n_rob):
         kk = np.int64(p) if K > 1 else np.int64(0)
         Pk = P[kk]
-        m, jz = mass[kk], yaw_inertia[kk]
+        m, jz = RB[kk, 0], RB[kk, 1]
         kst = np.empty((ns, 3))
         px, py, yaw = s0[0, p], s0[1, p], s0[2, p]
         vf, vs, r = s0[3, p], s0[4, p], s0[5, p]
@@ -96,7 +87,7 @@ def rosenbrock_flat(P, mass, yaw_inertia, s0, v1, v2, t_out, gamma, A, C, bw, ew
             if v1[k, p] != a1 or v2[k, p] != a2:
                 h = h0
             a1, a2 = v1[k, p], v2[k, p]
-            e0 = _rates(Pk, a1, a2, vf, vs, r, m, jz)
+            e0 = _rates(law, Pk, a1, a2, vf, vs, r, m, jz)
             t = t_out[k]
             t_end = t_out[k + 1]
             while t < t_end:
@@ -127,7 +118,7 @@ def rosenbrock_flat(P, mass, yaw_inertia, s0, v1, v2, t_out, gamma, A, C, bw, ew
                             u0 += A[i, j] * kst[j, 0]
                             u1 += A[i, j] * kst[j, 1]
                             u2 += A[i, j] * kst[j, 2]
-                        e = _rates(Pk, a1, a2, u0, u1, u2, m, jz)
+                        e = _rates(law, Pk, a1, a2, u0, u1, u2, m, jz)
                         f0, f1, f2 = e[0], e[1], e[2]
                     b0, b1, b2 = f0, f1, f2
                     for j in range(i):
@@ -151,7 +142,7 @@ def rosenbrock_flat(P, mass, yaw_inertia, s0, v1, v2, t_out, gamma, A, C, bw, ew
                              abs(d1) / (atol + rtol * max(abs(vs), abs(nsd)))),
                          abs(d2) / (atol + rtol * max(abs(r), abs(nr))))
                 if en <= 1.0:
-                    e1 = _rates(Pk, a1, a2, nf, nsd, nr, m, jz)
+                    e1 = _rates(law, Pk, a1, a2, nf, nsd, nr, m, jz)
                     # pose: twist integrated over the step (Hermite) and its Magnus term
                     q = hh * hh / 12.0
                     oa = 0.5 * hh * (vf + nf) + q * (e0[0] - e1[0])
@@ -199,4 +190,4 @@ def rosenbrock_flat(P, mass, yaw_inertia, s0, v1, v2, t_out, gamma, A, C, bw, ew
     return out
 
 
-rosenbrock_flat_serial = _twin(rosenbrock_flat, error_model="numpy")
+rosenbrock_flat_serial = _twin(rosenbrock_flat)

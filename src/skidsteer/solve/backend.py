@@ -1,40 +1,57 @@
-"""Backend selection and the compiled fast paths (numba), with numpy as the reference.
+"""Backend selection, the thread policy, and the glue to the compiled engine (numba), with
+numpy as the reference.
 
-Two hot loops have a compiled kernel in :mod:`skidsteer.solve._kernels`:
+One engine, :mod:`skidsteer.solve._engine`, runs every compiled hot loop, for any number
+of contact points and any tyre law of :mod:`skidsteer.solve._laws`:
 
-- the steady-state Newton solve (:func:`skidsteer.solve.steady.solve_steady_state`), one point
-  at a time in parallel threads, from the same starts and with the same damped Newton
-  iteration and line search as the numpy code. A point the kernel does not converge from
-  any start is handed to the numpy solver, so both backends return the same steady states
-  (to the solver tolerance) and report failures the same way;
-- the fixed-step RK4 integrator (:func:`skidsteer.solve.simulate.simulate_batch`), one robot per
-  thread, for constant inputs and :class:`~skidsteer.model.inputs.Schedule` inputs (a general
-  function of time stays on the numpy path).
+- the steady-state Newton solve (:func:`skidsteer.solve.steady.solve_steady_state`), with
+  the same starts, damped Newton iteration and line search as the numpy code and the
+  stability test inside; a point the kernel does not converge from any start is handed
+  to the numpy solver, so both backends return the same steady states (to the solver
+  tolerance) and report failures the same way;
+- the fixed-step RK4 and the Rosenbrock integrators
+  (:func:`skidsteer.solve.simulate.simulate_batch`), for constant inputs and
+  :class:`~skidsteer.model.inputs.Schedule` inputs (a general function of time stays on
+  numpy);
+- the map's bilinear queries (:meth:`skidsteer.kinematic.qkmap.SteadyStateMap.twist`).
 
-``backend="auto"`` (the default) uses numba when it can be imported and the problem is big
-enough to repay loading it (:data:`AUTO_MIN`; always once the kernels are loaded), and
-numpy otherwise; ``"numpy"`` forces the reference path; ``"numba"`` requires numba. numba is optional: it
-is imported only when a fast path first runs, never by ``import skidsteer``. Its compiled
-code is cached on disk (``cache=True``), so only the first run on a machine compiles
-(a few seconds); :func:`skidsteer.solve.warmup.warm_up` does that ahead of time.
+``backend="auto"`` (the default) is a function of the problem alone: numba when it is
+installed and the problem has at least :data:`AUTO_MIN` points (steps, queries), numpy
+below (loading numba and the cached kernels takes about 0.5 s, more than numpy needs
+there); it never depends on what earlier calls loaded. ``"numpy"`` forces the reference
+path; ``"numba"`` requires numba (and pays off on small problems solved many times, once
+the kernels are loaded). numba is imported only when a compiled path first runs, never
+by ``import skidsteer``.
+
+Threads: the kernels run serially below :data:`PARALLEL_MIN` points (starting a thread
+team costs more); above, on numba's ``workqueue`` threading layer (its threads sleep when
+they have no work, where OpenMP's and TBB's spin: beside a busy process a spinning team
+is slower than one thread), with as many threads as cores this process may use
+(``NUMBA_THREADING_LAYER`` and ``NUMBA_NUM_THREADS`` set by the user win). The compiled
+code is cached on disk; the first run on a machine compiles for about a minute, and says
+so on a terminal (standard error); :func:`skidsteer.solve.warmup.warm_up` does that ahead
+of time.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import math
+import os
+import sys
 
 import numpy as np
 
 from ..base.errors import InputError
 
-__all__ = ["BACKENDS", "AUTO_MIN", "numba_available", "resolve_backend", "choose_backend",
-           "rk4_numba", "rosenbrock_numba", "prepared"]
+__all__ = ["BACKENDS", "AUTO_MIN", "PARALLEL_MIN", "numba_available", "resolve_backend",
+           "choose_backend", "engine", "pack", "rk4_numba", "rosenbrock_numba",
+           "bilinear_numba"]
 
 #: Accepted values of the ``backend`` argument.
 BACKENDS = ("auto", "numba", "numpy")
 
-_state = {"kernels": None, "available": None}
+_state = {"engine": None, "available": None}
 
 
 def numba_available() -> bool:
@@ -59,82 +76,148 @@ def resolve_backend(backend: str) -> str:
     return "numpy"
 
 
-#: ``backend="auto"`` below these sizes stays on numpy until the kernels are loaded:
-#: loading numba and the cached kernels takes about 0.5 s, more than numpy needs there.
+#: ``backend="auto"`` uses numba from these sizes on (points, RK4 steps weighted by the
+#: batch, queries), numpy below.
 AUTO_MIN = {"steady_points": 1000, "rk4_steps": 5000, "queries": 1_000_000}
+
+#: Below this many points (robots for the integrators, queries) the serial twin runs.
+PARALLEL_MIN = 2048
 
 
 def choose_backend(backend: str, size: float, kind: str) -> str:
-    """The backend to use for a problem of ``size`` (points, RK4 steps weighted by the
-    batch, or queries; ``kind`` a key of :data:`AUTO_MIN`).
-
-    ``"auto"`` picks numba when it is installed and either its kernels are loaded already
-    (by an earlier call or :func:`warm_up`) or the problem is at least ``AUTO_MIN[kind]``.
-    """
+    """The backend to use for a problem of ``size`` (``kind`` a key of :data:`AUTO_MIN`):
+    for ``"auto"``, numba if it is installed and ``size >= AUTO_MIN[kind]``, else numpy."""
     use = resolve_backend(backend)
-    if (use == "numba" and backend == "auto" and _state["kernels"] is None
-            and size < AUTO_MIN[kind]):
+    if use == "numba" and backend == "auto" and size < AUTO_MIN[kind]:
         return "numpy"
     return use
 
 
-def _kernels():
-    if _state["kernels"] is None:
-        from . import _kernels
+def _set_threads() -> None:
+    """The thread policy of the module docstring, before numba starts its threads."""
+    if "NUMBA_THREADING_LAYER" not in os.environ:
+        import numba
 
-        _state["kernels"] = _kernels
-    return _state["kernels"]
+        numba.config.THREADING_LAYER = "workqueue"
+    if "NUMBA_NUM_THREADS" not in os.environ and hasattr(os, "sched_getaffinity"):
+        import numba
 
-
-#: Prepared kernel arguments of the last few single robots (a Chassis is immutable: its
-#: arrays are read-only), so that a small solve repeated in a loop does not pay for them.
-_PREPARED: dict = {}
-
-
-def prepared(chassis):
-    """Kernel arguments of one robot (``batch_shape == ()``), computed once per Chassis:
-    ``(arrs, side, scal, csum)`` with ``arrs``/``side``/``scal`` as :func:`_flat_chassis`
-    returns them and ``csum`` the sum of the slip stiffnesses, N s/m."""
-    hit = _PREPARED.get(id(chassis))
-    if hit is not None and hit[0] is chassis:
-        return hit[1]
-    arrs, side, scal = _flat_chassis(chassis, ())
-    out = (arrs, side, scal, float(np.sum(chassis.slip_stiffness)))
-    if len(_PREPARED) >= 16:
-        _PREPARED.pop(next(iter(_PREPARED)))
-    _PREPARED[id(chassis)] = (chassis, out)
-    return out
+        usable = max(1, len(os.sched_getaffinity(0)))
+        if usable < numba.config.NUMBA_NUM_THREADS:
+            numba.set_num_threads(usable)
 
 
-def _flat_chassis(chassis, shape):
-    """Contact arrays as float64 (K, n) and per-robot scalars as (K,): K = 1 for one robot,
-    else one row per point of ``shape``."""
+def _announce_compile() -> None:
+    """On a terminal, say that the first run compiles (no cache beside the engine yet)."""
+    if not (hasattr(sys.stderr, "isatty") and sys.stderr.isatty()):
+        return
+    from pathlib import Path
+
+    cache = Path(__file__).with_name("__pycache__")
+    if not any(cache.glob("_engine.*.nbi")) and not os.environ.get("NUMBA_CACHE_DIR"):
+        print("skidsteer: compiling the numba kernels once (about 1 minute; cached "
+              "afterwards)...", file=sys.stderr, flush=True)
+
+
+def engine():
+    """The compiled engine module, loaded (and compiled or read from the cache) once."""
+    if _state["engine"] is None:
+        _announce_compile()
+        _set_threads()
+        from . import _engine
+
+        _state["engine"] = _engine
+    return _state["engine"]
+
+
+def _serial(kernel_name: str, size: int):
+    """The engine's kernel ``kernel_name``, serial twin below :data:`PARALLEL_MIN`."""
+    e = engine()
+    return getattr(e, kernel_name + ("_serial" if size < PARALLEL_MIN else ""))
+
+
+#: Packed kernel arguments of the last few single robots (a Chassis is immutable).
+_PACKED: dict = {}
+
+
+def law_of(chassis) -> int:
+    """The engine's law code (:data:`skidsteer.solve._laws.LAWS`) of a chassis: the paper's
+    law for a Coulomb chassis with static loads, else the gain law of its tyre law on the
+    anisotropic effective slip (with load transfer where it has some)."""
+    if chassis.is_coulomb:
+        return 0
+    return 1 + int(chassis.law_code)
+
+
+def pack(chassis, shape=()):
+    """``(law, P, RB)`` of :mod:`skidsteer.solve._engine` for a chassis whose robots
+    broadcast to ``shape`` (one robot: K = 1, cached by identity; a fleet: one row per
+    point of ``shape``)."""
+    one = chassis.batch_shape == ()
+    if one:
+        hit = _PACKED.get(id(chassis))
+        if hit is not None and hit[0] is chassis:
+            return hit[1]
     from .equations import _scales
 
     n = chassis.n_points
     fscale, mscale = _scales(chassis)
-    names = ("x", "y", "load", "friction", "slip_stiffness")
-    if chassis.batch_shape == ():
-        arrs = [_plain(getattr(chassis, k)).reshape(1, n) for k in names]
-        scal = [_plain(a).reshape(1)
-                for a in (chassis.mass, chassis.yaw_inertia, fscale, mscale)]
-    else:
-        arrs = [_plain(np.broadcast_to(getattr(chassis, k), shape + (n,))).reshape(-1, n)
-                for k in names]
-        scal = [_plain(np.broadcast_to(a, shape)).reshape(-1)
-                for a in (chassis.mass, chassis.yaw_inertia, fscale, mscale)]
-    side = _plain(chassis.side, np.int64)
-    return arrs, side, scal
+    kappa = (chassis.slip_stiffness_lateral * chassis.friction) / (
+        chassis.slip_stiffness * chassis.friction_lateral)
+    rho = chassis.slip_stiffness_lateral / chassis.slip_stiffness
+    cols = (chassis.x, chassis.y, chassis.side.astype(float), chassis.load,
+            chassis.transfer_x, chassis.transfer_y, chassis.friction,
+            chassis.slip_stiffness, kappa, rho)
+    per_robot = (chassis.mass, chassis.yaw_inertia, 1.0 / fscale, 1.0 / mscale)
+    lead = () if one else tuple(shape)
+    K = 1 if one else int(np.prod(lead, dtype=np.int64))
+    P = np.empty((K, n, len(cols)))
+    for c, a in enumerate(cols):
+        P[:, :, c] = np.broadcast_to(a, lead + (n,)).reshape(K, n)
+    RB = np.empty((K, 4))
+    for c, a in enumerate(per_robot):
+        RB[:, c] = np.broadcast_to(a, lead).reshape(K)
+    out = (law_of(chassis), P, RB)
+    if one:
+        if len(_PACKED) >= 16:
+            _PACKED.pop(next(iter(_PACKED)))
+        _PACKED[id(chassis)] = (chassis, out)
+    return out
+
+
+def newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol, max_iter):
+    """Run :func:`skidsteer.solve._engine.newton` at the flat points ``v1, v2`` (m/s, (N,),
+    C-contiguous float64); ``q0`` (N, 3) own starts or None. Returns ``(q, res, its, ok,
+    stable)`` as the kernel fills them."""
+    law, P, RB = pack(chassis, shape)
+    N = v1.shape[0]
+    q = np.empty((N, 3))
+    res = np.empty(N)
+    its = np.empty(N, dtype=np.int64)
+    ok = np.empty(N, dtype=np.bool_)
+    stable = np.empty(N, dtype=np.int8)
+    use_q0 = q0 is not None
+    kern = _serial("newton", N)
+    kern(law, P, RB, v1, v2, q0 if use_q0 else np.zeros((1, 3)), use_q0, rows, cols,
+         float(tol), int(max_iter), q, res, its, ok, stable)
+    return q, res, its, ok, stable
+
+
+def bilinear_numba(q1, q2, grid, table, converged):
+    """The map's queries with :func:`skidsteer.solve._engine.bilinear`: ``(out (3, N),
+    number next to an unconverged grid point)``."""
+    out = np.empty((3, q1.size))
+    n_bad = _serial("bilinear", q1.size)(q1, q2, grid, table, converged, out)
+    return out, int(n_bad)
 
 
 def _plain(a, dtype=float):
-    """A C-contiguous, writeable copy (one array type per kernel: no recompilation; the
-    inputs here are read-only broadcast views anyway, so the copy is no extra cost)."""
+    """A C-contiguous, writeable copy (one array type per kernel: no recompilation)."""
     return np.array(a, dtype=dtype, order="C", copy=True)
 
 
 def rk4_numba(chassis, inp, s, t_out, h_max, batch):
-    """Fixed-step RK4 over the sample times ``t_out`` (s) with the compiled kernel.
+    """Fixed-step RK4 over the sample times ``t_out`` (s) with the compiled engine.
 
     ``inp`` is a Constant or a Schedule (held constant over each sample interval, whose
     ends include every breakpoint); ``s`` the initial state, shape (6, *batch). Steps are
@@ -146,7 +229,6 @@ def rk4_numba(chassis, inp, s, t_out, h_max, batch):
     vin : ndarray (2, T, *batch), m/s, the side speeds over the interval from each sample
     nsteps : int, RK4 steps taken
     """
-    k = _kernels()
     T = t_out.size
     a, b = t_out[:-1], t_out[1:]
     nsub = np.array([max(1, int(math.ceil((bb - aa) / h_max - 1e-9)))
@@ -155,21 +237,12 @@ def rk4_numba(chassis, inp, s, t_out, h_max, batch):
     V1, V2 = _held_inputs(inp, t_out, hsub, batch)
     n_rob = int(np.prod(batch)) if batch else 1
     out = np.empty((T, 6, n_rob))
-    parallel = n_rob > 1 and n_rob * int(nsub.sum()) >= 10 * k.PARALLEL_MIN
-    if not chassis.is_coulomb:      # other tyre laws, load transfer: solve/_tyre_kernels.py
-        from .tyre_backend import rk4_tyres_call
-
-        rk4_tyres_call(chassis, batch, _plain(s).reshape(6, n_rob),
-                       _plain(V1).reshape(T - 1, n_rob), _plain(V2).reshape(T - 1, n_rob),
-                       nsub, _plain(hsub), out, parallel)
-    else:
-        (x, y, load, fric, stiff), side, (mass, jz, _f, _m) = _flat_chassis(chassis, batch)
-        from . import _kernels_batch as kb
-
-        kern = kb.rk4_flat if parallel else kb.rk4_flat_serial
-        kern(x, y, side, load, fric, stiff, mass, jz,
-             _plain(s).reshape(6, n_rob), _plain(V1).reshape(T - 1, n_rob),
-             _plain(V2).reshape(T - 1, n_rob), nsub, _plain(hsub), out)
+    law, P, RB = pack(chassis, batch)
+    parallel = n_rob > 1 and n_rob * int(nsub.sum()) >= 10 * PARALLEL_MIN
+    e = engine()
+    kern = e.rk4 if parallel else e.rk4_serial
+    kern(law, P, RB, _plain(s).reshape(6, n_rob), _plain(V1).reshape(T - 1, n_rob),
+         _plain(V2).reshape(T - 1, n_rob), nsub, _plain(hsub), out)
     vin = np.empty((2, T) + batch)
     vin[0, :-1], vin[1, :-1] = V1, V2
     vin[:, -1] = vin[:, -2] if T > 1 else 0.0
@@ -200,19 +273,20 @@ def rosenbrock_numba(chassis, inp, s, t_out, method, rtol, atol, h0, batch):
     step, s. Returns ``out (T, 6, *batch)``, ``vin (2, T, *batch)`` as :func:`rk4_numba`
     does, and ``(accepted, rejected)`` steps summed over the batch.
     """
-    from . import _kernels_implicit as ki
     from .rosenbrock import tableau
+
+    engine()                         # the thread policy, the compile notice
+    from . import _kernels_implicit as ki
 
     T = t_out.size
     V1, V2 = _held_inputs(inp, t_out, 0.5 * np.diff(t_out), batch)
     n_rob = int(np.prod(batch)) if batch else 1
-    (x, y, load, fric, stiff), side, (mass, jz, _f, _m) = _flat_chassis(chassis, batch)
-    P = ki.pack_fleet(x, y, side, load, fric, stiff)
+    law, P, RB = pack(chassis, batch)
     g, A, C, b, e, reuse, order = tableau(method)
     out = np.empty((T, 6, n_rob))
     stats = np.zeros((2, n_rob), dtype=np.int64)
     kern = ki.rosenbrock_flat if n_rob >= 4 else ki.rosenbrock_flat_serial
-    kern(P, mass, jz, _plain(s).reshape(6, n_rob), _plain(V1).reshape(T - 1, n_rob),
+    kern(law, P, RB, _plain(s).reshape(6, n_rob), _plain(V1).reshape(T - 1, n_rob),
          _plain(V2).reshape(T - 1, n_rob), _plain(t_out), g, A, C, b, e, reuse, order,
          float(rtol), float(atol), float(h0), out, stats)
     vin = np.empty((2, T) + batch)

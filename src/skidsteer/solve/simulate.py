@@ -296,11 +296,6 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
     if isinstance(inp, FunctionInput):
         raise InputError("method", f"'{method}' takes constant or Schedule inputs, not a "
                          "function of time; use method='rk4'", method)
-    if chassis.n_points != 4 and use == "numba":
-        if backend == "numba":
-            raise InputError("backend", f"the compiled '{method}' takes four contact "
-                             "points; use backend 'numpy'", chassis.n_points)
-        use = "numpy"
     v1_0, v2_0 = inp(0.0)
     batch = np.broadcast_shapes(np.shape(v1_0), np.shape(v2_0), chassis.batch_shape,
                                 np.shape(state0)[1:] if state0 is not None else ())

@@ -25,17 +25,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.chassis import Chassis
+from ._arith import STABILITY_MARGIN, hurwitz_stable
 from .equations import _scaled, _scales, _solve3, steady_jacobian
 
-__all__ = ["velocity_jacobian", "stability", "settle_from_rest", "attach_stability",
-           "STABILITY_MARGIN"]
-
-#: Tolerance of the stability test, relative: a point is called stable when the largest
-#: real part of the eigenvalues is below ``STABILITY_MARGIN * max |eigenvalue|`` (1/s).
-#: Rounding in the Jacobian (entries of size C/M) can move an eigenvalue that is exactly
-#: zero by about 1e-12 of the largest; a real instability of eq. 2.7 shows up as a growth
-#: rate of 1e-3 or more of the fastest rate (measured: 0.1 1/s against 0.5..40 1/s).
-STABILITY_MARGIN = 1e-9
+__all__ = ["velocity_jacobian", "stability", "is_stable", "settle_from_rest",
+           "attach_stability", "STABILITY_MARGIN"]
 
 
 def _flat(chassis: Chassis, idx):
@@ -59,6 +53,29 @@ def velocity_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2) -> np.ndarra
     return J / scale
 
 
+def is_stable(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2) -> np.ndarray:
+    """Local stability of states (eq. 2.7 linearised), all points at once, without
+    eigenvalues: the Routh-Hurwitz test of :func:`skidsteer.solve._arith.hurwitz_stable` on
+    the Jacobian of eq. 3.1 (the compiled engine runs the same function at each root).
+    Arguments as :func:`stability`; returns bool of the batch shape (False where the state
+    is not finite)."""
+    vf, vs, r, a1, a2 = np.broadcast_arrays(*(np.asarray(x, dtype=float)
+                                              for x in (V_F, V_S, yaw_rate, v1, v2)))
+    shape = np.broadcast_shapes(vf.shape, chassis.batch_shape)
+    vf, vs, r, a1, a2 = (np.broadcast_to(x, shape) for x in (vf, vs, r, a1, a2))
+    finite = np.isfinite(vf) & np.isfinite(vs) & np.isfinite(r)
+    if not finite.any():
+        return np.zeros(shape, dtype=bool)
+    _, J = steady_jacobian(chassis, np.where(finite, vf, 0.0), np.where(finite, vs, 0.0),
+                           np.where(finite, r, 0.0), a1, a2)
+    J = np.broadcast_to(J, shape + (3, 3))
+    m = np.broadcast_to(chassis.mass, shape)
+    jz = np.broadcast_to(chassis.yaw_inertia, shape)
+    with np.errstate(all="ignore"):
+        ok = hurwitz_stable(*(J[..., i, j] for i in range(3) for j in range(3)), m, jz)
+    return np.asarray(ok & finite)
+
+
 def stability(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     """Local stability of states (eq. 2.7 linearised), all points at once.
 
@@ -71,7 +88,8 @@ def stability(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     -------
     (stable, growth) : bool array and float array (1/s), the batch shape.
         ``growth`` is the largest real part of the eigenvalues of
-        :func:`velocity_jacobian`; ``stable`` is ``growth < STABILITY_MARGIN * max |lambda|``.
+        :func:`velocity_jacobian` (numpy's ``eigvals``: use :func:`is_stable` when only
+        ``stable`` is wanted, it is many times faster); ``stable`` is :func:`is_stable`.
         Points with a non-finite state have ``stable`` False and ``growth`` NaN.
     """
     vf, vs, r, a1, a2 = np.broadcast_arrays(*(np.asarray(x, dtype=float)
@@ -89,10 +107,8 @@ def stability(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     ok = finite & np.all(np.isfinite(A), axis=(-2, -1))
     if ok.any():
         lam = np.linalg.eigvals(A[ok])
-        top = lam.real.max(axis=-1)
-        size = np.abs(lam).max(axis=-1)
-        growth[ok] = top
-        stable[ok] = top < STABILITY_MARGIN * size
+        growth[ok] = lam.real.max(axis=-1)
+        stable = is_stable(chassis, vf, vs, r, a1, a2)
     return stable, growth
 
 
@@ -148,19 +164,24 @@ def settle_from_rest(chassis: Chassis, v1, v2, *, tol, max_steps: int = 3000):
     return q, res, steps, ok
 
 
-def attach_stability(chassis: Chassis, st, *, repair: bool = True):
+def attach_stability(chassis: Chassis, st, *, repair: bool = True, stable=None,
+                     growth: bool = False):
     """``st`` (a :class:`~skidsteer.solve.steady.SteadyState`) with ``stable`` set per
     point, and, with ``repair``, every converged but unstable point replaced by the state
     the robot reaches from rest (:func:`settle_from_rest`) where that converges and is
     stable. A point that cannot be repaired keeps its root and ``stable=False``; the
     counts are in ``info["unstable_repaired"]``, ``info["unstable"]`` and the message.
-    ``info["growth_rate"]`` holds the largest real part of the eigenvalues (1/s)."""
+
+    ``stable`` (bool, the points' shape): the test already done (by the compiled engine);
+    else :func:`is_stable` runs here. With ``growth``, ``info["growth_rate"]`` holds the
+    largest real part of the eigenvalues (1/s; :func:`stability`)."""
     import dataclasses
 
     conv = np.asarray(st.converged, dtype=bool)
     shape = conv.shape
-    stable, growth = stability(chassis, st.V_F, st.V_S, st.yaw_rate, st.v1, st.v2)
-    stable, growth = stable.copy(), growth.copy()
+    if stable is None:
+        stable = is_stable(chassis, st.V_F, st.V_S, st.yaw_rate, st.v1, st.v2)
+    stable = np.array(np.broadcast_to(stable, shape), dtype=bool)
     vf, vs, r = (np.array(x, dtype=float, copy=True) for x in (st.V_F, st.V_S, st.yaw_rate))
     res = np.array(st.residual, dtype=float, copy=True)
     its = np.array(st.iterations, copy=True)
@@ -175,11 +196,11 @@ def attach_stability(chassis: Chassis, st, *, repair: bool = True):
         floor = np.broadcast_to(st.info.get("residual_floor", 0.0), shape).ravel()[idx]
         tol = np.maximum(float(st.info.get("tol", 1e-12)), floor)
         q, rn, steps, ok = settle_from_rest(sub, a1, a2, tol=tol)
-        s2, g2 = stability(sub, q[:, 0], q[:, 1], q[:, 2], a1, a2)
+        s2 = is_stable(sub, q[:, 0], q[:, 1], q[:, 2], a1, a2)
         good = ok & s2
         take = idx[good]
         for arr, val in ((vf, q[good, 0]), (vs, q[good, 1]), (r, q[good, 2]),
-                         (res, rn[good]), (growth, g2[good])):
+                         (res, rn[good])):
             arr.reshape(-1)[take] = val
         its.reshape(-1)[take] += steps[good]
         stable.reshape(-1)[take] = True
@@ -191,8 +212,9 @@ def attach_stability(chassis: Chassis, st, *, repair: bool = True):
                 "reaches from rest")
     if n_unstable:
         msg += f"; {n_unstable} point(s) unstable (stable=False: the robot does not hold them)"
-    info = {**st.info, "growth_rate": growth, "unstable_repaired": repaired,
-            "unstable": n_unstable}
+    info = {**st.info, "unstable_repaired": repaired, "unstable": n_unstable}
+    if growth:
+        info["growth_rate"] = stability(chassis, vf, vs, r, st.v1, st.v2)[1]
     return dataclasses.replace(st, V_F=vf, V_S=vs, yaw_rate=r, residual=res, iterations=its,
                                stable=stable, message=msg, info=info)
 

@@ -153,15 +153,6 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     a1, a2 = check_speed_pair(v1, v2)
     from .backend import choose_backend
 
-    if guess is None and choose_backend(backend, a1.size, "steady_points") == "numba":
-        from .backend import prepared
-
-        if chassis.n_points == 4 and chassis.is_coulomb and _one_robot(chassis):
-            # one robot, no start of one's own: straight to the kernel, with the robot's
-            # arguments prepared once (a small solve is dominated by this overhead)
-            return attach_stability(chassis, _solve_numba(chassis, a1, a2, tol=tol,
-                                                          max_iter=max_iter,
-                                                          prep=prepared(chassis)))
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
     starts = []
@@ -182,9 +173,10 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     mscale = np.broadcast_to(mscale, shape)
     floor = _residual_floor(chassis, a1, a2, fscale)
     if choose_backend(backend, a1.size, "steady_points") == "numba":
-        return attach_stability(chassis, _solve_numba(chassis, a1, a2, tol=tol,
-                                                      max_iter=max_iter, guess=guess,
-                                                      floor=floor))
+        st, stable = _solve_numba(chassis, a1, a2, tol=tol, max_iter=max_iter,
+                                  guess=starts[0] if guess is not None else None,
+                                  floor=floor)
+        return attach_stability(chassis, st, stable=stable)
     crit = np.maximum(tol, floor)
     # the default starts, each made only if some point is left for it
     starts.append(lambda: np.broadcast_to(initial_guess(chassis, a1, a2), shape + (3,)))
@@ -453,7 +445,7 @@ def _newton(chassis, v1, v2, q, fscale, mscale, tol, max_iter):
 
 
 def _rows_cols(shape, block):
-    """How :func:`skidsteer.solve._kernels.newton_grid` walks the points: rows of the last
+    """How :func:`skidsteer.solve._engine.newton` walks the points: rows of the last
     axis (warm-started from the row before) when that axis fills a block of lanes, else
     one row of independent points."""
     size = int(np.prod(shape, dtype=np.int64))
@@ -470,85 +462,56 @@ def _kernel_input(a) -> np.ndarray:
     return np.array(a, dtype=float, order="C").reshape(-1)
 
 
-def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess=None, floor=None, prep=None):
-    """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled kernel.
+def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, floor):
+    """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled engine
+    (:func:`skidsteer.solve._engine.newton`), for any chassis.
 
-    Called by :func:`solve_steady_state` (``backend="numba"``) after it
-    has checked its arguments. The kernel converges to ``tol``; the points it leaves
-    unconverged (including those whose rounding floor ``floor`` lies above ``tol``) are
-    solved again by the numpy path, with its further fallbacks;
-    ``info["numpy_fallback_points"]`` counts them.
+    ``guess`` the own starts (shape + (3,)) or None; ``floor`` the rounding floor of the
+    residual per point. The kernel converges to ``tol``; the points it leaves unconverged
+    (including those whose floor lies above ``tol``) are solved again by the numpy path,
+    with its further fallbacks; ``info["numpy_fallback_points"]`` counts them.
 
-    Returns
-    -------
-    SteadyState
+    Returns ``(SteadyState, stable)``, ``stable`` bool of the points' shape (from the
+    kernel's Routh-Hurwitz test, or the numpy path's for the points it solved).
     """
-    from .backend import _flat_chassis as _kernel_args
-    from .backend import _kernels, _plain
+    from .backend import newton_numba
 
-    k = _kernels()
     shape = a1.shape
-    if prep is not None:
-        (x, y, load, fric, stiff), side, (mass, _jz, fscale, mscale), csum = prep
-        if floor is None:
-            u = np.maximum(np.abs(a1), np.abs(a2))
-            floor = 8 * np.finfo(float).eps * csum * np.maximum(u, 1e-3) / fscale[0]
-    else:
-        (x, y, load, fric, stiff), side, (mass, _jz, fscale, mscale) = _kernel_args(chassis,
-                                                                                      shape)
     v1, v2 = _kernel_input(a1), _kernel_input(a2)
-    if guess is not None:
-        q0 = np.stack(np.broadcast_arrays(*[np.asarray(g, float) for g in guess], a1),
-                      axis=-1)[..., :3]
-        q0 = _plain(q0).reshape(-1, 3)
+    if guess is None:
+        q0 = None
+        rows, cols = ((1, v1.size) if chassis.batch_shape != ()
+                      else _rows_cols(shape, 32))
     else:
-        q0 = np.zeros((1, 3))
-    if not chassis.is_coulomb:          # other tyre laws, load transfer: _tyre_kernels.py
-        from .tyre_backend import newton_tyres_call
-
-        q, res, its, ok = newton_tyres_call(chassis, shape, v1, v2, q0, guess is not None,
-                                            tol, max_iter)
-    elif guess is None and chassis.batch_shape == () and chassis.n_points == 4:
-        # one four-wheeled robot: points side by side in SIMD lanes, each started from
-        # the solution of its neighbour one row up (the last axis is the row)
-        rows, cols = _rows_cols(shape, k.BLOCK)
-        kern = k.newton_grid if v1.size >= k.PARALLEL_MIN else k.newton_grid_serial
-        q, res, its, ok = kern(x, y, side, load, fric, stiff, mass, fscale, mscale, v1, v2,
-                               rows, cols, float(tol), int(max_iter))
-    else:
-        kern = k.newton_flat if v1.size >= k.PARALLEL_MIN else k.newton_flat_serial
-        q, res, its, ok = kern(x, y, side, load, fric, stiff, mass, fscale, mscale,
-                               v1, v2, q0, guess is not None, float(tol), int(max_iter))
+        q0 = np.array(guess, dtype=float, order="C").reshape(-1, 3)
+        rows, cols = 1, v1.size
+    q, res, its, ok, stab = newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol,
+                                         max_iter)
+    stable = stab == 1
     bad = np.flatnonzero(~ok)
+    n_fallback = 0
     if bad.size:
-        if chassis.batch_shape == ():
-            sub = chassis
-        elif not chassis.is_coulomb:
-            sub = _take(_flat_chassis(chassis, shape), bad)
-        else:
-            sub = Chassis(x=x[bad], y=y[bad], side=chassis.side, load=load[bad],
-                          friction=fric[bad], slip_stiffness=stiff[bad], mass=mass[bad],
-                          yaw_inertia=_jz[bad])
-        g = None if guess is None else (q0[bad, 0], q0[bad, 1], q0[bad, 2])
+        sub = chassis if chassis.batch_shape == () else _take(_flat_chassis(chassis, shape),
+                                                              bad)
+        g = None if q0 is None else (q0[bad, 0], q0[bad, 1], q0[bad, 2])
         st = solve_steady_state(sub, v1[bad], v2[bad], tol=tol, max_iter=max_iter, guess=g,
                                 backend="numpy")
         q[bad, 0], q[bad, 1], q[bad, 2] = st.V_F, st.V_S, st.yaw_rate
         res[bad] = st.residual
         its[bad] = st.iterations     # the numpy path repeats the first start
         ok[bad] = st.converged
+        stable[bad] = st.stable
         n_fallback = int(st.info.get("fallback", 0))
-    else:
-        n_fallback = 0
     q[~ok] = np.nan
     n_bad = int(np.count_nonzero(~ok))
     msg = (f"converged at all {ok.size} points" if n_bad == 0 else
            f"did not converge at {n_bad} of {ok.size} points")
-    return SteadyState(v1=a1, v2=a2, V_F=q[:, 0].reshape(shape), V_S=q[:, 1].reshape(shape),
-                       yaw_rate=q[:, 2].reshape(shape), converged=ok.reshape(shape),
-                       residual=res.reshape(shape), iterations=its.reshape(shape),
-                       settling_time=np.broadcast_to(np.nan, shape), method="solve",
-                       message=msg,
-                       info={"backend": "numba", "numpy_fallback_points": int(bad.size),
-                             "tol": tol, "fallback": n_fallback,
-                             "residual_floor": (np.zeros(shape) if floor is None
-                                                else np.broadcast_to(floor, shape))})
+    st = SteadyState(v1=a1, v2=a2, V_F=q[:, 0].reshape(shape), V_S=q[:, 1].reshape(shape),
+                     yaw_rate=q[:, 2].reshape(shape), converged=ok.reshape(shape),
+                     residual=res.reshape(shape), iterations=its.reshape(shape),
+                     settling_time=np.broadcast_to(np.nan, shape), method="solve",
+                     message=msg,
+                     info={"backend": "numba", "numpy_fallback_points": int(bad.size),
+                           "tol": tol, "fallback": n_fallback,
+                           "residual_floor": np.broadcast_to(floor, shape)})
+    return st, stable.reshape(shape)

@@ -1,0 +1,511 @@
+"""The compiled engine (numba): the steady-state Newton solve, the RK4 batch integrator and
+the map's bilinear queries, generic over the number of contact points and the tyre law.
+
+Imports numba at its top and nothing of the package but the other kernel modules
+(:mod:`._laws`, the tyre laws as force functions; :mod:`._arith`, arithmetic shared with
+the numpy reference). Load it only through :mod:`skidsteer.solve.backend`.
+
+Data, packed once per chassis by :func:`skidsteer.solve.backend.pack`:
+
+- ``P`` float64 (K, n, len(COLUMNS)): per contact point the columns of
+  :data:`._laws.COLUMNS`; K = 1 for one robot (shared by every point) or one row per point
+  (a fleet);
+- ``RB`` float64 (K, 4): mass (kg), yaw inertia (kg m^2), ``1/fscale`` (1/N) and
+  ``1/mscale`` (1/(N m)) (the residual scales of :func:`skidsteer.solve.equations._scales`).
+
+The kernels:
+
+- :func:`newton`: damped Newton with Armijo backtracking on eq. 3.1, written once
+  (:func:`_lanes_step`), points side by side in blocks of :data:`BLOCK` lanes, blocks in
+  parallel; each point's local stability (eq. 2.7 linearised) from the Jacobian at its
+  root by the Routh-Hurwitz test (:func:`._arith.hurwitz_stable`). The numpy reference is
+  :func:`skidsteer.solve.steady._newton` with :func:`skidsteer.solve.steady.initial_guess`
+  and the same starts;
+- :func:`rk4`: classical RK4 for N robots, as :func:`skidsteer.solve.simulate.rk4_step`;
+- :func:`bilinear`: the map's queries, as :meth:`skidsteer.kinematic.qkmap.SteadyStateMap.twist`
+  (the cell arithmetic of :func:`._arith.bilinear_cell`).
+
+Each has a serial twin (``*_serial``, its own cache entry) for small problems.
+"""
+
+from __future__ import annotations
+
+import math
+import types
+
+import numpy as np
+from numba import njit, prange
+
+from . import _arith
+from ._laws import forces
+
+__all__ = ["newton", "newton_serial", "rk4", "rk4_serial", "bilinear", "bilinear_serial",
+           "contact_eval", "BLOCK"]
+
+#: Points per block of :func:`newton`: the lanes its loops run side by side.
+BLOCK = 32
+
+# error_model="numpy": a division by zero gives inf/NaN (caught by the finiteness tests)
+# instead of raising, which keeps the loops over lanes branch-free.
+_fast = {"cache": True, "error_model": "numpy"}
+
+_cell = njit(inline="always", **_fast)(_arith.bilinear_cell)
+_stable = njit(inline="always", **_fast)(_arith.hurwitz_stable)
+
+
+@njit(inline="always", **_fast)
+def _contact(law, p, va, q0, q1, q2):
+    """One contact point's share of eq. 3.1 at the twist ``(q0, q1, q2) = (V_F, V_S, r)``
+    with its side's speed ``va`` (m/s): ``(F, S, x S - y F)`` and their derivatives by
+    ``(V_F, V_S, r)``, 12 numbers (eqs. 2.2-2.5; loads moved by load transfer,
+    ``W = W0 + T^x (-r V_S) + T^y (r V_F)``, floored at ``1e-9 W0``)."""
+    xi, yi = p[0], p[1]
+    s = va - (q0 - yi * q2)                     # eqs. 2.2, 2.3
+    lat = q1 + xi * q2                          # eq. 2.2
+    w0, tx, ty = p[3], p[4], p[5]
+    w = w0 + tx * (-q2 * q1) + ty * (q2 * q0)
+    floor = 1e-9 * w0
+    act = w > floor
+    w = w if act else floor
+    F, S, fs, fl, ss_, sl, fw, sw = forces(law, s, lat, w, p)
+    dw0 = ty * q2 if act else 0.0
+    dw1 = -tx * q2 if act else 0.0
+    dw2 = (ty * q0 - tx * q1) if act else 0.0
+    dF0, dF1, dF2 = fw * dw0 - fs, fl + fw * dw1, fs * yi + fl * xi + fw * dw2
+    dS0, dS1, dS2 = sw * dw0 - ss_, sl + sw * dw1, ss_ * yi + sl * xi + sw * dw2
+    return (F, S, xi * S - yi * F, dF0, dF1, dF2, dS0, dS1, dS2,
+            xi * dS0 - yi * dF0, xi * dS1 - yi * dF1, xi * dS2 - yi * dF2)
+
+
+@njit(inline="always", **_fast)
+def contact_eval(law, Pk, a1, a2, q0, q1, q2, m):
+    """Residuals of eq. 3.1 (N, N, N m) and their Jacobian of one robot ``Pk`` (n, cols)
+    at one point: ``(R0, R1, R2, J00, J01, ..., J22)``."""
+    sF = sS = sM = j00 = j01 = j02 = j10 = j11 = j12 = j20 = j21 = j22 = 0.0
+    for i in range(Pk.shape[0]):
+        c = _contact(law, Pk[i], a1 if Pk[i, 2] == 0.0 else a2, q0, q1, q2)
+        sF += c[0]
+        sS += c[1]
+        sM += c[2]
+        j00 += c[3]
+        j01 += c[4]
+        j02 += c[5]
+        j10 += c[6]
+        j11 += c[7]
+        j12 += c[8]
+        j20 += c[9]
+        j21 += c[10]
+        j22 += c[11]
+    mr = m * q2
+    return (sF + mr * q1, sS - mr * q0, sM,                    # eq. 3.1
+            j00, j01 + mr, j02 + m * q1, j10 - mr, j11, j12 - m * q0, j20, j21, j22)
+
+
+@njit(inline="always", **_fast)
+def _guess(Pk, a1, a2):
+    """Load-weighted least-slip twist, as :func:`skidsteer.solve.steady.initial_guess`
+    (weights ``mu0 W0``), by Cramer's rule (zeros if singular)."""
+    sw = swx = swy = swr = b0 = b2 = 0.0
+    for i in range(Pk.shape[0]):
+        vi = a1 if Pk[i, 2] == 0.0 else a2
+        w = Pk[i, 6] * Pk[i, 3]
+        x, y = Pk[i, 0], Pk[i, 1]
+        sw += w
+        swx += w * x
+        swy += w * y
+        swr += w * (x * x + y * y)
+        b0 += w * vi
+        b2 += w * y * vi
+    a00, a01, a02, a10, a11, a12, a20, a21, a22 = sw, 0.0, -swy, 0.0, sw, swx, -swy, swx, swr
+    c00 = a11 * a22 - a12 * a21
+    c01 = a12 * a20 - a10 * a22
+    c02 = a10 * a21 - a11 * a20
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    big = max(abs(a00), abs(a02), abs(a11), abs(a12), abs(a22))
+    if not abs(det) > 1e-14 * big ** 3:
+        return 0.0, 0.0, 0.0
+    c = -b2
+    return ((c00 * b0 + (a01 * a12 - a02 * a11) * c) / det,
+            (c01 * b0 + (a02 * a10 - a00 * a12) * c) / det,
+            (c02 * b0 + (a00 * a11 - a01 * a10) * c) / det)
+
+
+@njit(inline="always", **_fast)
+def _start(Pk, which, a1, a2):
+    """Default start ``which``: 1 the least-slip twist, 2 the differential drive
+    ``((v1+v2)/2, 0, (v2-v1)/b)`` with ``b = 2 mean|y|``, 3 rest."""
+    if which == 1:
+        return _guess(Pk, a1, a2)
+    if which == 2:
+        track = 0.0
+        for i in range(Pk.shape[0]):
+            track += abs(Pk[i, 1])
+        track = 2.0 * track / Pk.shape[0]
+        return (a1 + a2) / 2, 0.0 * a1, (a2 - a1) / track
+    return 0.0, 0.0, 0.0
+
+
+@njit(**_fast)
+def _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, E, JS, its, ls, st, nb):
+    """One evaluation of eq. 3.1 at each of ``nb`` points side by side, and one step of
+    each point's damped Newton iteration: the Newton loop of the engine, written once.
+
+    Each point tries ``q + alpha d`` and accepts it if its scaled residual fell by the
+    Armijo factor ``1 - 1e-4 alpha`` (then takes the Newton direction there by Cramer's
+    rule, and ``alpha = 1``), else halves ``alpha`` (30 halvings without descent: stalled).
+    State per point: ``L`` rows q0, q1, q2 (accepted twist), d0, d1, d2 (direction), alpha,
+    residual; ``JS`` the Jacobian at the accepted twist (9 rows); ``ls`` halvings so far
+    (-1: the start is not evaluated yet), ``its`` iterations, ``st`` 0 working,
+    1 converged, 2 stopped (stalled, non-finite or out of iterations), 3 converged, trying
+    one polishing step (where ``warm``, unless already at a thousandth of ``tol``; kept if
+    the residual does not grow). Returns the number of points still working.
+    """
+    K = P.shape[0]
+    for b in range(nb):                          # the trial points
+        act = st[b] == 0 or st[b] == 3
+        alpha = L[6, b] if act else 0.0
+        E[12, b] = L[0, b] + alpha * L[3, b]
+        E[13, b] = L[1, b] + alpha * L[4, b]
+        E[14, b] = L[2, b] + alpha * L[5, b]
+    for b in range(nb):
+        k = kk[b] if K > 1 else 0
+        e = contact_eval(law, P[k], a1[b], a2[b], E[12, b], E[13, b], E[14, b], RB[k, 0])
+        for c in range(12):
+            E[c, b] = e[c]
+    working = 0
+    for b in range(nb):
+        k = kk[b] if K > 1 else 0
+        s_ = st[b]
+        act = s_ == 0 or s_ == 3
+        alpha = L[6, b] if act else 0.0
+        R0, R1, R2 = E[0, b], E[1, b], E[2, b]
+        a00, a01, a02, a10, a11, a12, a20, a21, a22 = (E[3, b], E[4, b], E[5, b], E[6, b],
+                                                       E[7, b], E[8, b], E[9, b], E[10, b],
+                                                       E[11, b])
+        rt = max(max(abs(R0), abs(R1)) * RB[k, 2], abs(R2) * RB[k, 3])
+        init = ls[b] < 0
+        r = L[7, b]
+        acc = act and (init or (rt <= r if s_ == 3 else rt <= (1 - 1e-4 * alpha) * r))
+        c00 = a11 * a22 - a12 * a21
+        c01 = a12 * a20 - a10 * a22
+        c02 = a10 * a21 - a11 * a20
+        det = a00 * c00 + a01 * c01 + a02 * c02
+        big = max(max(max(abs(a00), abs(a01)), max(abs(a02), abs(a10))),
+                  max(max(abs(a11), abs(a12)), max(max(abs(a20), abs(a21)), abs(a22))))
+        f = -1.0 / det if abs(det) > 1e-14 * big * big * big else 0.0
+        b0, b1, b2 = R0 * f, R1 * f, R2 * f
+        if acc:
+            L[0, b], L[1, b], L[2, b] = E[12, b], E[13, b], E[14, b]
+            L[3, b] = c00 * b0 + (a02 * a21 - a01 * a22) * b1 + (a01 * a12 - a02 * a11) * b2
+            L[4, b] = c01 * b0 + (a00 * a22 - a02 * a20) * b1 + (a02 * a10 - a00 * a12) * b2
+            L[5, b] = c02 * b0 + (a01 * a20 - a00 * a21) * b1 + (a00 * a11 - a01 * a10) * b2
+            L[7, b] = rt
+            r = rt
+            L[6, b] = 1.0
+            ls[b] = 0
+            for c in range(9):
+                JS[c, b] = E[3 + c, b]
+        elif act:
+            L[6, b] = 0.5 * alpha
+            ls[b] += 1
+        stalled = act and not acc and ls[b] >= 30
+        its[b] += 1 if (acc and not init) or stalled else 0
+        if s_ == 3:
+            s_ = 1
+        elif s_ == 0:
+            if r <= tol:
+                s_ = 3 if warm[b] and r > 1e-3 * tol else 1
+            elif stalled or not (r < np.inf) or its[b] >= max_iter:
+                s_ = 2
+        st[b] = s_
+        working += 1 if (s_ == 0 or s_ == 3) else 0
+    return working
+
+
+@njit(**_fast)
+def _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, E, JS, its, ls, st,
+                 best, tot, nb):
+    """Run the Newton iteration of a block from the starts already in ``L`` (rows 0-2),
+    then, for the points that did not converge, from their next default start
+    ``nxt`` (1, 2, 3; 4: none left) in turn. ``best`` (rows q0, q1, q2, residual, Jacobian
+    9 rows, converged) keeps each point's converged answer, else the one of least
+    residual; ``tot`` its iterations summed over the starts."""
+    K = P.shape[0]
+    for b in range(nb):
+        best[3, b] = np.inf
+        best[13, b] = 0.0
+        best[0, b] = best[1, b] = best[2, b] = np.nan
+        tot[b] = 0
+    pending = nb
+    while pending > 0:
+        for b in range(nb):
+            if st[b] == 0:
+                ls[b], its[b] = -1, 0
+                L[3, b] = L[4, b] = L[5, b] = L[6, b] = 0.0
+        for _e in range(31 * max_iter + 2):
+            if _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, E, JS, its, ls,
+                           st, nb) == 0:
+                break
+        pending = 0
+        for b in range(nb):
+            if st[b] < 0:
+                continue                          # finished earlier
+            tot[b] += its[b]
+            conv = st[b] == 1
+            if conv or L[7, b] < best[3, b]:
+                for c in range(3):
+                    best[c, b] = L[c, b]
+                best[3, b] = L[7, b]
+                for c in range(9):
+                    best[4 + c, b] = JS[c, b]
+            if conv:
+                best[13, b] = 1.0
+                st[b] = -1
+            elif nxt[b] <= 3:
+                k = kk[b] if K > 1 else 0
+                L[0, b], L[1, b], L[2, b] = _start(P[k], nxt[b], a1[b], a2[b])
+                nxt[b] += 1
+                warm[b] = False
+                st[b] = 0
+                pending += 1
+            else:
+                st[b] = -1
+    return 0
+
+
+@njit(parallel=True, **_fast)
+def newton(law, P, RB, v1, v2, q0, use_q0, rows, cols, tol, max_iter, q, res, its_out,
+           ok_out, stable):
+    """Damped Newton on eq. 3.1 at N = rows * cols points ``v1, v2`` (m/s, (N,), C order),
+    with per point the starts of :func:`skidsteer.solve.steady.solve_steady_state` tried
+    in its order: ``q0[p]`` (m/s, m/s, rad/s; if ``use_q0``), the least-slip twist, the
+    differential-drive twist, rest.
+
+    Without starts of one's own and for one robot (K = 1), a point of row i > 0 starts
+    from the converged answer of the point above it (same column; extrapolated linearly
+    from the two above when the speed step repeats) where their side speeds differ by at
+    most twice the smallest saturation slip ``mu0 W / C`` (where the map is smooth), and
+    polishes its root by one more step; else from the least-slip twist. ``rows = 1``
+    makes every point independent.
+
+    Fills ``q`` (N, 3), ``res`` (N,) scaled residual, ``its_out`` (N,) iterations summed
+    over starts, ``ok_out`` (N,) converged, ``stable`` (N,) int8: 1 stable, 0 unstable,
+    -1 not converged (where not converged, q and res are those of the least residual).
+    """
+    K = P.shape[0]
+    n = P.shape[1]
+    near_max = np.inf
+    if K == 1 and not use_q0 and rows > 1:
+        near_max = np.inf
+        for i in range(n):
+            near_max = min(near_max, 2.0 * P[0, i, 6] * P[0, i, 3] / P[0, i, 7])
+    n_blocks = (cols + BLOCK - 1) // BLOCK
+    n_chunks = min(n_blocks, 64)             # work arrays are allocated once per chunk
+    for c in prange(n_chunks):
+        L = np.empty((8, BLOCK))
+        E = np.empty((15, BLOCK))
+        JS = np.zeros((9, BLOCK))
+        best = np.empty((14, BLOCK))
+        a1 = np.empty(BLOCK)
+        a2 = np.empty(BLOCK)
+        kk = np.zeros(BLOCK, dtype=np.int64)
+        its = np.zeros(BLOCK, dtype=np.int64)
+        tot = np.zeros(BLOCK, dtype=np.int64)
+        ls = np.zeros(BLOCK, dtype=np.int64)
+        st = np.zeros(BLOCK, dtype=np.int64)
+        nxt = np.zeros(BLOCK, dtype=np.int64)
+        warm = np.zeros(BLOCK, dtype=np.bool_)
+        # the two rows above: their solutions (0-2, 5-7) and speeds (3-4, 8-9)
+        W = np.zeros((10, BLOCK))
+        wok = np.zeros(BLOCK, dtype=np.bool_)
+        wok2 = np.zeros(BLOCK, dtype=np.bool_)
+        for blk in range(c * n_blocks // n_chunks, (c + 1) * n_blocks // n_chunks):
+            j0 = blk * BLOCK
+            nb = min(BLOCK, cols - j0)
+            for b in range(BLOCK):
+                wok[b] = False
+                wok2[b] = False
+            for i in range(rows):
+                base = i * cols + j0
+                for b in range(nb):
+                    p = base + b
+                    kk[b] = p
+                    k = p if K > 1 else 0
+                    u1, u2 = v1[p], v2[p]
+                    a1[b], a2[b] = u1, u2
+                    st[b] = 0
+                    L[7, b] = np.inf
+                    d1_, d2_ = u1 - W[3, b], u2 - W[4, b]
+                    wok[b] = wok[b] and max(abs(d1_), abs(d2_)) <= near_max
+                    lin = wok[b] and wok2[b] and (
+                        abs(d1_ - (W[3, b] - W[8, b])) + abs(d2_ - (W[4, b] - W[9, b]))
+                        <= 1e-9 * (abs(d1_) + abs(d2_)))
+                    warm[b] = wok[b]
+                    if use_q0:
+                        L[0, b], L[1, b], L[2, b] = q0[p, 0], q0[p, 1], q0[p, 2]
+                        nxt[b] = 1
+                    elif lin:
+                        L[0, b] = 2.0 * W[0, b] - W[5, b]
+                        L[1, b] = 2.0 * W[1, b] - W[6, b]
+                        L[2, b] = 2.0 * W[2, b] - W[7, b]
+                        nxt[b] = 1
+                    elif wok[b]:
+                        L[0, b], L[1, b], L[2, b] = W[0, b], W[1, b], W[2, b]
+                        nxt[b] = 1
+                    else:
+                        L[0, b], L[1, b], L[2, b] = _start(P[k], 1, u1, u2)
+                        nxt[b] = 2
+                _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, E, JS,
+                             its, ls, st, best, tot, nb)
+                for b in range(nb):
+                    p = base + b
+                    k = p if K > 1 else 0
+                    okn = best[13, b] > 0.5
+                    q[p, 0], q[p, 1], q[p, 2] = best[0, b], best[1, b], best[2, b]
+                    res[p] = best[3, b]
+                    its_out[p] = tot[b]
+                    ok_out[p] = okn
+                    if okn:
+                        stab = _stable(best[4, b], best[5, b], best[6, b], best[7, b],
+                                       best[8, b], best[9, b], best[10, b], best[11, b],
+                                       best[12, b], RB[k, 0], RB[k, 1])
+                        stable[p] = 1 if stab else 0
+                    else:
+                        stable[p] = -1
+                    for r_ in range(5):
+                        W[5 + r_, b] = W[r_, b]
+                    wok2[b] = wok[b]
+                    W[0, b], W[1, b], W[2, b], wok[b] = best[0, b], best[1, b], best[2, b], okn
+                    W[3, b], W[4, b] = a1[b], a2[b]
+    return 0
+
+
+@njit(inline="always", **_fast)
+def _accel(law, Pk, m, jz, vf, vs, r, a1, a2):
+    """Body-frame accelerations ``(V_F', V_S', phi'')`` of eq. 2.7 (forces of eq. 3.1's
+    residual, divided by ``M``, ``M``, ``J``)."""
+    sF = sS = sM = 0.0
+    for i in range(Pk.shape[0]):
+        c = _contact(law, Pk[i], a1 if Pk[i, 2] == 0.0 else a2, vf, vs, r)
+        sF += c[0]
+        sS += c[1]
+        sM += c[2]
+    return sF / m + r * vs, sS / m - r * vf, sM / jz   # eq. 2.7
+
+
+@njit(parallel=True, **_fast)
+def rk4(law, P, RB, s0, v1, v2, nsub, hsub, out):
+    """Classical RK4 for N robots, in parallel over robots, as
+    :func:`skidsteer.solve.simulate.rk4_step` (body-frame state, section 1 and eq. 2.7).
+
+    ``s0`` float64 (6, N) initial state [x, y, yaw, V_F, V_S, yaw_rate]; ``v1, v2`` (T-1, N)
+    m/s held over sample interval k; ``nsub`` int64 (T-1,) steps in interval k, ``hsub``
+    (T-1,) their length, s; ``out`` (T, 6, N) filled with the state at each sample.
+    """
+    n_rob = s0.shape[1]
+    K = P.shape[0]
+    T = out.shape[0]
+    for p in prange(n_rob):
+        k0 = np.int64(p) if K > 1 else np.int64(0)
+        Pk = P[k0]
+        m, jz = RB[k0, 0], RB[k0, 1]
+        px, py, yaw = s0[0, p], s0[1, p], s0[2, p]
+        vf, vs, r = s0[3, p], s0[4, p], s0[5, p]
+        for a in range(6):
+            out[0, a, p] = s0[a, p]
+        for k in range(T - 1):
+            a1, a2 = v1[k, p], v2[k, p]
+            h = hsub[k]
+            for _j in range(nsub[k]):
+                # stage 1..4: pose rates (section 1) and accelerations (eq. 2.7)
+                c, sn = math.cos(yaw), math.sin(yaw)
+                x1, y1, p1 = vf * c - vs * sn, vf * sn + vs * c, r
+                f1, s1, r1 = _accel(law, Pk, m, jz, vf, vs, r, a1, a2)
+                yw, vf2, vs2, rr = yaw + 0.5 * h * p1, vf + 0.5 * h * f1, vs + 0.5 * h * s1, \
+                    r + 0.5 * h * r1
+                c, sn = math.cos(yw), math.sin(yw)
+                x2, y2, p2 = vf2 * c - vs2 * sn, vf2 * sn + vs2 * c, rr
+                f2, s2, r2 = _accel(law, Pk, m, jz, vf2, vs2, rr, a1, a2)
+                yw, vf3, vs3, rr = yaw + 0.5 * h * p2, vf + 0.5 * h * f2, vs + 0.5 * h * s2, \
+                    r + 0.5 * h * r2
+                c, sn = math.cos(yw), math.sin(yw)
+                x3, y3, p3 = vf3 * c - vs3 * sn, vf3 * sn + vs3 * c, rr
+                f3, s3, r3 = _accel(law, Pk, m, jz, vf3, vs3, rr, a1, a2)
+                yw, vf4, vs4, rr = yaw + h * p3, vf + h * f3, vs + h * s3, r + h * r3
+                c, sn = math.cos(yw), math.sin(yw)
+                x4, y4, p4 = vf4 * c - vs4 * sn, vf4 * sn + vs4 * c, rr
+                f4, s4, r4 = _accel(law, Pk, m, jz, vf4, vs4, rr, a1, a2)
+                g = h / 6.0
+                px = px + g * (x1 + 2.0 * x2 + 2.0 * x3 + x4)
+                py = py + g * (y1 + 2.0 * y2 + 2.0 * y3 + y4)
+                yaw = yaw + g * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
+                vf = vf + g * (f1 + 2.0 * f2 + 2.0 * f3 + f4)
+                vs = vs + g * (s1 + 2.0 * s2 + 2.0 * s3 + s4)
+                r = r + g * (r1 + 2.0 * r2 + 2.0 * r3 + r4)
+            out[k + 1, 0, p] = px
+            out[k + 1, 1, p] = py
+            out[k + 1, 2, p] = yaw
+            out[k + 1, 3, p] = vf
+            out[k + 1, 4, p] = vs
+            out[k + 1, 5, p] = r
+    return out
+
+
+@njit(inline="always", **_fast)
+def _axis_cell(q, lo, hi, step, n):
+    """Cell index and fraction of ``q`` on a regular axis (clamped), as
+    ``SteadyStateMap._cell``."""
+    q = min(max(q, lo), hi)
+    if n == 1:
+        return 0, 0.0
+    pos = (q - lo) / step
+    i = min(max(np.int64(math.floor(pos)), 0), n - 2)
+    return i, pos - i
+
+
+@njit(parallel=True, **_fast)
+def bilinear(q1, q2, grid, table, converged, out):
+    """Bilinear interpolation of a steady-state map at N queries (bounds checked by the
+    caller; queries clamped to the grid).
+
+    ``q1, q2`` float64 (N,) m/s; ``grid`` float64 (6,): lo1, hi1, step1, lo2, hi2, step2
+    (m/s); ``table`` (3, n1, n2) the map's V_F, V_S, yaw_rate; ``converged`` bool (n1, n2);
+    ``out`` (3, N) filled (NaN next to a grid point that did not converge). Returns the
+    number of such queries.
+    """
+    n1, n2 = table.shape[1], table.shape[2]
+    nq = q1.shape[0]
+    bad = 0
+    for p in prange(nq):
+        i, fi = _axis_cell(q1[p], grid[0], grid[1], grid[2], n1)
+        j, fj = _axis_cell(q2[p], grid[3], grid[4], grid[5], n2)
+        i1 = min(i + 1, n1 - 1)
+        j1 = min(j + 1, n2 - 1)
+        if converged[i, j] and converged[i, j1] and converged[i1, j] and converged[i1, j1]:
+            for a in range(3):
+                out[a, p] = _cell(table[a, i, j], table[a, i, j1], table[a, i1, j],
+                                  table[a, i1, j1], fi, fj)
+        else:
+            bad += 1
+            for a in range(3):
+                out[a, p] = np.nan
+    return bad
+
+
+def _twin(kernel):
+    """A serial twin of a parallel kernel, under its own name, so that the on-disk cache
+    keeps the two compilations apart (sharing one Python function, the twin could load
+    the parallel machine code)."""
+    f = getattr(kernel, "py_func", kernel)        # NUMBA_DISABLE_JIT: the function
+    g = types.FunctionType(f.__code__, f.__globals__, f.__name__ + "_serial", f.__defaults__,
+                           f.__closure__)
+    g.__qualname__ = f.__qualname__ + "_serial"
+    g.__doc__ = f.__doc__
+    return njit(**_fast)(g)
+
+
+#: Single-threaded twins, for small problems (starting the thread team costs more than a
+#: few thousand points take).
+newton_serial = _twin(newton)
+rk4_serial = _twin(rk4)
+bilinear_serial = _twin(bilinear)

@@ -1,0 +1,124 @@
+"""Tyre laws of the compiled engine (:mod:`skidsteer.solve._engine`): one small force
+function per law, and :func:`forces`, which the engine calls at every contact point.
+
+Imports numba at its top and nothing of the package. Each law transcribes its numpy
+reference in :mod:`skidsteer.model.tyres` / :mod:`skidsteer.model.dynamics` and agrees with
+it to rounding.
+
+A law is a function ``law(s, lat, w, p)`` of one contact point:
+
+- ``s`` the longitudinal slip speed ``v_i - (V_F - y_i phi')`` and ``lat`` the lateral
+  speed ``V_S + x_i phi'`` (m/s; eqs. 2.2, 2.3), ``w`` the normal load (N; with load
+  transfer, already moved and floored by the engine);
+- ``p`` the point's row of the packed contact array (:data:`COLUMNS`): the law reads its
+  parameters from ``p[P_MU]`` on;
+
+and returns ``(F, S, dF/ds, dF/dlat, dS/ds, dS/dlat, dF/dW, dS/dW)`` (N; N s/m; 1). The
+engine does the kinematics, the load-transfer chain rule, the sums of eq. 3.1 or 2.7, the
+Newton iteration and the stability test; a law only gives forces.
+
+Adding a law: write its function here, give it the next code in :data:`LAWS` and add its
+branch to :func:`forces` (doc/performance.md, "Adding a tyre law to the engine").
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+__all__ = ["LAWS", "COLUMNS", "P_MU", "forces", "paper_coulomb", "coulomb_limit",
+           "janosi_hanamoto"]
+
+#: Columns of the packed contact array (K, n, len(COLUMNS)) the engine reads: position
+#: (m), side (0 left, 1 right), static load W0 (N), load-transfer coefficients (N/(m/s^2)),
+#: then the law's parameters.
+COLUMNS = ("x", "y", "side", "load", "transfer_x", "transfer_y",
+           "friction", "slip_stiffness", "kappa", "rho")
+#: First law parameter column.
+P_MU = 6
+
+#: Engine law codes: name -> code (the branch of :func:`forces`).
+LAWS = {"paper": 0, "coulomb-limit": 1, "janosi-hanamoto": 2}
+
+_opts = {"cache": True, "inline": "always", "error_model": "numpy"}
+
+
+@njit(**_opts)
+def paper_coulomb(s, lat, w, p):
+    """The paper's law (eq. 2.4): ``P = min(C u, mu0 W)`` along the slip direction,
+    ``F = (P/u) s``, ``S = -(P/u) lat`` (eq. 2.5); ``p[6] = mu0``, ``p[7] = C`` (N s/m)."""
+    mw = p[6] * w
+    iu = p[7] / mw                              # 1 / saturation slip
+    u = math.sqrt(s * s + lat * lat)            # eq. 2.3
+    sat = u * iu > 1.0                          # u > mu0 W / C: saturated
+    inv = 1.0 / u if sat else iu                # 1 / max(u, usat)
+    k = mw * inv                                # P/u
+    g = -k * inv * inv if sat else 0.0          # d(P/u)/du / u
+    gs = g * s
+    kw = p[6] * inv if sat else 0.0             # d(P/u)/dW
+    return (k * s, -k * lat, k + gs * s, gs * lat, -gs * lat, -(k + g * lat * lat),
+            kw * s, -kw * lat)
+
+
+@njit(**_opts)
+def _gain(shape, ua, w, mux, cx):
+    """Gain ``k`` (N s/m), ``dk/du_a`` and ``dk/dW`` of a saturation shape, as
+    ``tyres.gain_and_derivatives`` (0 the Coulomb limit, 1 Janosi-Hanamoto)."""
+    muw = mux * w
+    if shape == 0:
+        k = muw / max(ua, muw / cx)
+        if ua * cx > muw:
+            return k, -k / ua, k / w
+        return k, 0.0, 0.0
+    z = cx * ua / muw
+    if z < 0.01:
+        h = 1 - z / 2 + z ** 2 / 6 - z ** 3 / 24 + z ** 4 / 120 - z ** 5 / 720
+        dh = -0.5 + z / 3 - z ** 2 / 8 + z ** 3 / 30 - z ** 4 / 144 + z ** 5 / 840
+    else:
+        em1 = math.expm1(-z)
+        h = -em1 / z
+        dh = (em1 * (1 + z) + z) / (z * z)
+    return cx * h, cx * dh * cx / muw, -cx * dh * z / w
+
+
+@njit(**_opts)
+def _anisotropic(shape, s, lat, w, p):
+    """Forces of a gain law on the effective slip ``u_a = hypot(s, kappa lat)``:
+    ``F = k s``, ``S = -rho k lat`` (``tyres.contact_forces``, ``tyres.force_partials``);
+    ``p[6..9] = mu_x, C_x, kappa, rho``."""
+    kap, rho = p[8], p[9]
+    kl = kap * lat
+    ua = math.sqrt(s * s + kl * kl)
+    k, dku, dkw = _gain(shape, ua, w, p[6], p[7])
+    if ua > 0:
+        es = s / ua
+        el = lat / ua * kap * kap
+    else:
+        es = 0.0
+        el = 0.0
+    return (k * s, -(rho * k) * lat, k + dku * s * es, dku * s * el, -rho * dku * lat * es,
+            -rho * (k + dku * lat * el), dkw * s, -rho * dkw * lat)
+
+
+@njit(**_opts)
+def coulomb_limit(s, lat, w, p):
+    """The Coulomb limit on the anisotropic effective slip (``coulomb``/``anisotropic``
+    laws with other lateral parameters, or with load transfer)."""
+    return _anisotropic(0, s, lat, w, p)
+
+
+@njit(**_opts)
+def janosi_hanamoto(s, lat, w, p):
+    """The Janosi-Hanamoto exponential ``k = C (1 - exp(-z))/z``, ``z = C u_a/(mu W)``."""
+    return _anisotropic(1, s, lat, w, p)
+
+
+@njit(**_opts)
+def forces(law, s, lat, w, p):
+    """The forces of law ``law`` (a code of :data:`LAWS`) at one contact point."""
+    if law == 0:
+        return paper_coulomb(s, lat, w, p)
+    if law == 1:
+        return coulomb_limit(s, lat, w, p)
+    return janosi_hanamoto(s, lat, w, p)
