@@ -7,6 +7,10 @@ Usage::
     python benchmarks/run.py --quick      # smaller baselines (about 15-25 s)
     python benchmarks/run.py --curves     # also the accuracy-cost curves of the integrators
     python benchmarks/run.py --json       # the figures as JSON instead of a table
+    python benchmarks/run.py --quick --gate   # CI: exit 1 if a ratio is below its floor
+    python benchmarks/run.py --contention # also each command beside one busy process
+    python benchmarks/run.py --save FILE  # also write the JSON to FILE (the figures of
+                                          # README and doc/performance.md: figures.py)
 
 If ``OPENBLAS_CORETYPE`` / ``OPENBLAS_L2_SIZE`` are set in your environment, run the
 benchmark with both unset (``env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE python
@@ -54,7 +58,6 @@ import numpy as np  # noqa: E402
 import baselines as bl  # noqa: E402
 import skidsteer as ss  # noqa: E402
 from skidsteer.base.grid import paper_axis  # noqa: E402
-from skidsteer.kinematic import qkmap  # noqa: E402
 from skidsteer.kinematic.qkmap import SteadyStateMap  # noqa: E402
 from skidsteer.model.inputs import Schedule  # noqa: E402
 from skidsteer.solve import backend as fast  # noqa: E402
@@ -62,9 +65,10 @@ from skidsteer.solve.by_simulation import steady_state_by_simulation  # noqa: E4
 from skidsteer.solve.simulate import default_step  # noqa: E402
 from skidsteer.solve.steady import solve_steady_state  # noqa: E402
 
-#: figure -> (goal text, test of the value, unit); issue 16's goals
+#: figure -> (goal text, test of the value, unit); issues 16 and 23's goals
 GOALS = {
     "paper_grid_seconds": ("<= 1e-4", lambda v: v <= 1e-4, "s"),
+    "paper_grid_speedup_numpy_backend": ("stated", None, "x"),
     "paper_grid_speedup_root": ("stated", None, "x"),
     "paper_grid_speedup_fsolve": ("stated", None, "x"),
     "paper_grid_speedup_numpy_newton": ("stated", None, "x"),
@@ -72,6 +76,8 @@ GOALS = {
     "paper_grid_max_diff": ("<= 1e-6", lambda v: v <= 1e-6, "m/s, rad/s"),
     "map_1e6_cpu_seconds": ("<= 0.25", lambda v: v <= 0.25, "s"),
     "map_1e6_seconds": ("stated", None, "s"),
+    "map_1e6_speedup_numpy": ("stated", None, "x"),
+    "map_1e6_stability_share": ("<= 0.05", lambda v: v <= 0.05, ""),
     "map_1e6_not_converged": ("== 0", lambda v: v == 0, "points"),
     "map_1e6_max_diff": ("<= 1e-10", lambda v: v <= 1e-10, "m/s, rad/s"),
     "map_1e6_peak_rss_mb": ("<= 1024", lambda v: v <= 1024, "MB"),
@@ -79,13 +85,28 @@ GOALS = {
     "batch_sim_rel_error": ("<= 1e-6", lambda v: v <= 1e-6, ""),
     "batch_sim_lsoda_rel_error": ("<= 1e-6", lambda v: v <= 1e-6, ""),
     "qk_queries_per_second": (">= 1e7", lambda v: v >= 1e7, "1/s"),
-    "qk_speedup_grid_interpolator": ("stated", None, "x"),
+    "qk_speedup_grid_interpolator": (">= 10", lambda v: v >= 10, "x"),
     "qk_scalar_seconds": ("<= 1e-6", lambda v: v <= 1e-6, "s"),
     "qk_scalar_over_plain_python": ("< 1", lambda v: v < 1, ""),
     "numpy_steady_over_plain": ("<= 1.5", lambda v: v <= 1.5, ""),
     "numpy_rk4_over_plain": ("<= 1.5", lambda v: v <= 1.5, ""),
     "numpy_twist_over_plain": ("<= 1.5", lambda v: v <= 1.5, ""),
     "cli_help_seconds": ("<= 0.1", lambda v: v <= 0.1, "s"),
+    "busy_over_idle_max": ("<= 2", lambda v: v <= 2, ""),
+}
+
+#: The CI gate (``--gate``): figure -> (floor text, test). Each is a ratio of two rows
+#: measured in the same run (so the machine's speed and load cancel), with a floor set
+#: well under its goal: a failure means the code got slower, not the machine.
+FLOORS = {
+    "paper_grid_speedup_numpy_backend": (">= 3", lambda v: v >= 3),
+    "map_1e6_speedup_numpy": (">= 20", lambda v: v >= 20),
+    "batch_sim_speedup_lsoda": (">= 50", lambda v: v >= 50),
+    "qk_speedup_grid_interpolator": (">= 3", lambda v: v >= 3),
+    "qk_scalar_over_plain_python": ("<= 1.5", lambda v: v <= 1.5),
+    "numpy_steady_over_plain": ("<= 3", lambda v: v <= 3),
+    "numpy_rk4_over_plain": ("<= 3", lambda v: v <= 3),
+    "numpy_twist_over_plain": ("<= 3", lambda v: v <= 3),
 }
 
 
@@ -158,9 +179,12 @@ def bench_paper_grid(robot, quick: bool) -> dict:
     ch = robot.chassis()
     ax = paper_axis()
     V1, V2 = np.meshgrid(ax, ax, indexing="ij")
-    direct = solve_steady_state(robot, V1, V2)
+    # ours: the compiled engine (a program that solves small grids many times asks for it;
+    # "auto" keeps numpy below 1000 points, where loading numba would not pay)
+    be = fast.resolve_backend("auto")
+    direct = solve_steady_state(robot, V1, V2, backend=be)
     ref = _q(direct)
-    out = {"paper_grid": timed(lambda: solve_steady_state(robot, V1, V2), 7, 50)}
+    out = {"paper_grid": timed(lambda: solve_steady_state(robot, V1, V2, backend=be), 7, 50)}
     out["paper_grid_numpy"] = timed(
         lambda: solve_steady_state(robot, V1, V2, backend="numpy"), 5, 5)
     out["paper_grid_numpy_newton"] = timed(lambda: bl.numpy_newton(ch, V1, V2), 5, 5)
@@ -186,6 +210,7 @@ def bench_paper_grid(robot, quick: bool) -> dict:
     out["paper_grid_seconds"] = ours
     for name in ("root", "fsolve", "numpy_newton", "paper_method"):
         out[f"paper_grid_speedup_{name}"] = out[f"paper_grid_{name}"]["median"] / ours
+    out["paper_grid_speedup_numpy_backend"] = out["paper_grid_numpy"]["median"] / ours
     out.update(_ratio("numpy_steady_over_plain", out["paper_grid_numpy"],
                       out["paper_grid_numpy_newton"]))
     out["paper_grid_all_converged"] = bool(direct.success and sim.success)
@@ -219,6 +244,18 @@ print(before, peak_mb())
 """
 
 
+def _stability_loop(test):
+    """A loop of the engine's stability test over (9, N) Jacobians (timed: its cost per
+    point is what the Newton kernel adds at each root)."""
+    def loop(J, m, jz):
+        n = 0
+        for p in range(J.shape[1]):
+            n += test(J[0, p], J[1, p], J[2, p], J[3, p], J[4, p], J[5, p], J[6, p],
+                      J[7, p], J[8, p], m, jz)
+        return n
+    return loop
+
+
 def bench_map(robot, quick: bool) -> dict:
     if fast.resolve_backend("auto") != "numba":
         return {"map_note": "numba is not installed: the 1e6-point map is not measured"}
@@ -229,6 +266,23 @@ def bench_map(robot, quick: bool) -> dict:
     out["map_1e6_seconds"] = out["map_1e6"]["median"]
     out["map_1e6_cpu_seconds"] = out["map_1e6"]["cpu_median"]
     out["map_1e6_not_converged"] = int(m.converged.size - m.converged.sum())
+    # baseline: the numpy backend on every 100th row (10^4 points), per point
+    S1, S2 = np.meshgrid(ax[::100], ax, indexing="ij")
+    t_np = timed(lambda: solve_steady_state(robot, S1, S2, backend="numpy"), 5)
+    out["map_1e6_numpy_10000"] = t_np
+    out["map_1e6_numpy_seconds_per_point"] = t_np["median"] / S1.size
+    out["map_1e6_speedup_numpy"] = t_np["median"] / S1.size * ax.size ** 2 / \
+        out["map_1e6_seconds"]
+    # the stability test's share: the kernel's Routh-Hurwitz test against the whole build
+    from skidsteer.solve._arith import hurwitz_stable
+    from skidsteer.solve import _engine
+
+    rh = _engine.njit(**_engine._fast)(_stability_loop(hurwitz_stable))
+    J = np.random.default_rng(1).normal(size=(9, ax.size ** 2))
+    rh(J, 1.0, 1.0)
+    t_rh = timed(lambda: rh(J, 1.0, 1.0), 5)
+    out["map_1e6_stability_seconds"] = t_rh["median"]
+    out["map_1e6_stability_share"] = t_rh["cpu_median"] / out["map_1e6_cpu_seconds"]
     # today's answers: every point started cold (the solver before issue 16), timed too
     V1, V2 = np.meshgrid(ax, ax, indexing="ij")
     cold = solve_steady_state(robot, V1.ravel(), V2.ravel())
@@ -390,12 +444,7 @@ def bench_qk(robot, quick: bool) -> dict:
     # the numpy path against plain numpy bilinear code (arrays below the kernel's size)
     nb = bl.numpy_bilinear(m)
     s1, s2 = q1[:4000], q2[:4000]
-    old = qkmap._KERNEL_MIN
-    qkmap._KERNEL_MIN = sys.maxsize
-    try:
-        out["qk_numpy_path_4000"] = timed(lambda: m.twist(s1, s2), 7, 20)
-    finally:
-        qkmap._KERNEL_MIN = old
+    out["qk_numpy_path_4000"] = timed(lambda: m.twist(s1, s2), 7, 20)   # auto: numpy
     out["qk_plain_numpy_4000"] = timed(lambda: nb(s1, s2), 7, 20)
     out.update(_ratio("numpy_twist_over_plain", out["qk_numpy_path_4000"],
                       out["qk_plain_numpy_4000"]))
@@ -430,6 +479,44 @@ def bench_cli(quick: bool) -> dict:
             "cli_help_over_python": t_help["median"] / t_pass["median"]}
 
 
+# ----- 7. beside a busy process -------------------------------------------------------
+_BUSY = "while True:\n    pass\n"
+
+
+def bench_contention(robot, quick: bool) -> dict:
+    """Each compiled command idle and beside one busy process (a Python loop on one core,
+    another user's job): the ratio of the wall times. A thread team that spins while it
+    waits for its slowest thread collapses here; the goal is at most 2x."""
+    ax = np.linspace(-2.0, 2.0, 300 if quick else 1000)
+    V1, V2 = np.meshgrid(ax, ax, indexing="ij")
+    P1, P2 = np.meshgrid(paper_axis(), paper_axis(), indexing="ij")
+    m = SteadyStateMap.build(robot)
+    rng = np.random.default_rng(7)
+    q1, q2 = rng.uniform(-0.5, 0.5, 10 ** 6), rng.uniform(-0.5, 0.5, 10 ** 6)
+    times, S1, S2 = _schedule(200, 10.0)
+    sched = Schedule(times, S1, S2)
+    be = fast.resolve_backend("auto")
+    cmds = {"paper_grid": (lambda: solve_steady_state(robot, P1, P2, backend=be), 50),
+            "map": (lambda: solve_steady_state(robot, V1, V2), 1),
+            "queries": (lambda: m.twist(q1, q2), 1),
+            "batch": (lambda: ss.simulate_batch(robot, sched, 10.0, sample_dt=0.1,
+                                                method="rodas4", rtol=BATCH_RTOL,
+                                                atol=BATCH_RTOL * 1e-2), 1)}
+    out = {}
+    idle = {k: timed(f, 5, n)["median"] for k, (f, n) in cmds.items()}
+    busy_proc = subprocess.Popen([sys.executable, "-c", _BUSY])
+    try:
+        time.sleep(0.5)
+        busy = {k: timed(f, 5, n)["median"] for k, (f, n) in cmds.items()}
+    finally:
+        busy_proc.kill()
+        busy_proc.wait()
+    for k in cmds:
+        out[f"busy_over_idle_{k}"] = busy[k] / idle[k]
+    out["busy_over_idle_max"] = max(out[f"busy_over_idle_{k}"] for k in cmds)
+    return out
+
+
 # ----- report -------------------------------------------------------------------------
 def table(res: dict) -> str:
     lines = [f"{'figure':<34} {'value':>11} {'unit':<10} {'goal':<9} result", "-" * 72]
@@ -462,6 +549,11 @@ def main(argv=None) -> int:
     ap.add_argument("--curves", action="store_true",
                     help="also measure the integrators' accuracy-cost curves")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    ap.add_argument("--gate", action="store_true",
+                    help="exit 1 if a ratio of FLOORS is below its floor (CI)")
+    ap.add_argument("--contention", action="store_true",
+                    help="also time the compiled commands beside one busy process")
+    ap.add_argument("--save", type=Path, help="also write the JSON figures to this file")
     args = ap.parse_args(argv)
 
     robot = ss.Robot.preset("utar")
@@ -474,17 +566,38 @@ def main(argv=None) -> int:
     for part in (bench_paper_grid, bench_map, bench_batch, bench_qk, bench_numpy_rk4):
         res.update(part(robot, args.quick))
     res.update(bench_cli(args.quick))
+    if args.contention and fast.resolve_backend("auto") == "numba":
+        res.update(bench_contention(robot, args.quick))
     if args.curves:
         res["curves"] = accuracy_cost_curves(robot, args.quick)
     res["load_average_end"] = load()
     res["passed"] = {k: bool(t(res[k])) for k, (_g, t, _u) in GOALS.items()
                      if t is not None and k in res}
+    res["gate"] = {k: bool(t(res[k])) for k, (_f, t) in FLOORS.items() if k in res}
     res["total_seconds"] = time.perf_counter() - t0
+    failed = [f"{k} = {res[k]:.3g} (floor {FLOORS[k][0]})" for k, ok in res["gate"].items()
+              if not ok]
+    if args.save:
+        from skidsteer.base.io import atomic_write
+
+        atomic_write(args.save, json.dumps(res, indent=1) + "\n")
     if args.json:
         print(json.dumps(res, indent=1))
-        return 0
+    else:
+        report(res)
+    if args.gate:
+        if failed:
+            print("benchmark gate FAILED: " + "; ".join(failed), file=sys.stderr)
+            return 1
+        print(f"benchmark gate passed ({len(res['gate'])} ratios above their floors)",
+              file=sys.stderr)
+    return 0
+
+
+def report(res: dict) -> None:
+    """Print the figures as tables."""
     mi = res["machine"]
-    print(f"skidsteer benchmarks ({'quick' if args.quick else 'full'}), backend "
+    print(f"skidsteer benchmarks ({'quick' if res['quick'] else 'full'}), backend "
           f"{mi['backend']}, {mi['cores']} cores, {mi.get('cpu', '?')}; load average "
           f"{res['load_average_start']} at the start, {res['load_average_end']} at the end")
     print(table(res))
@@ -503,7 +616,6 @@ def main(argv=None) -> int:
             f"{p['setting']} {p['seconds_per_robot_second']:.3g} s/robot-s "
             f"err {p['rel_error']:.2g}" for p in pts))
     print(f"total {res['total_seconds']:.0f} s")
-    return 0
 
 
 if __name__ == "__main__":

@@ -50,7 +50,7 @@ def test_paper_grid_numba_equals_numpy(utar):
 @needs_numba
 def test_wide_grid_parallel_kernel_equals_numpy(utar):
     # 46 x 46 = 2116 points: above PARALLEL_MIN, so the threaded kernel runs
-    from skidsteer.solve._kernels import PARALLEL_MIN
+    from skidsteer.solve.backend import PARALLEL_MIN
 
     ax = np.linspace(-2.0, 2.0, 46)
     assert ax.size ** 2 >= PARALLEL_MIN
@@ -219,7 +219,8 @@ def test_cli_import_is_light_and_lazy_names_work():
 @needs_numba
 def test_auto_loads_numba_only_for_big_problems():
     # loading numba costs about 0.5 s: the paper's map (121 points) or a short simulation
-    # must not pay it; 1000 points or more use the kernels, and then everything does
+    # must not pay it; 1000 points or more use the kernels; the choice depends on the
+    # size alone, not on what ran before (AUTO_MIN["steady_points"] = 1000)
     code = ("import sys, numpy as np, skidsteer as ss\n"
             "from skidsteer.kinematic.qkmap import SteadyStateMap\n"
             "from skidsteer.solve.steady import solve_steady_state\n"
@@ -232,7 +233,62 @@ def test_auto_loads_numba_only_for_big_problems():
             "print(small, tr.info['backend'], big.info['backend'], after.info['backend'])")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)
-    assert out.stdout.split() == ["False", "numpy", "numba", "numba"], out.stderr
+    assert out.stdout.split() == ["False", "numpy", "numba", "numpy"], out.stderr
+
+
+@needs_numba
+def test_serial_and_parallel_twins_are_separate_kernels():
+    # the bug of issue 23: a serial twin made from the parallel kernel's Python function
+    # shared its on-disk cache entry, so one could load the other's machine code
+    from skidsteer.solve import _engine, _kernels_implicit
+
+    for par, ser in ((_engine.newton, _engine.newton_serial), (_engine.rk4, _engine.rk4_serial),
+                     (_engine.bilinear, _engine.bilinear_serial),
+                     (_kernels_implicit.rosenbrock_flat,
+                      _kernels_implicit.rosenbrock_flat_serial)):
+        assert par.py_func is not ser.py_func
+        assert ser.py_func.__qualname__ == par.py_func.__qualname__ + "_serial"
+        assert par.targetoptions.get("parallel") and not ser.targetoptions.get("parallel")
+
+
+@needs_numba
+def test_engine_threads_do_not_spin():
+    # the engine runs its parallel kernels on numba's workqueue layer (idle threads sleep)
+    # unless the user chose a layer; checked in fresh processes
+    code = ("import numpy as np, numba, skidsteer as ss\n"
+            "ax = np.linspace(-1, 1, 50)\n"
+            "V1, V2 = np.meshgrid(ax, ax, indexing='ij')\n"
+            "st = ss.solve_steady_state('utar', V1, V2)\n"
+            "print(st.info['backend'], numba.threading_layer())\n")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, timeout=300)
+    assert out.stdout.split() == ["numba", "workqueue"], out.stderr
+    env["NUMBA_THREADING_LAYER"] = "omp"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, timeout=300)
+    assert out.stdout.split() == ["numba", "omp"], out.stderr
+
+
+@needs_numba
+def test_engine_takes_any_law_and_number_of_points(utar):
+    # one kernel for every chassis: six contact points and the Janosi-Hanamoto law with
+    # load transfer, against the numpy reference path (same starts: 1e-10)
+    c = utar.chassis()
+    six = ss.Chassis(x=np.r_[c.x, 0.0, 0.0], y=np.r_[c.y, 0.25, -0.25],
+                     side=np.r_[c.side, 0, 1], load=np.r_[c.load, 100.0, 100.0] * 0.8,
+                     friction=0.5, slip_stiffness=5000.0, mass=c.mass + 20.0,
+                     yaw_inertia=c.yaw_inertia)
+    soft = utar.replace(tyre_law="janosi-hanamoto", load_transfer=True,
+                        cog_height=0.3).chassis()
+    ax = np.linspace(-0.8, 0.8, 9)
+    V1, V2 = np.meshgrid(ax, ax, indexing="ij")
+    for ch in (six, soft):
+        a = solve_steady_state(ch, V1, V2, backend="numba")
+        b = solve_steady_state(ch, V1, V2, backend="numpy")
+        assert a.info["backend"] == "numba" and a.success
+        assert_same_steady(a, b, tol=1e-10)
+        np.testing.assert_array_equal(a.stable, b.stable)
 
 
 # ----- quasi-kinematic queries ------------------------------------------------------
@@ -288,15 +344,11 @@ def test_unconverged_grid_point_scalar_and_kernel_paths():
     q2 = np.full(5000, 0.3)
     with pytest.raises(SolverError):
         m.twist(q1, q2)
-    got = m.twist(q1, q2, strict=False)
-    from skidsteer.kinematic import qkmap
-
-    old = qkmap._KERNEL_MIN
-    qkmap._KERNEL_MIN = 10 ** 12
-    try:
-        ref = m.twist(q1, q2, strict=False)
-    finally:
-        qkmap._KERNEL_MIN = old
+    ref = m.twist(q1, q2, strict=False)                          # 5000 queries: numpy
+    if fast.numba_available():
+        got = m._twist_kernel(q1, q2, "error", False)            # the compiled engine
+    else:
+        got = ref
     for g, r in zip(got, ref):
         np.testing.assert_array_equal(g, r)                      # NaN at the same queries
     assert np.isnan(got[2]).any() and np.isfinite(got[2]).any()
@@ -304,8 +356,6 @@ def test_unconverged_grid_point_scalar_and_kernel_paths():
 
 @needs_numba
 def test_vector_twist_kernel_equals_numpy_path(paper_map, monkeypatch):
-    from skidsteer.kinematic import qkmap
-
     rng = np.random.default_rng(5)
     q1 = rng.uniform(-0.6, 0.6, (80, 70))
     q2 = rng.uniform(-0.6, 0.6, (80, 70))
@@ -313,10 +363,10 @@ def test_vector_twist_kernel_equals_numpy_path(paper_map, monkeypatch):
     cases = [(paper_map, q1, q2, "clip"), (paper_map, q1 / 1.3, q2 / 1.3, "error"),
              (single, np.full(6000, 0.2), np.linspace(-0.5, 0.5, 6000), "error")]
     for m, a, b, bounds in cases:
+        monkeypatch.setitem(fast.AUTO_MIN, "queries", 1)            # auto: the engine
         got = m.twist(a, b, bounds=bounds)
-        monkeypatch.setattr(qkmap, "_KERNEL_MIN", 10 ** 12)
+        monkeypatch.setitem(fast.AUTO_MIN, "queries", 10 ** 12)     # auto: numpy
         ref = m.twist(a, b, bounds=bounds)
-        monkeypatch.setattr(qkmap, "_KERNEL_MIN", 4096)
         for g, r in zip(got, ref):
             assert g.shape == np.shape(a)
             np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-15)
@@ -423,21 +473,26 @@ def test_rosenbrock_numba_equals_numpy(utar, method):
     for k in ("x", "y", "yaw", "V_F", "V_S", "yaw_rate", "v1", "v2"):
         np.testing.assert_allclose(getattr(a, k), getattr(b, k), rtol=1e-8, atol=1e-8,
                                    err_msg=k)
-    # a fleet, and a robot with six contact points (numpy only: the kernel takes four)
+    # a fleet
     fleet = ss.Chassis.stack([utar.chassis(), utar.replace(friction=0.3).chassis()])
     a = ss.simulate_batch(fleet, (0.3, -0.2), 1.0, method=method, backend="numba")
     b = ss.simulate_batch(fleet, (0.3, -0.2), 1.0, method=method, backend="numpy")
     np.testing.assert_allclose(a.final_state, b.final_state, rtol=1e-8, atol=1e-8)
 
 
-def test_rosenbrock_numpy_six_wheels_matches_lsoda(utar):
-    # six contact points (a middle axle): reference simulate() (LSODA) at rtol 1e-12
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_rosenbrock_six_wheels_matches_lsoda(utar, backend):
+    # six contact points (a middle axle), on both backends (the engine takes any number
+    # of contact points): reference simulate() (LSODA) at rtol 1e-12
     c = utar.chassis()
     six = ss.Chassis(x=np.r_[c.x, 0.0, 0.0], y=np.r_[c.y, 0.25, -0.25],
                      side=np.r_[c.side, 0, 1], load=np.r_[c.load, 100.0, 100.0] * 0.8,
                      friction=0.5, slip_stiffness=5000.0, mass=c.mass + 20.0,
                      yaw_inertia=c.yaw_inertia)
-    tr = ss.simulate_batch(six, (0.4, -0.1), 2.0, method="rodas4", rtol=1e-8, atol=1e-10)
-    assert tr.info["backend"] == "numpy"
+    if backend == "numba" and not fast.numba_available():
+        pytest.skip("numba not installed")
+    tr = ss.simulate_batch(six, (0.4, -0.1), 2.0, method="rodas4", rtol=1e-8, atol=1e-10,
+                           backend=backend)
+    assert tr.info["backend"] == backend
     ref = ss.simulate(six, (0.4, -0.1), 2.0, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(tr.final_state, ref.final_state, rtol=1e-6, atol=1e-7)

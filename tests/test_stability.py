@@ -130,3 +130,49 @@ def test_sweep_no_unstable_state_unmarked():
     assert counts["unmarked"] == 0, counts
     assert counts["mismatched"] == 0, counts
     assert counts["compared"] > 200
+
+
+def test_routh_hurwitz_matches_eigenvalues_on_random_matrices():
+    # reference: numpy's eigenvalues of the same matrices (stable: largest real part below
+    # 1e-9 of the spectral radius, the margin of skidsteer.solve._arith), on seeded
+    # random 3x3 Jacobians with a spread of scales, and matrices with an exact zero
+    # eigenvalue (a mode that neither grows nor decays: stable within the margin)
+    from skidsteer.solve._arith import hurwitz_stable
+
+    rng = np.random.default_rng(23)
+    J = rng.normal(size=(20000, 3, 3)) * 10.0 ** rng.uniform(-3, 3, (20000, 1, 1))
+    m, jz = 50.0, 5.0
+    A = J / np.array([m, m, jz])[:, None]
+    lam = np.linalg.eigvals(A)
+    ref = lam.real.max(-1) < 1e-9 * np.abs(lam).max(-1)
+    far = np.abs(lam.real.max(-1)) > 1e-6 * np.abs(lam).max(-1)   # not at the boundary
+    got = hurwitz_stable(*(J[:, i, j] for i in range(3) for j in range(3)), m, jz)
+    np.testing.assert_array_equal(got[far], ref[far])
+    assert 0.05 < ref.mean() < 0.5                       # both outcomes are exercised
+    zero = np.diag([-1.0, -2.0, 0.0]) * np.array([m, m, jz])[:, None]
+    assert hurwitz_stable(*zero.ravel().tolist(), m, jz)
+    grow = np.diag([-1.0, -2.0, 1e-3]) * np.array([m, m, jz])[:, None]
+    assert not hurwitz_stable(*grow.ravel().tolist(), m, jz)
+    assert not hurwitz_stable(*([np.nan] + [0.0] * 8), m, jz)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_stability_flags_match_finite_difference_eigenvalues(backend):
+    # the flags of both paths (the engine's Routh-Hurwitz test at each root, numpy's on
+    # the analytic Jacobian) against the eigenvalues of a central-difference Jacobian of
+    # eq. 2.7 (fd_growth), at the direct roots (repair off) of the heavy robot near 1 m/s
+    if backend == "numba" and importlib.util.find_spec("numba") is None:
+        pytest.skip("numba not installed")
+    from skidsteer.solve.stability import attach_stability, is_stable
+
+    rng = np.random.default_rng(5)
+    v1, v2 = rng.uniform(0.5, 1.5, (2, 60))
+    ch = HEAVY.chassis()
+    st = solve_steady_state(HEAVY, v1, v2, backend=backend)
+    flags = is_stable(ch, st.V_F, st.V_S, st.yaw_rate, v1, v2)
+    g = fd_growth(ch, st.V_F, st.V_S, st.yaw_rate, v1, v2)
+    clear = np.abs(g) > 1e-4                             # away from the boundary
+    np.testing.assert_array_equal(flags[clear], (g < 0)[clear])
+    assert np.array_equal(st.stable, flags)
+    with_growth = attach_stability(ch, st, repair=False, growth=True)
+    np.testing.assert_allclose(with_growth.info["growth_rate"], g, atol=1e-5)

@@ -207,21 +207,21 @@ def test_fleet_of_other_law_hands_unconverged_points_to_numpy(monkeypatch):
     # a fleet (batch of robots) on the anisotropic law whose kernel leaves points
     # unconverged: those points are solved again on the numpy path (as for the paper's
     # law), with the same answers as the numpy backend (found fitting the DRIVE sets)
-    import skidsteer.solve.tyre_backend as tb
+    import skidsteer.solve.backend as tb
 
     utar = ss.Robot.preset("utar").replace(tyre_law="anisotropic", friction_lateral=0.4,
                                            slip_stiffness_lateral=5000.0)
     fleet = ss.Chassis.stack([utar.chassis(), utar.replace(friction=0.5).chassis()])
     v1, v2 = np.array([[-0.3], [0.2]]).T, np.array([[0.3], [0.4]]).T
-    real = tb.newton_tyres_call
+    real = tb.newton_numba
 
     def half_fails(*args, **kw):
-        q, res, its, ok = real(*args, **kw)
+        q, res, its, ok, stable = real(*args, **kw)
         ok = ok.copy()
         ok[::2] = False               # pretend the kernel left every other point
-        return q, res, its, ok
+        return q, res, its, ok, stable
 
-    monkeypatch.setattr(tb, "newton_tyres_call", half_fails)
+    monkeypatch.setattr(tb, "newton_numba", half_fails)
     st = ss.solve_steady_state(fleet, v1, v2, backend="numba")
     ref = ss.solve_steady_state(fleet, v1, v2, backend="numpy")
     assert st.converged.all()

@@ -36,7 +36,7 @@ import types
 import numpy as np
 from numba import njit, prange
 
-from . import _arith
+from . import _arith, _cache  # noqa: F401  (_cache: the cache keyed on all kernel files)
 from ._laws import forces
 
 __all__ = ["newton", "newton_serial", "rk4", "rk4_serial", "bilinear", "bilinear_serial",
@@ -54,36 +54,43 @@ _stable = njit(inline="always", **_fast)(_arith.hurwitz_stable)
 
 
 @njit(inline="always", **_fast)
-def _contact(law, p, va, q0, q1, q2):
+def _contact(law, P, k, i, va, q0, q1, q2):
     """One contact point's share of eq. 3.1 at the twist ``(q0, q1, q2) = (V_F, V_S, r)``
     with its side's speed ``va`` (m/s): ``(F, S, x S - y F)`` and their derivatives by
     ``(V_F, V_S, r)``, 12 numbers (eqs. 2.2-2.5; loads moved by load transfer,
     ``W = W0 + T^x (-r V_S) + T^y (r V_F)``, floored at ``1e-9 W0``)."""
-    xi, yi = p[0], p[1]
+    xi, yi = P[k, i, 0], P[k, i, 1]
     s = va - (q0 - yi * q2)                     # eqs. 2.2, 2.3
     lat = q1 + xi * q2                          # eq. 2.2
-    w0, tx, ty = p[3], p[4], p[5]
-    w = w0 + tx * (-q2 * q1) + ty * (q2 * q0)
-    floor = 1e-9 * w0
-    act = w > floor
-    w = w if act else floor
-    F, S, fs, fl, ss_, sl, fw, sw = forces(law, s, lat, w, p)
-    dw0 = ty * q2 if act else 0.0
-    dw1 = -tx * q2 if act else 0.0
-    dw2 = (ty * q0 - tx * q1) if act else 0.0
-    dF0, dF1, dF2 = fw * dw0 - fs, fl + fw * dw1, fs * yi + fl * xi + fw * dw2
-    dS0, dS1, dS2 = sw * dw0 - ss_, sl + sw * dw1, ss_ * yi + sl * xi + sw * dw2
+    w0 = P[k, i, 3]
+    prm = (P[k, i, 6], P[k, i, 7], P[k, i, 8], P[k, i, 9], P[k, i, 10], P[k, i, 11])
+    if law == 0:                                # the paper's law: static loads
+        F, S, fs, fl, ss_, sl, _fw, _sw = forces(0, s, lat, w0, prm)
+        dF0, dF1, dF2 = -fs, fl, fs * yi + fl * xi
+        dS0, dS1, dS2 = -ss_, sl, ss_ * yi + sl * xi
+    else:
+        tx, ty = P[k, i, 4], P[k, i, 5]
+        w = w0 + tx * (-q2 * q1) + ty * (q2 * q0)
+        floor = 1e-9 * w0
+        act = w > floor
+        w = w if act else floor
+        F, S, fs, fl, ss_, sl, fw, sw = forces(law, s, lat, w, prm)
+        dw0 = ty * q2 if act else 0.0
+        dw1 = -tx * q2 if act else 0.0
+        dw2 = (ty * q0 - tx * q1) if act else 0.0
+        dF0, dF1, dF2 = fw * dw0 - fs, fl + fw * dw1, fs * yi + fl * xi + fw * dw2
+        dS0, dS1, dS2 = sw * dw0 - ss_, sl + sw * dw1, ss_ * yi + sl * xi + sw * dw2
     return (F, S, xi * S - yi * F, dF0, dF1, dF2, dS0, dS1, dS2,
             xi * dS0 - yi * dF0, xi * dS1 - yi * dF1, xi * dS2 - yi * dF2)
 
 
 @njit(inline="always", **_fast)
-def contact_eval(law, Pk, a1, a2, q0, q1, q2, m):
-    """Residuals of eq. 3.1 (N, N, N m) and their Jacobian of one robot ``Pk`` (n, cols)
-    at one point: ``(R0, R1, R2, J00, J01, ..., J22)``."""
+def _eval_n(law, P, k, n, a1, a2, q0, q1, q2, m):
+    """:func:`contact_eval` over the first ``n`` contact points (a compile-time constant
+    where the caller passes one: the loop is then unrolled)."""
     sF = sS = sM = j00 = j01 = j02 = j10 = j11 = j12 = j20 = j21 = j22 = 0.0
-    for i in range(Pk.shape[0]):
-        c = _contact(law, Pk[i], a1 if Pk[i, 2] == 0.0 else a2, q0, q1, q2)
+    for i in range(n):
+        c = _contact(law, P, k, i, a1 if P[k, i, 2] == 0.0 else a2, q0, q1, q2)
         sF += c[0]
         sS += c[1]
         sM += c[2]
@@ -102,14 +109,21 @@ def contact_eval(law, Pk, a1, a2, q0, q1, q2, m):
 
 
 @njit(inline="always", **_fast)
-def _guess(Pk, a1, a2):
+def contact_eval(law, P, k, a1, a2, q0, q1, q2, m):
+    """Residuals of eq. 3.1 (N, N, N m) and their Jacobian for robot ``k`` of ``P`` at one
+    point: ``(R0, R1, R2, J00, J01, ..., J22)``."""
+    return _eval_n(law, P, k, P.shape[1], a1, a2, q0, q1, q2, m)
+
+
+@njit(inline="always", **_fast)
+def _guess(P, k, a1, a2):
     """Load-weighted least-slip twist, as :func:`skidsteer.solve.steady.initial_guess`
     (weights ``mu0 W0``), by Cramer's rule (zeros if singular)."""
     sw = swx = swy = swr = b0 = b2 = 0.0
-    for i in range(Pk.shape[0]):
-        vi = a1 if Pk[i, 2] == 0.0 else a2
-        w = Pk[i, 6] * Pk[i, 3]
-        x, y = Pk[i, 0], Pk[i, 1]
+    for i in range(P.shape[1]):
+        vi = a1 if P[k, i, 2] == 0.0 else a2
+        w = P[k, i, 6] * P[k, i, 3]
+        x, y = P[k, i, 0], P[k, i, 1]
         sw += w
         swx += w * x
         swy += w * y
@@ -131,61 +145,41 @@ def _guess(Pk, a1, a2):
 
 
 @njit(inline="always", **_fast)
-def _start(Pk, which, a1, a2):
+def _start(P, k, which, a1, a2):
     """Default start ``which``: 1 the least-slip twist, 2 the differential drive
     ``((v1+v2)/2, 0, (v2-v1)/b)`` with ``b = 2 mean|y|``, 3 rest."""
     if which == 1:
-        return _guess(Pk, a1, a2)
+        return _guess(P, k, a1, a2)
     if which == 2:
         track = 0.0
-        for i in range(Pk.shape[0]):
-            track += abs(Pk[i, 1])
-        track = 2.0 * track / Pk.shape[0]
+        for i in range(P.shape[1]):
+            track += abs(P[k, i, 1])
+        track = 2.0 * track / P.shape[1]
         return (a1 + a2) / 2, 0.0 * a1, (a2 - a1) / track
     return 0.0, 0.0, 0.0
 
 
-@njit(**_fast)
-def _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, E, JS, its, ls, st, nb):
-    """One evaluation of eq. 3.1 at each of ``nb`` points side by side, and one step of
-    each point's damped Newton iteration: the Newton loop of the engine, written once.
-
-    Each point tries ``q + alpha d`` and accepts it if its scaled residual fell by the
-    Armijo factor ``1 - 1e-4 alpha`` (then takes the Newton direction there by Cramer's
-    rule, and ``alpha = 1``), else halves ``alpha`` (30 halvings without descent: stalled).
-    State per point: ``L`` rows q0, q1, q2 (accepted twist), d0, d1, d2 (direction), alpha,
-    residual; ``JS`` the Jacobian at the accepted twist (9 rows); ``ls`` halvings so far
-    (-1: the start is not evaluated yet), ``its`` iterations, ``st`` 0 working,
-    1 converged, 2 stopped (stalled, non-finite or out of iterations), 3 converged, trying
-    one polishing step (where ``warm``, unless already at a thousandth of ``tol``; kept if
-    the residual does not grow). Returns the number of points still working.
-    """
-    K = P.shape[0]
-    for b in range(nb):                          # the trial points
-        act = st[b] == 0 or st[b] == 3
-        alpha = L[6, b] if act else 0.0
-        E[12, b] = L[0, b] + alpha * L[3, b]
-        E[13, b] = L[1, b] + alpha * L[4, b]
-        E[14, b] = L[2, b] + alpha * L[5, b]
-    for b in range(nb):
-        k = kk[b] if K > 1 else 0
-        e = contact_eval(law, P[k], a1[b], a2[b], E[12, b], E[13, b], E[14, b], RB[k, 0])
-        for c in range(12):
-            E[c, b] = e[c]
+@njit(inline="always", **_fast)
+def _lanes(law, P, n, K, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st, nb):
+    """:func:`_lanes_step`'s loop; ``law``, ``n`` (contact points) and ``K`` (robots)
+    compile-time constants where the caller passes constants, so that the loop body has
+    no branch left and runs in SIMD lanes."""
     working = 0
     for b in range(nb):
         k = kk[b] if K > 1 else 0
         s_ = st[b]
         act = s_ == 0 or s_ == 3
         alpha = L[6, b] if act else 0.0
-        R0, R1, R2 = E[0, b], E[1, b], E[2, b]
-        a00, a01, a02, a10, a11, a12, a20, a21, a22 = (E[3, b], E[4, b], E[5, b], E[6, b],
-                                                       E[7, b], E[8, b], E[9, b], E[10, b],
-                                                       E[11, b])
+        t0 = L[0, b] + alpha * L[3, b]
+        t1 = L[1, b] + alpha * L[4, b]
+        t2 = L[2, b] + alpha * L[5, b]
+        R0, R1, R2, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _eval_n(
+            law, P, k, n, a1[b], a2[b], t0, t1, t2, RB[k, 0])
         rt = max(max(abs(R0), abs(R1)) * RB[k, 2], abs(R2) * RB[k, 3])
         init = ls[b] < 0
         r = L[7, b]
         acc = act and (init or (rt <= r if s_ == 3 else rt <= (1 - 1e-4 * alpha) * r))
+        # the Newton direction at the trial point (zero where the Jacobian is singular)
         c00 = a11 * a22 - a12 * a21
         c01 = a12 * a20 - a10 * a22
         c02 = a10 * a21 - a11 * a20
@@ -195,7 +189,7 @@ def _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, E, JS, its, ls, 
         f = -1.0 / det if abs(det) > 1e-14 * big * big * big else 0.0
         b0, b1, b2 = R0 * f, R1 * f, R2 * f
         if acc:
-            L[0, b], L[1, b], L[2, b] = E[12, b], E[13, b], E[14, b]
+            L[0, b], L[1, b], L[2, b] = t0, t1, t2
             L[3, b] = c00 * b0 + (a02 * a21 - a01 * a22) * b1 + (a01 * a12 - a02 * a11) * b2
             L[4, b] = c01 * b0 + (a00 * a22 - a02 * a20) * b1 + (a02 * a10 - a00 * a12) * b2
             L[5, b] = c02 * b0 + (a01 * a20 - a00 * a21) * b1 + (a00 * a11 - a01 * a10) * b2
@@ -203,8 +197,9 @@ def _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, E, JS, its, ls, 
             r = rt
             L[6, b] = 1.0
             ls[b] = 0
-            for c in range(9):
-                JS[c, b] = E[3 + c, b]
+            JS[0, b], JS[1, b], JS[2, b] = a00, a01, a02
+            JS[3, b], JS[4, b], JS[5, b] = a10, a11, a12
+            JS[6, b], JS[7, b], JS[8, b] = a20, a21, a22
         elif act:
             L[6, b] = 0.5 * alpha
             ls[b] += 1
@@ -223,7 +218,33 @@ def _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, E, JS, its, ls, 
 
 
 @njit(**_fast)
-def _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, E, JS, its, ls, st,
+def _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st, nb):
+    """One evaluation of eq. 3.1 at each of ``nb`` points side by side, and one step of
+    each point's damped Newton iteration: the Newton loop of the engine, written once.
+
+    Each point tries ``q + alpha d`` and accepts it if its scaled residual fell by the
+    Armijo factor ``1 - 1e-4 alpha`` (then takes the Newton direction there by Cramer's
+    rule with one reciprocal of the determinant, and ``alpha = 1``), else halves
+    ``alpha`` (30 halvings without descent: stalled). State per point: ``L`` rows q0, q1,
+    q2 (accepted twist), d0, d1, d2 (direction), alpha, residual; ``JS`` the Jacobian at
+    the accepted twist (9 rows); ``ls`` halvings so far (-1: the start is not evaluated
+    yet), ``its`` iterations, ``st`` 0 working, 1 converged, 2 stopped (stalled,
+    non-finite or out of iterations), 3 converged, trying one polishing step (where
+    ``warm``, unless already at a thousandth of ``tol``; kept if the residual does not
+    grow), negative: finished. Returns the number of points still working.
+
+    The paper's law on one robot of four contact points (the common case) runs the same
+    loop compiled with both as constants, which the compiler unrolls.
+    """
+    if law == 0 and P.shape[0] == 1 and P.shape[1] == 4:
+        return _lanes(0, P, 4, 1, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st,
+                      nb)
+    return _lanes(law, P, P.shape[1], P.shape[0], RB, kk, tol, max_iter, warm, a1, a2, L,
+                  JS, its, ls, st, nb)
+
+
+@njit(**_fast)
+def _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, JS, its, ls, st,
                  best, tot, nb):
     """Run the Newton iteration of a block from the starts already in ``L`` (rows 0-2),
     then, for the points that did not converge, from their next default start
@@ -243,8 +264,8 @@ def _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, E, JS, its
                 ls[b], its[b] = -1, 0
                 L[3, b] = L[4, b] = L[5, b] = L[6, b] = 0.0
         for _e in range(31 * max_iter + 2):
-            if _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, E, JS, its, ls,
-                           st, nb) == 0:
+            if _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st,
+                           nb) == 0:
                 break
         pending = 0
         for b in range(nb):
@@ -263,7 +284,7 @@ def _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, E, JS, its
                 st[b] = -1
             elif nxt[b] <= 3:
                 k = kk[b] if K > 1 else 0
-                L[0, b], L[1, b], L[2, b] = _start(P[k], nxt[b], a1[b], a2[b])
+                L[0, b], L[1, b], L[2, b] = _start(P, k, nxt[b], a1[b], a2[b])
                 nxt[b] += 1
                 warm[b] = False
                 st[b] = 0
@@ -303,7 +324,6 @@ def newton(law, P, RB, v1, v2, q0, use_q0, rows, cols, tol, max_iter, q, res, it
     n_chunks = min(n_blocks, 64)             # work arrays are allocated once per chunk
     for c in prange(n_chunks):
         L = np.empty((8, BLOCK))
-        E = np.empty((15, BLOCK))
         JS = np.zeros((9, BLOCK))
         best = np.empty((14, BLOCK))
         a1 = np.empty(BLOCK)
@@ -353,10 +373,10 @@ def newton(law, P, RB, v1, v2, q0, use_q0, rows, cols, tol, max_iter, q, res, it
                         L[0, b], L[1, b], L[2, b] = W[0, b], W[1, b], W[2, b]
                         nxt[b] = 1
                     else:
-                        L[0, b], L[1, b], L[2, b] = _start(P[k], 1, u1, u2)
+                        L[0, b], L[1, b], L[2, b] = _start(P, k, 1, u1, u2)
                         nxt[b] = 2
-                _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, E, JS,
-                             its, ls, st, best, tot, nb)
+                _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, JS, its,
+                             ls, st, best, tot, nb)
                 for b in range(nb):
                     p = base + b
                     k = p if K > 1 else 0
@@ -381,12 +401,12 @@ def newton(law, P, RB, v1, v2, q0, use_q0, rows, cols, tol, max_iter, q, res, it
 
 
 @njit(inline="always", **_fast)
-def _accel(law, Pk, m, jz, vf, vs, r, a1, a2):
+def _accel(law, P, k, m, jz, vf, vs, r, a1, a2):
     """Body-frame accelerations ``(V_F', V_S', phi'')`` of eq. 2.7 (forces of eq. 3.1's
     residual, divided by ``M``, ``M``, ``J``)."""
     sF = sS = sM = 0.0
-    for i in range(Pk.shape[0]):
-        c = _contact(law, Pk[i], a1 if Pk[i, 2] == 0.0 else a2, vf, vs, r)
+    for i in range(P.shape[1]):
+        c = _contact(law, P, k, i, a1 if P[k, i, 2] == 0.0 else a2, vf, vs, r)
         sF += c[0]
         sS += c[1]
         sM += c[2]
@@ -407,7 +427,6 @@ def rk4(law, P, RB, s0, v1, v2, nsub, hsub, out):
     T = out.shape[0]
     for p in prange(n_rob):
         k0 = np.int64(p) if K > 1 else np.int64(0)
-        Pk = P[k0]
         m, jz = RB[k0, 0], RB[k0, 1]
         px, py, yaw = s0[0, p], s0[1, p], s0[2, p]
         vf, vs, r = s0[3, p], s0[4, p], s0[5, p]
@@ -420,21 +439,21 @@ def rk4(law, P, RB, s0, v1, v2, nsub, hsub, out):
                 # stage 1..4: pose rates (section 1) and accelerations (eq. 2.7)
                 c, sn = math.cos(yaw), math.sin(yaw)
                 x1, y1, p1 = vf * c - vs * sn, vf * sn + vs * c, r
-                f1, s1, r1 = _accel(law, Pk, m, jz, vf, vs, r, a1, a2)
+                f1, s1, r1 = _accel(law, P, k0, m, jz, vf, vs, r, a1, a2)
                 yw, vf2, vs2, rr = yaw + 0.5 * h * p1, vf + 0.5 * h * f1, vs + 0.5 * h * s1, \
                     r + 0.5 * h * r1
                 c, sn = math.cos(yw), math.sin(yw)
                 x2, y2, p2 = vf2 * c - vs2 * sn, vf2 * sn + vs2 * c, rr
-                f2, s2, r2 = _accel(law, Pk, m, jz, vf2, vs2, rr, a1, a2)
+                f2, s2, r2 = _accel(law, P, k0, m, jz, vf2, vs2, rr, a1, a2)
                 yw, vf3, vs3, rr = yaw + 0.5 * h * p2, vf + 0.5 * h * f2, vs + 0.5 * h * s2, \
                     r + 0.5 * h * r2
                 c, sn = math.cos(yw), math.sin(yw)
                 x3, y3, p3 = vf3 * c - vs3 * sn, vf3 * sn + vs3 * c, rr
-                f3, s3, r3 = _accel(law, Pk, m, jz, vf3, vs3, rr, a1, a2)
+                f3, s3, r3 = _accel(law, P, k0, m, jz, vf3, vs3, rr, a1, a2)
                 yw, vf4, vs4, rr = yaw + h * p3, vf + h * f3, vs + h * s3, r + h * r3
                 c, sn = math.cos(yw), math.sin(yw)
                 x4, y4, p4 = vf4 * c - vs4 * sn, vf4 * sn + vs4 * c, rr
-                f4, s4, r4 = _accel(law, Pk, m, jz, vf4, vs4, rr, a1, a2)
+                f4, s4, r4 = _accel(law, P, k0, m, jz, vf4, vs4, rr, a1, a2)
                 g = h / 6.0
                 px = px + g * (x1 + 2.0 * x2 + 2.0 * x3 + x4)
                 py = py + g * (y1 + 2.0 * y2 + 2.0 * y3 + y4)

@@ -32,15 +32,16 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import _cache  # noqa: F401  (the cache keyed on all kernel files)
 from ._engine import _twin, contact_eval
 
 __all__ = ["rosenbrock_flat", "rosenbrock_flat_serial"]
 
 
 @njit(inline="always", error_model="numpy")
-def _rates(law, Pk, a1, a2, vf, vs, r, m, jz):
+def _rates(law, P, k, a1, a2, vf, vs, r, m, jz):
     """``v' = D^-1 R(v)`` (eq. 2.7) and its Jacobian ``D^-1 dR/dv``, row by row."""
-    R0, R1, R2, j00, j01, j02, j10, j11, j12, j20, j21, j22 = contact_eval(law, Pk, a1, a2,
+    R0, R1, R2, j00, j01, j02, j10, j11, j12, j20, j21, j22 = contact_eval(law, P, k, a1, a2,
                                                                            vf, vs, r, m)
     im, ij = 1.0 / m, 1.0 / jz
     return (R0 * im, R1 * im, R2 * ij, j00 * im, j01 * im, j02 * im, j10 * im, j11 * im,
@@ -72,7 +73,6 @@ def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
     expo = -1.0 / order
     for p in prange(n_rob):
         kk = np.int64(p) if K > 1 else np.int64(0)
-        Pk = P[kk]
         m, jz = RB[kk, 0], RB[kk, 1]
         kst = np.empty((ns, 3))
         px, py, yaw = s0[0, p], s0[1, p], s0[2, p]
@@ -87,7 +87,7 @@ def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
             if v1[k, p] != a1 or v2[k, p] != a2:
                 h = h0
             a1, a2 = v1[k, p], v2[k, p]
-            e0 = _rates(law, Pk, a1, a2, vf, vs, r, m, jz)
+            e0 = _rates(law, P, kk, a1, a2, vf, vs, r, m, jz)
             t = t_out[k]
             t_end = t_out[k + 1]
             while t < t_end:
@@ -118,7 +118,7 @@ def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
                             u0 += A[i, j] * kst[j, 0]
                             u1 += A[i, j] * kst[j, 1]
                             u2 += A[i, j] * kst[j, 2]
-                        e = _rates(law, Pk, a1, a2, u0, u1, u2, m, jz)
+                        e = _rates(law, P, kk, a1, a2, u0, u1, u2, m, jz)
                         f0, f1, f2 = e[0], e[1], e[2]
                     b0, b1, b2 = f0, f1, f2
                     for j in range(i):
@@ -142,7 +142,7 @@ def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
                              abs(d1) / (atol + rtol * max(abs(vs), abs(nsd)))),
                          abs(d2) / (atol + rtol * max(abs(r), abs(nr))))
                 if en <= 1.0:
-                    e1 = _rates(law, Pk, a1, a2, nf, nsd, nr, m, jz)
+                    e1 = _rates(law, P, kk, a1, a2, nf, nsd, nr, m, jz)
                     # pose: twist integrated over the step (Hermite) and its Magnus term
                     q = hh * hh / 12.0
                     oa = 0.5 * hh * (vf + nf) + q * (e0[0] - e1[0])

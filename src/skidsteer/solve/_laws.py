@@ -5,13 +5,13 @@ Imports numba at its top and nothing of the package. Each law transcribes its nu
 reference in :mod:`skidsteer.model.tyres` / :mod:`skidsteer.model.dynamics` and agrees with
 it to rounding.
 
-A law is a function ``law(s, lat, w, p)`` of one contact point:
+A law is a function ``law(s, lat, w, prm)`` of one contact point:
 
 - ``s`` the longitudinal slip speed ``v_i - (V_F - y_i phi')`` and ``lat`` the lateral
   speed ``V_S + x_i phi'`` (m/s; eqs. 2.2, 2.3), ``w`` the normal load (N; with load
   transfer, already moved and floored by the engine);
-- ``p`` the point's row of the packed contact array (:data:`COLUMNS`): the law reads its
-  parameters from ``p[P_MU]`` on;
+- ``prm`` the point's law parameters, a tuple: the columns of the packed contact array
+  (:data:`COLUMNS`) from :data:`P_MU` on, ``prm[j]`` being column ``P_MU + j``;
 
 and returns ``(F, S, dF/ds, dF/dlat, dS/ds, dS/dlat, dF/dW, dS/dW)`` (N; N s/m; 1). The
 engine does the kinematics, the load-transfer chain rule, the sums of eq. 3.1 or 2.7, the
@@ -34,8 +34,10 @@ __all__ = ["LAWS", "COLUMNS", "P_MU", "forces", "paper_coulomb", "coulomb_limit"
 #: (m), side (0 left, 1 right), static load W0 (N), load-transfer coefficients (N/(m/s^2)),
 #: then the law's parameters.
 COLUMNS = ("x", "y", "side", "load", "transfer_x", "transfer_y",
-           "friction", "slip_stiffness", "kappa", "rho")
-#: First law parameter column.
+           "friction", "slip_stiffness", "kappa", "rho", "friction_load", "inv_slip_sat")
+#: First law parameter column: ``friction`` mu0, ``slip_stiffness`` C (N s/m), ``kappa``
+#: and ``rho`` (the anisotropy ratios of ``tyres.contact_forces``), ``friction_load``
+#: mu0 W0 (N) and ``inv_slip_sat`` C / (mu0 W0) (s/m).
 P_MU = 6
 
 #: Engine law codes: name -> code (the branch of :func:`forces`).
@@ -45,18 +47,20 @@ _opts = {"cache": True, "inline": "always", "error_model": "numpy"}
 
 
 @njit(**_opts)
-def paper_coulomb(s, lat, w, p):
+def paper_coulomb(s, lat, w, prm):
     """The paper's law (eq. 2.4): ``P = min(C u, mu0 W)`` along the slip direction,
-    ``F = (P/u) s``, ``S = -(P/u) lat`` (eq. 2.5); ``p[6] = mu0``, ``p[7] = C`` (N s/m)."""
-    mw = p[6] * w
-    iu = p[7] / mw                              # 1 / saturation slip
+    ``F = (P/u) s``, ``S = -(P/u) lat`` (eq. 2.5), at the static load (the engine uses it
+    only without load transfer, so ``w`` is ``W0``): ``prm[4] = mu0 W0`` (N),
+    ``prm[5] = C / (mu0 W0)`` (s/m), precomputed."""
+    mw = prm[4]
+    iu = prm[5]                                  # 1 / saturation slip
     u = math.sqrt(s * s + lat * lat)            # eq. 2.3
     sat = u * iu > 1.0                          # u > mu0 W / C: saturated
     inv = 1.0 / u if sat else iu                # 1 / max(u, usat)
     k = mw * inv                                # P/u
     g = -k * inv * inv if sat else 0.0          # d(P/u)/du / u
     gs = g * s
-    kw = p[6] * inv if sat else 0.0             # d(P/u)/dW
+    kw = prm[0] * inv if sat else 0.0             # d(P/u)/dW
     return (k * s, -k * lat, k + gs * s, gs * lat, -gs * lat, -(k + g * lat * lat),
             kw * s, -kw * lat)
 
@@ -83,14 +87,14 @@ def _gain(shape, ua, w, mux, cx):
 
 
 @njit(**_opts)
-def _anisotropic(shape, s, lat, w, p):
+def _anisotropic(shape, s, lat, w, prm):
     """Forces of a gain law on the effective slip ``u_a = hypot(s, kappa lat)``:
     ``F = k s``, ``S = -rho k lat`` (``tyres.contact_forces``, ``tyres.force_partials``);
-    ``p[6..9] = mu_x, C_x, kappa, rho``."""
-    kap, rho = p[8], p[9]
+    ``prm[0..3] = mu_x, C_x, kappa, rho``."""
+    kap, rho = prm[2], prm[3]
     kl = kap * lat
     ua = math.sqrt(s * s + kl * kl)
-    k, dku, dkw = _gain(shape, ua, w, p[6], p[7])
+    k, dku, dkw = _gain(shape, ua, w, prm[0], prm[1])
     if ua > 0:
         es = s / ua
         el = lat / ua * kap * kap
@@ -102,23 +106,23 @@ def _anisotropic(shape, s, lat, w, p):
 
 
 @njit(**_opts)
-def coulomb_limit(s, lat, w, p):
+def coulomb_limit(s, lat, w, prm):
     """The Coulomb limit on the anisotropic effective slip (``coulomb``/``anisotropic``
     laws with other lateral parameters, or with load transfer)."""
-    return _anisotropic(0, s, lat, w, p)
+    return _anisotropic(0, s, lat, w, prm)
 
 
 @njit(**_opts)
-def janosi_hanamoto(s, lat, w, p):
+def janosi_hanamoto(s, lat, w, prm):
     """The Janosi-Hanamoto exponential ``k = C (1 - exp(-z))/z``, ``z = C u_a/(mu W)``."""
-    return _anisotropic(1, s, lat, w, p)
+    return _anisotropic(1, s, lat, w, prm)
 
 
 @njit(**_opts)
-def forces(law, s, lat, w, p):
+def forces(law, s, lat, w, prm):
     """The forces of law ``law`` (a code of :data:`LAWS`) at one contact point."""
     if law == 0:
-        return paper_coulomb(s, lat, w, p)
+        return paper_coulomb(s, lat, w, prm)
     if law == 1:
-        return coulomb_limit(s, lat, w, p)
-    return janosi_hanamoto(s, lat, w, p)
+        return coulomb_limit(s, lat, w, prm)
+    return janosi_hanamoto(s, lat, w, prm)

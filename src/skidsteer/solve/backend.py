@@ -165,9 +165,10 @@ def pack(chassis, shape=()):
     kappa = (chassis.slip_stiffness_lateral * chassis.friction) / (
         chassis.slip_stiffness * chassis.friction_lateral)
     rho = chassis.slip_stiffness_lateral / chassis.slip_stiffness
+    muw = chassis.friction * chassis.load
     cols = (chassis.x, chassis.y, chassis.side.astype(float), chassis.load,
             chassis.transfer_x, chassis.transfer_y, chassis.friction,
-            chassis.slip_stiffness, kappa, rho)
+            chassis.slip_stiffness, kappa, rho, muw, 1.0 / (muw / chassis.slip_stiffness))
     per_robot = (chassis.mass, chassis.yaw_inertia, 1.0 / fscale, 1.0 / mscale)
     lead = () if one else tuple(shape)
     K = 1 if one else int(np.prod(lead, dtype=np.int64))
