@@ -329,12 +329,18 @@ def _take(chassis, idx):
     return _flat(chassis, idx)
 
 
-def _newton_inverse(chassis, a, r, q, fscale, mscale, tol, max_iter):
-    """Damped Newton on eq. 3.1 for ``q = (v1, v2, V_S)``, flat arrays (k,) (``q`` (k, 3)),
-    with a backtracking line search on the scaled residual. Returns ``(q, res, its, ok)``."""
+def _damped_newton(system, solve, q, tol, max_iter, halvings, project=None):
+    """Damped Newton with a backtracking (Armijo) line search, all points at once: the
+    numpy loop of both inverses.
+
+    ``system(q) -> (R, J, res)``: residuals (..., k), Jacobian (..., k, k) and scaled
+    residual (...); ``solve(J, R) -> (step, good)`` the Newton step ``-J^-1 R`` and where
+    it exists; ``project(q)`` maps a trial onto the admissible set (the map's grid), or
+    None. A point stops when ``res <= tol``, when ``halvings`` halvings of its step give
+    no descent, or after ``max_iter`` iterations. Returns ``(q, res, its, ok)``.
+    """
     q = np.array(q, dtype=float)
-    R, J = _inverse_system(chassis, a, r, q)
-    res = _scaled(R, fscale, mscale)
+    R, J, res = system(q)
     shape = res.shape
     its = np.zeros(shape, dtype=int)
     active = np.isfinite(res)
@@ -342,14 +348,16 @@ def _newton_inverse(chassis, a, r, q, fscale, mscale, tol, max_iter):
         work = active & (res > tol)
         if not work.any():
             break
-        step, good = _solve3(J, -R)
+        step, good = solve(J, R)
         step = np.where((work & good)[..., None], step, 0.0)
         alpha = np.ones(shape)
         accepted = ~work
-        for _ls in range(30):
-            q_try = np.where(accepted[..., None], q, q + alpha[..., None] * step)
-            R_try, J_try = _inverse_system(chassis, a, r, q_try)
-            r_try = _scaled(R_try, fscale, mscale)
+        for _ls in range(halvings):
+            q_try = q + alpha[..., None] * step
+            if project is not None:
+                q_try = project(q_try)
+            q_try = np.where(accepted[..., None], q, q_try)
+            R_try, J_try, r_try = system(q_try)
             acc = ~accepted & np.isfinite(r_try) & (r_try <= (1 - 1e-4 * alpha) * res)
             q = np.where(acc[..., None], q_try, q)
             R = np.where(acc[..., None], R_try, R)
@@ -362,6 +370,19 @@ def _newton_inverse(chassis, a, r, q, fscale, mscale, tol, max_iter):
         its += work
         active &= accepted | ~work          # no descent: stop working on the point
     return q, res, its, res <= tol
+
+
+def _newton_inverse(chassis, a, r, q, fscale, mscale, tol, max_iter):
+    """Damped Newton on eq. 3.1 for ``q = (v1, v2, V_S)``, flat arrays (k,) (``q`` (k, 3)),
+    with a backtracking line search on the scaled residual. Returns ``(q, res, its, ok)``."""
+    def system(qq):
+        R, J = _inverse_system(chassis, a, r, qq)
+        return R, J, _scaled(R, fscale, mscale)
+
+    def solve(J, R):
+        return _solve3(J, -R)
+
+    return _damped_newton(system, solve, q, tol, max_iter, 30)
 
 
 def _finish(chassis, a, r, v1, v2, vs, ok, res, its, v_max, saturate, method,
@@ -463,49 +484,29 @@ def map_inverse(steady_map, V_F, yaw_rate, *, v_max: float | None = None,
     else:
         q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) for g in guess[:2]], a),
                      axis=-1)[..., :2].copy()
-    q[..., 0] = np.clip(q[..., 0], lo1, hi1)
-    q[..., 1] = np.clip(q[..., 1], lo2, hi2)
-    fvals, grad = _bilinear_with_gradient(m, q)
-    R = np.stack([fvals[0] - a, fvals[2] - r], axis=-1)
-    res = np.maximum(np.abs(R[..., 0]), np.abs(R[..., 1]) * half_track)
-    its = np.zeros(shape, dtype=int)
-    active = np.isfinite(res)
-    for _ in range(max_iter):
-        work = active & (res > tol)
-        if not work.any():
-            break
-        J00, J01 = grad[0][0], grad[0][1]
-        J10, J11 = grad[2][0], grad[2][1]
+    def project(qq):
+        qq = np.array(qq, dtype=float)
+        qq[..., 0] = np.clip(qq[..., 0], lo1, hi1)
+        qq[..., 1] = np.clip(qq[..., 1], lo2, hi2)
+        return qq
+
+    def system(qq):
+        f, g = _bilinear_with_gradient(m, qq)
+        R = np.stack([f[0] - a, f[2] - r], axis=-1)
+        J = np.stack([np.stack([g[0][0], g[0][1]], -1), np.stack([g[2][0], g[2][1]], -1)],
+                     axis=-2)
+        return R, J, np.maximum(np.abs(R[..., 0]), np.abs(R[..., 1]) * half_track)
+
+    def solve(J, R):
+        J00, J01, J10, J11 = J[..., 0, 0], J[..., 0, 1], J[..., 1, 0], J[..., 1, 1]
         det = J00 * J11 - J01 * J10
         good = np.abs(det) > 1e-300
         sd = np.where(good, det, 1.0)
-        step = np.stack([-(J11 * R[..., 0] - J01 * R[..., 1]) / sd,
-                         -(-J10 * R[..., 0] + J00 * R[..., 1]) / sd], axis=-1)
-        step = np.where((work & good)[..., None], step, 0.0)
-        alpha = np.ones(shape)
-        accepted = ~work
-        for _ls in range(40):
-            q_try = q + alpha[..., None] * step
-            q_try[..., 0] = np.clip(q_try[..., 0], lo1, hi1)
-            q_try[..., 1] = np.clip(q_try[..., 1], lo2, hi2)
-            q_try = np.where(accepted[..., None], q, q_try)
-            f_try, g_try = _bilinear_with_gradient(m, q_try)
-            R_try = np.stack([f_try[0] - a, f_try[2] - r], axis=-1)
-            r_try = np.maximum(np.abs(R_try[..., 0]), np.abs(R_try[..., 1]) * half_track)
-            acc = ~accepted & (r_try <= (1 - 1e-4 * alpha) * res)
-            q = np.where(acc[..., None], q_try, q)
-            R = np.where(acc[..., None], R_try, R)
-            res = np.where(acc, r_try, res)
-            fvals = [np.where(acc, ft, f) for ft, f in zip(f_try, fvals)]
-            grad = [[np.where(acc, gt, g) for gt, g in zip(gtr, gr)]
-                    for gtr, gr in zip(g_try, grad)]
-            accepted |= acc
-            if accepted.all():
-                break
-            alpha = np.where(accepted, alpha, 0.5 * alpha)
-        its += work
-        active &= accepted | ~work
-    ok = res <= tol
+        return np.stack([-(J11 * R[..., 0] - J01 * R[..., 1]) / sd,
+                         -(-J10 * R[..., 0] + J00 * R[..., 1]) / sd], axis=-1), good
+
+    q, res, its, ok = _damped_newton(system, solve, project(q), tol, max_iter, 40, project)
+    fvals = _bilinear_with_gradient(m, q)[0]
     on_edge = ((q[..., 0] <= lo1) | (q[..., 0] >= hi1) | (q[..., 1] <= lo2)
                | (q[..., 1] >= hi2))
     outside = ~ok & on_edge
