@@ -274,10 +274,11 @@ def bench_map(robot, quick: bool) -> dict:
     out["map_1e6_speedup_numpy"] = t_np["median"] / S1.size * ax.size ** 2 / \
         out["map_1e6_seconds"]
     # the stability test's share: the kernel's Routh-Hurwitz test against the whole build
-    from skidsteer.solve._arith import hurwitz_stable
+    from numba import njit
+
     from skidsteer.solve import _engine
 
-    rh = _engine.njit(**_engine._fast)(_stability_loop(hurwitz_stable))
+    rh = njit(error_model="numpy")(_stability_loop(_engine._stable))
     J = np.random.default_rng(1).normal(size=(9, ax.size ** 2))
     rh(J, 1.0, 1.0)
     t_rh = timed(lambda: rh(J, 1.0, 1.0), 5)

@@ -271,6 +271,35 @@ def test_engine_threads_do_not_spin():
     assert out.stdout.split() == ["numba", "omp"], out.stderr
 
 
+def test_first_compile_is_announced_on_a_terminal_only(tmp_path):
+    # an empty numba cache: the notice on a terminal, nothing on a pipe; a cache with the
+    # engine in it: nothing (the notice's text is backend._announce_compile's)
+    import pty
+
+    code = "from skidsteer.solve import backend; backend._announce_compile()"
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+
+    def on_terminal():
+        master, slave = pty.openpty()
+        proc = subprocess.Popen([sys.executable, "-c", code], stderr=slave, env=env)
+        os.close(slave)
+        proc.wait(timeout=60)
+        try:
+            return os.read(master, 4096).decode()
+        except OSError:
+            return ""
+        finally:
+            os.close(master)
+
+    assert "compiling the numba kernels once" in on_terminal()
+    piped = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env=env, timeout=60)
+    assert piped.stderr == ""
+    (tmp_path / "x").mkdir()
+    (tmp_path / "x" / "_engine.newton-1.py311.nbi").write_bytes(b"")
+    assert on_terminal() == ""
+
+
 @needs_numba
 def test_engine_takes_any_law_and_number_of_points(utar):
     # one kernel for every chassis: six contact points and the Janosi-Hanamoto law with

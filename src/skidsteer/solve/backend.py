@@ -107,16 +107,20 @@ def _set_threads() -> None:
             numba.set_num_threads(usable)
 
 
-def _announce_compile() -> None:
-    """On a terminal, say that the first run compiles (no cache beside the engine yet)."""
+def _announce_compile() -> bool:
+    """On a terminal (standard error), say that the first run compiles: no cached engine
+    yet in ``NUMBA_CACHE_DIR`` (if set) or beside the engine. Returns True if it did."""
     if not (hasattr(sys.stderr, "isatty") and sys.stderr.isatty()):
-        return
+        return False
     from pathlib import Path
 
-    cache = Path(__file__).with_name("__pycache__")
-    if not any(cache.glob("_engine.*.nbi")) and not os.environ.get("NUMBA_CACHE_DIR"):
-        print("skidsteer: compiling the numba kernels once (about 1 minute; cached "
-              "afterwards)...", file=sys.stderr, flush=True)
+    user = os.environ.get("NUMBA_CACHE_DIR")
+    cache = Path(user) if user else Path(__file__).with_name("__pycache__")
+    if cache.is_dir() and any(cache.rglob("_engine.*.nbi")):
+        return False
+    print("skidsteer: compiling the numba kernels once (about 1 minute; cached "
+          "afterwards)...", file=sys.stderr, flush=True)
+    return True
 
 
 def engine():
