@@ -157,11 +157,10 @@ def pack(chassis, shape=()):
     """``(law, P, RB)`` of :mod:`skidsteer.solve._engine` for a chassis whose robots
     broadcast to ``shape`` (one robot: K = 1, cached by identity; a fleet: one row per
     point of ``shape``)."""
+    hit = _PACKED.get(id(chassis))
+    if hit is not None and hit[0] is chassis:
+        return hit[1]
     one = chassis.batch_shape == ()
-    if one:
-        hit = _PACKED.get(id(chassis))
-        if hit is not None and hit[0] is chassis:
-            return hit[1]
     from .equations import _scales
 
     n = chassis.n_points

@@ -182,12 +182,13 @@ def attach_stability(chassis: Chassis, st, *, repair: bool = True, stable=None,
     if stable is None:
         stable = is_stable(chassis, st.V_F, st.V_S, st.yaw_rate, st.v1, st.v2)
     stable = np.array(np.broadcast_to(stable, shape), dtype=bool)
-    vf, vs, r = (np.array(x, dtype=float, copy=True) for x in (st.V_F, st.V_S, st.yaw_rate))
-    res = np.array(st.residual, dtype=float, copy=True)
-    its = np.array(st.iterations, copy=True)
+    vf, vs, r, res, its = st.V_F, st.V_S, st.yaw_rate, st.residual, st.iterations
     bad = conv & ~stable
     repaired = 0
     if repair and bad.any():
+        # copies only here: the states that change (a copy of 10^6 points costs 10 ms)
+        vf, vs, r, res = (np.array(x, dtype=float, copy=True) for x in (vf, vs, r, res))
+        its = np.array(its, copy=True)
         idx = np.flatnonzero(bad.ravel())
         flat = _broadcast_flat(chassis, shape)
         sub = _flat(flat, idx)

@@ -153,8 +153,10 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     a1, a2 = check_speed_pair(v1, v2)
     from .backend import choose_backend
 
-    shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
-    a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
+    bshape = chassis.batch_shape
+    shape = np.broadcast_shapes(a1.shape, bshape) if bshape else a1.shape
+    if a1.shape != shape:
+        a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
     starts = []
     if guess is not None:
         if not isinstance(guess, (tuple, list)) or len(guess) != 3:
@@ -168,15 +170,15 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         except ValueError:
             raise InputError("guess", f"must broadcast against v1 {a1.shape}",
                              [x.shape for x in g]) from None
+    if choose_backend(backend, a1.size, "steady_points") == "numba":
+        st, stable = _solve_numba(chassis, a1, a2, tol=tol, max_iter=max_iter,
+                                  guess=starts[0] if guess is not None else None,
+                                  one=not bshape)
+        return attach_stability(chassis, st, stable=stable)
     fscale, mscale = _scales(chassis)
     fscale = np.broadcast_to(fscale, shape)
     mscale = np.broadcast_to(mscale, shape)
     floor = _residual_floor(chassis, a1, a2, fscale)
-    if choose_backend(backend, a1.size, "steady_points") == "numba":
-        st, stable = _solve_numba(chassis, a1, a2, tol=tol, max_iter=max_iter,
-                                  guess=starts[0] if guess is not None else None,
-                                  floor=floor)
-        return attach_stability(chassis, st, stable=stable)
     crit = np.maximum(tol, floor)
     # the default starts, each made only if some point is left for it
     starts.append(lambda: np.broadcast_to(initial_guess(chassis, a1, a2), shape + (3,)))
@@ -462,14 +464,15 @@ def _kernel_input(a) -> np.ndarray:
     return np.array(a, dtype=float, order="C").reshape(-1)
 
 
-def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, floor):
+def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled engine
     (:func:`skidsteer.solve._engine.newton`), for any chassis.
 
-    ``guess`` the own starts (shape + (3,)) or None; ``floor`` the rounding floor of the
-    residual per point. The kernel converges to ``tol``; the points it leaves unconverged
-    (including those whose floor lies above ``tol``) are solved again by the numpy path,
-    with its further fallbacks; ``info["numpy_fallback_points"]`` counts them.
+    ``guess`` the own starts (shape + (3,)) or None; ``one``: the chassis is one robot.
+    The kernel converges to ``tol``; the points it leaves unconverged (including those
+    whose rounding floor, :func:`_residual_floor`, lies above ``tol``) are solved again by
+    the numpy path, with its further fallbacks; ``info["numpy_fallback_points"]`` counts
+    them.
 
     Returns ``(SteadyState, stable)``, ``stable`` bool of the points' shape (from the
     kernel's Routh-Hurwitz test, or the numpy path's for the points it solved).
@@ -480,19 +483,27 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, floor):
     v1, v2 = _kernel_input(a1), _kernel_input(a2)
     if guess is None:
         q0 = None
-        rows, cols = ((1, v1.size) if chassis.batch_shape != ()
-                      else _rows_cols(shape, 32))
+        rows, cols = _rows_cols(shape, 32) if one else (1, v1.size)
     else:
         q0 = np.array(guess, dtype=float, order="C").reshape(-1, 3)
         rows, cols = 1, v1.size
     q, res, its, ok, stab = newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol,
                                          max_iter)
+    if one:           # _residual_floor from the packed robot (the same numbers, faster)
+        from .backend import pack
+
+        _law, P, RB = pack(chassis)
+        csum = float(np.sum(np.maximum(P[0, :, 7], P[0, :, 7] * P[0, :, 9])))
+        u = np.maximum(np.abs(a1), np.abs(a2))
+        floor = 8 * np.finfo(float).eps * csum * np.maximum(u, 1e-3) / (1.0 / RB[0, 2])
+    else:
+        floor = _residual_floor(chassis, a1, a2,
+                                np.broadcast_to(_scales(chassis)[0], shape))
     stable = stab == 1
     bad = np.flatnonzero(~ok)
     n_fallback = 0
     if bad.size:
-        sub = chassis if chassis.batch_shape == () else _take(_flat_chassis(chassis, shape),
-                                                              bad)
+        sub = chassis if one else _take(_flat_chassis(chassis, shape), bad)
         g = None if q0 is None else (q0[bad, 0], q0[bad, 1], q0[bad, 2])
         st = solve_steady_state(sub, v1[bad], v2[bad], tol=tol, max_iter=max_iter, guess=g,
                                 backend="numpy")
@@ -512,6 +523,5 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, floor):
                      settling_time=np.broadcast_to(np.nan, shape), method="solve",
                      message=msg,
                      info={"backend": "numba", "numpy_fallback_points": int(bad.size),
-                           "tol": tol, "fallback": n_fallback,
-                           "residual_floor": np.broadcast_to(floor, shape)})
+                           "tol": tol, "fallback": n_fallback, "residual_floor": floor})
     return st, stable.reshape(shape)
