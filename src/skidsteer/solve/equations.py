@@ -13,7 +13,7 @@ import numpy as np
 from ..model.chassis import Chassis
 from ..model.dynamics import contact_state
 
-__all__ = ["steady_residual", "steady_jacobian", "contact_partials"]
+__all__ = ["steady_residual", "steady_jacobian", "dynamic_jacobian", "contact_partials"]
 
 
 def _scales(chassis: Chassis):
@@ -98,6 +98,26 @@ def steady_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     J[..., 0, 2] += m * vs
     J[..., 1, 0] -= m * r
     J[..., 1, 2] -= m * vf
+    return R, J
+
+
+def dynamic_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
+    """``D q'`` of the equations of motion (eq. 2.7, ``D = diag(M, M, J)``) and its exact
+    Jacobian with respect to ``(V_F, V_S, yaw_rate)``: ``(R, J)``, (..., 3), (..., 3, 3);
+    the linearisation ``A = D^-1 J`` of the dynamics that the time simulation integrates.
+
+    Without load transfer this is :func:`steady_jacobian` itself (eq. 2.7's right-hand
+    side is eq. 3.1's residual at every state). With load transfer the loads follow the
+    body's actual accelerations, an algebraic loop solved and differentiated by
+    :func:`skidsteer.solve.tyre_equations.dynamic_jacobian_tyres` (MODEL.md notes, "Load
+    transfer in transients"); ``R`` is then eq. 3.1's residual only in a steady state.
+    Points where the loop did not converge are NaN.
+    """
+    if not chassis.has_load_transfer:
+        return steady_jacobian(chassis, V_F, V_S, yaw_rate, v1, v2)
+    from .tyre_equations import dynamic_jacobian_tyres
+
+    R, J, _ok = dynamic_jacobian_tyres(chassis, V_F, V_S, yaw_rate, v1, v2)
     return R, J
 
 

@@ -6,14 +6,22 @@ left-hand sides of the steady-state equations, eq. 3.1), whose exact Jacobian
 algorithm of :func:`skidsteer.solve._kernels_implicit.rosenbrock_flat` (which states it)
 on numpy arrays: every robot takes its own adaptive steps, the robots still working on a
 sample interval advancing together.
+
+With load transfer the loads follow the body's actual accelerations, not eq. 3.1's
+steady-motion ones: the rates and their exact Jacobian are then those of
+:func:`skidsteer.solve.equations.dynamic_jacobian` (the algebraic loop solved and
+differentiated at its fixed point), the right-hand side the RK4 path integrates
+(:func:`skidsteer.model.dynamics.body_accelerations`). Only this numpy path integrates
+such robots; the compiled kernel takes those without load transfer
+(``Chassis.compiled_dynamics``).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..model.chassis import Chassis
-from .equations import steady_jacobian
+from ..model.chassis import POINT_FIELDS, Chassis
+from .equations import dynamic_jacobian
 
 __all__ = ["TABLEAUS", "tableau", "rosenbrock_numpy"]
 
@@ -61,8 +69,9 @@ def tableau(name):
 
 
 def _rates(chassis, vf, vs, r, v1, v2, m, jz):
-    """``v' = D^-1 R(v)`` (eq. 2.7), shape (k, 3), and its Jacobian (k, 3, 3)."""
-    R, J = steady_jacobian(chassis, vf, vs, r, v1, v2)
+    """``v' = D^-1 R(v)`` (eq. 2.7), shape (k, 3), and its Jacobian (k, 3, 3); with load
+    transfer the actual-acceleration dynamics (:func:`dynamic_jacobian`)."""
+    R, J = dynamic_jacobian(chassis, vf, vs, r, v1, v2)
     d = np.stack([m, m, jz], axis=-1)
     return R / d, J / d[..., None]
 
@@ -70,10 +79,8 @@ def _rates(chassis, vf, vs, r, v1, v2, m, jz):
 def _take(chassis: Chassis, idx):
     if chassis.mass.ndim == 0:
         return chassis
-    return Chassis(side=chassis.side, mass=chassis.mass[idx],
-                   yaw_inertia=chassis.yaw_inertia[idx],
-                   **{k: getattr(chassis, k)[idx] for k in
-                      ("x", "y", "load", "friction", "slip_stiffness")})
+    return chassis.with_arrays(mass=chassis.mass[idx], yaw_inertia=chassis.yaw_inertia[idx],
+                               **{k: getattr(chassis, k)[idx] for k in POINT_FIELDS})
 
 
 def rosenbrock_numpy(chassis: Chassis, s0, v1, v2, t_out, method, rtol, atol, h0):

@@ -208,7 +208,9 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
         with the exact Jacobian and adaptive steps per robot, for constant or Schedule
         inputs (compiled kernel, four-wheeled robots
         :mod:`skidsteer.solve._kernels_implicit`, which states the method, or its numpy
-        reference :mod:`skidsteer.solve.rosenbrock`, chosen by ``backend``). Their step is
+        reference :mod:`skidsteer.solve.rosenbrock`, chosen by ``backend``; a robot with
+        load transfer, whose loads follow the actual accelerations, always runs on the
+        numpy reference, as with RK4). Their step is
         set by accuracy, not by the stiffness of the unsaturated friction law that bounds
         RK4's ``dt``; the pose follows exact arcs between steps. ``dt`` is then the first
         step (default ``1 / max_rate``).
@@ -296,7 +298,8 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
     use = resolve_backend(backend)
-    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
+    if not chassis.compiled_dynamics:   # friction-ellipse, rolling resistance, transient
+        # load transfer (the actual accelerations): numpy only
         use = "numpy"
     if isinstance(inp, FunctionInput):
         raise InputError("method", f"'{method}' takes constant or Schedule inputs, not a "

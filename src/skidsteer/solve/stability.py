@@ -13,6 +13,15 @@ has a positive real part (it grows: the robot leaves this state, a solution of e
 that it never holds). The pose does not enter eq. 2.7, so its three zero eigenvalues are
 left out.
 
+With load transfer (``chassis.has_load_transfer``) the loads of eq. 2.7 follow the body's
+actual accelerations ``a = (sum F, sum S) / M`` (an algebraic loop,
+:func:`skidsteer.model.dynamics.transient_accelerations`), not the steady-motion ones
+``(-phi' V_S, phi' V_F)`` that eq. 3.1 uses. Both have the same roots, but not the same
+Jacobian: the stability of a root is decided on the dynamics the time simulation
+integrates, ``A = D^-1 dR_dyn/dq`` (:func:`skidsteer.solve.equations.dynamic_jacobian`,
+the loop differentiated at its fixed point; MODEL.md notes, "Load transfer in
+transients"). Without load transfer ``A`` is eq. 3.1's Jacobian, as before.
+
 :func:`stability` gives the largest real part per point; :func:`settle_from_rest` finds
 the state the robot reaches from rest, by integrating eq. 2.7 from ``q = 0`` with
 implicit (backward) Euler steps whose step grows as the state settles (pseudo-transient
@@ -24,9 +33,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.chassis import Chassis
+from ..model.chassis import POINT_FIELDS, Chassis
 from ._arith import STABILITY_MARGIN, hurwitz_stable
-from .equations import _scaled, _scales, _solve3, steady_jacobian
+from .equations import _scaled, _scales, _solve3, dynamic_jacobian
 
 __all__ = ["velocity_jacobian", "stability", "is_stable", "settle_from_rest",
            "attach_stability", "STABILITY_MARGIN"]
@@ -36,17 +45,16 @@ def _flat(chassis: Chassis, idx):
     """Robots ``idx`` of a flat fleet (one robot is returned as it is)."""
     if chassis.batch_shape == ():
         return chassis
-    return Chassis(side=chassis.side, mass=chassis.mass[idx],
-                   yaw_inertia=chassis.yaw_inertia[idx],
-                   **{k: getattr(chassis, k)[idx]
-                      for k in ("x", "y", "load", "friction", "slip_stiffness")})
+    return chassis.with_arrays(mass=chassis.mass[idx], yaw_inertia=chassis.yaw_inertia[idx],
+                               **{k: getattr(chassis, k)[idx] for k in POINT_FIELDS})
 
 
 def velocity_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2) -> np.ndarray:
     """``A = D^-1 dR/dq`` (1/s; rows and columns V_F, V_S, phi'), shape (..., 3, 3): the
     linearisation of eq. 2.7 about a state (the exact Jacobian of eq. 3.1, divided row by
-    row by ``M``, ``M`` and ``J``)."""
-    _, J = steady_jacobian(chassis, V_F, V_S, yaw_rate, v1, v2)
+    row by ``M``, ``M`` and ``J``; with load transfer that of the actual-acceleration
+    dynamics, :func:`skidsteer.solve.equations.dynamic_jacobian`)."""
+    _, J = dynamic_jacobian(chassis, V_F, V_S, yaw_rate, v1, v2)
     m = np.asarray(chassis.mass, dtype=float)[..., None, None]
     jz = np.asarray(chassis.yaw_inertia, dtype=float)[..., None, None]
     scale = np.concatenate(np.broadcast_arrays(m, m, jz), axis=-2)
@@ -56,7 +64,9 @@ def velocity_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2) -> np.ndarra
 def is_stable(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2) -> np.ndarray:
     """Local stability of states (eq. 2.7 linearised), all points at once, without
     eigenvalues: the Routh-Hurwitz test of :func:`skidsteer.solve._arith.hurwitz_stable` on
-    the Jacobian of eq. 3.1 (the compiled engine runs the same function at each root).
+    the Jacobian of eq. 3.1 (the compiled engine runs the same function at each root; with
+    load transfer the Jacobian of the actual-acceleration dynamics,
+    :func:`skidsteer.solve.equations.dynamic_jacobian`, which only this path computes).
     Arguments as :func:`stability`; returns bool of the batch shape (False where the state
     is not finite)."""
     vf, vs, r, a1, a2 = np.broadcast_arrays(*(np.asarray(x, dtype=float)
@@ -66,8 +76,8 @@ def is_stable(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2) -> np.ndarray:
     finite = np.isfinite(vf) & np.isfinite(vs) & np.isfinite(r)
     if not finite.any():
         return np.zeros(shape, dtype=bool)
-    _, J = steady_jacobian(chassis, np.where(finite, vf, 0.0), np.where(finite, vs, 0.0),
-                           np.where(finite, r, 0.0), a1, a2)
+    _, J = dynamic_jacobian(chassis, np.where(finite, vf, 0.0), np.where(finite, vs, 0.0),
+                            np.where(finite, r, 0.0), a1, a2)
     J = np.broadcast_to(J, shape + (3, 3))
     m = np.broadcast_to(chassis.mass, shape)
     jz = np.broadcast_to(chassis.yaw_inertia, shape)
@@ -124,13 +134,17 @@ def settle_from_rest(chassis: Chassis, v1, v2, *, tol, max_steps: int = 3000):
     small, then the steps become Newton steps. A step that crosses to another branch is
     not taken: the growth is capped while the residual is above ``1e-3``.
 
+    With load transfer the steps follow the actual-acceleration dynamics (``R`` and
+    ``dR/dq`` of :func:`skidsteer.solve.equations.dynamic_jacobian`; the same roots as eq.
+    3.1, whose residual ``res`` measures).
+
     Returns ``(q, res, steps, ok)``: the states (k, 3), scaled residuals (k,), steps used
     (k,) and whether each reached ``tol``.
     """
     k = np.shape(v1)[0]
     q = np.zeros((k, 3))
     fscale, mscale = (np.broadcast_to(s, (k,)) for s in _scales(chassis))
-    R, J = steady_jacobian(chassis, q[:, 0], q[:, 1], q[:, 2], v1, v2)
+    R, J = dynamic_jacobian(chassis, q[:, 0], q[:, 1], q[:, 2], v1, v2)
     res = _scaled(R, fscale, mscale)
     m = np.broadcast_to(chassis.mass, (k,))
     jz = np.broadcast_to(chassis.yaw_inertia, (k,))
@@ -152,7 +166,8 @@ def settle_from_rest(chassis: Chassis, v1, v2, *, tol, max_steps: int = 3000):
         step, good = _solve3(D - J[w], R[w])
         q_try = q[w] + np.where(good[:, None], step, 0.0)
         cw = _flat(chassis, w)
-        R_try, J_try = steady_jacobian(cw, q_try[:, 0], q_try[:, 1], q_try[:, 2], v1[w], v2[w])
+        R_try, J_try = dynamic_jacobian(cw, q_try[:, 0], q_try[:, 1], q_try[:, 2], v1[w],
+                                        v2[w])
         r_try = _scaled(R_try, fscale[w], mscale[w])
         acc = good & np.isfinite(r_try) & (r_try <= 2 * res[w])
         a = w[acc]
@@ -226,7 +241,7 @@ def _broadcast_flat(chassis: Chassis, shape) -> Chassis:
         return chassis
     n = chassis.n_points
     kw = {k: np.broadcast_to(getattr(chassis, k), tuple(shape) + (n,)).reshape(-1, n)
-          for k in ("x", "y", "load", "friction", "slip_stiffness")}
+          for k in POINT_FIELDS}
     kw.update({k: np.broadcast_to(getattr(chassis, k), tuple(shape)).reshape(-1)
                for k in ("mass", "yaw_inertia")})
-    return Chassis(side=chassis.side, **kw)
+    return chassis.with_arrays(**kw)

@@ -176,6 +176,11 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         st, stable = _solve_numba(chassis, a1, a2, tol=tol, max_iter=max_iter,
                                   guess=starts[0] if guess is not None else None,
                                   one=not bshape)
+        if chassis.has_load_transfer:
+            # the kernel's Routh-Hurwitz test reads eq. 3.1's Jacobian, whose loads move
+            # with the steady-motion accelerations; the stability of eq. 2.7 with the
+            # actual accelerations is decided on the numpy path (solve/stability.py)
+            stable = None
         return attach_stability(chassis, st, stable=stable)
     fscale, mscale = _scales(chassis)
     fscale = np.broadcast_to(fscale, shape)
@@ -477,7 +482,9 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     them.
 
     Returns ``(SteadyState, stable)``, ``stable`` bool of the points' shape (from the
-    kernel's Routh-Hurwitz test, or the numpy path's for the points it solved).
+    kernel's Routh-Hurwitz test, or the numpy path's for the points it solved). For a
+    chassis with load transfer the kernel's flags are those of eq. 3.1's Jacobian (the
+    steady-motion loads), which :func:`solve_steady_state` does not use.
     """
     from .backend import newton_numba
 
