@@ -46,3 +46,33 @@ def run_skidsteer(args, cwd, *, terminal: bool, timeout: float = 300):
     out, _ = proc.communicate(timeout=timeout)
     os.close(master)
     return proc.returncode, out.decode(), b"".join(chunks).decode("utf-8", "replace")
+
+
+def reference_twist(qmap, v1, v2):
+    """Bilinear interpolation of a map's node values by scipy's ``RegularGridInterpolator``:
+    a second implementation to hold :meth:`SteadyStateMap.twist` against (MODEL.md
+    section 3 interpolates the steady states between the grid's side-speed pairs).
+    Returns (V_F, V_S, yaw_rate) in m/s, m/s, rad/s."""
+    import numpy as np
+    from scipy.interpolate import RegularGridInterpolator
+
+    pts = np.stack(np.broadcast_arrays(np.asarray(v1, float), np.asarray(v2, float)), -1)
+    return tuple(RegularGridInterpolator((qmap.v1, qmap.v2), getattr(qmap, k),
+                                         method="linear")(pts)
+                 for k in ("V_F", "V_S", "yaw_rate"))
+
+
+def reference_map_error(qmap, robot):
+    """Largest |bilinear - direct| per quantity at the cell centres and edge midpoints,
+    with the bilinear values from :func:`reference_twist` (not from the map's own
+    ``twist``) and the direct values from ``solve_steady_state`` (eq. 3.1)."""
+    import numpy as np
+    from skidsteer.solve.steady import solve_steady_state
+
+    m1 = np.concatenate([qmap.v1, 0.5 * (qmap.v1[1:] + qmap.v1[:-1])])
+    m2 = np.concatenate([qmap.v2, 0.5 * (qmap.v2[1:] + qmap.v2[:-1])])
+    Q1, Q2 = np.meshgrid(m1, m2, indexing="ij")
+    st = solve_steady_state(robot, Q1, Q2)
+    assert st.success, st.message
+    return {k: float(np.abs(g - getattr(st, k)).max())
+            for k, g in zip(("V_F", "V_S", "yaw_rate"), reference_twist(qmap, Q1, Q2))}

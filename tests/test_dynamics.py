@@ -67,6 +67,24 @@ def test_friction_power_never_positive(utar):
     assert np.all(friction_power(ch, *x) <= 1e-12)
 
 
+def test_friction_power_is_minus_sum_p_u(utar):
+    # friction_power's docstring: sum(-F_i s_i + S_i v^S_i) = -sum(P_i u_i), with the slips of
+    # eqs. 2.2-2.3 and P_i = min(C u_i, mu0 W_i) (eq. 2.4) written out here from the chassis
+    rng = np.random.default_rng(2)
+    ch = utar.chassis()
+    vf, vs, r, v1, v2 = rng.uniform(-2, 2, size=(5, 2000))
+    wheel = np.where(ch.is_left, v1[:, None], v2[:, None])   # v1 drives the left side
+    s = wheel - (vf[:, None] - ch.y * r[:, None])                         # eq. 2.3
+    lat = vs[:, None] + ch.x * r[:, None]                                 # eq. 2.2
+    u = np.hypot(s, lat)
+    P = np.minimum(ch.slip_stiffness * u, ch.friction * ch.load)          # eq. 2.4
+    expected = -(P * u).sum(axis=-1)
+    np.testing.assert_allclose(friction_power(ch, vf, vs, r, v1, v2), expected,
+                               rtol=1e-12, atol=1e-9)
+    # the lateral term alone is not negligible here, so dropping it would fail above
+    assert np.max(np.abs((P * lat**2 / np.maximum(u, 1e-300)).sum(axis=-1))) > 1.0
+
+
 def test_world_and_body_forms_agree(utar):
     # eq. 2.6 (world) rotated into the body frame equals eq. 2.7
     ch = utar.chassis()

@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from skidsteer.model.dynamics import friction_power
 from skidsteer.kinematic.qkmap import SteadyStateMap
 from skidsteer.solve.steady import solve_steady_state
 from skidsteer.solve.by_simulation import steady_state_by_simulation
+from helpers import reference_map_error, reference_twist
 from test_robustness import box_robot
 
 SETTINGS = dict(derandomize=True, deadline=None, database=None,
@@ -34,7 +35,6 @@ stiffnesses = st.floats(2.0, 6.0).map(lambda e: 10.0 ** e)
 robots = st.builds(box_robot, masses, st.floats(0.05, 0.95), st.floats(0.05, 1.5), stiffnesses)
 
 N_MIRROR, N_EQUAL, N_POWER, N_SIM, N_MAP = 200, 300, 3000, 10, 150
-N_TOTAL = N_MIRROR + N_EQUAL + N_POWER + N_SIM + N_MAP      # 3660 examples
 pairs = st.lists(st.tuples(speeds, speeds), min_size=4, max_size=4)   # 4 speed pairs
 
 
@@ -106,13 +106,13 @@ def test_direct_and_simulated_steady_states_agree(rob, pairs_):
     v1, v2 = _arrays(pairs_)
     if not _unique_regime(rob, v1, v2):
         v1, v2 = v1 / 10, v2 / 10          # keep the example, in the unique regime
-    if not _unique_regime(rob, v1, v2):
-        return
+    assume(_unique_regime(rob, v1, v2))
     d = solve_steady_state(rob, v1, v2)
     s = steady_state_by_simulation(rob, v1, v2, method="batch", tol=1e-10, t_max=30.0)
     assert d.success, d.message
     assert np.all(np.isnan(s.V_F[~s.converged]))          # flagged, not hidden
     both = s.converged
+    assert both.any(), s.message           # something to compare: at least one settled
     u = np.maximum(np.maximum(np.abs(v1), np.abs(v2)), 1e-3)[both]
     np.testing.assert_array_less(np.abs(d.V_F - s.V_F)[both], 1e-5 * u + 1e-9)
     np.testing.assert_array_less(np.abs(d.V_S - s.V_S)[both], 1e-5 * u + 1e-9)
@@ -127,6 +127,7 @@ MAP_ROBOTS = {
     "mid": dict(mass=200.0, cog=0.3, friction=0.8, stiffness=2e4),
 }
 _MAPS: dict = {}
+_BOUNDS: dict = {}
 
 
 def _map(name):
@@ -138,6 +139,14 @@ def _map(name):
     return _MAPS[name]
 
 
+def _bound(name):
+    """The map's error at cell centres and edge midpoints, measured with scipy's bilinear
+    interpolator (tests/helpers.py), not with the map's own twist."""
+    if name not in _BOUNDS:
+        _BOUNDS[name] = reference_map_error(_map(name), _map(name).robot)
+    return _BOUNDS[name]
+
+
 #: The stated bound: a query anywhere inside the grid is within this factor of the
 #: measured interpolation_error (doc/guarantees.md).
 MAP_ERROR_FACTOR = 2.0
@@ -147,25 +156,30 @@ MAP_ERROR_FACTOR = 2.0
 @given(st.sampled_from(sorted(MAP_ROBOTS)), pairs)
 def test_quasi_kinematic_map_within_stated_error(name, pairs_):
     """Between grid points the bilinear map matches the direct solver within
-    MAP_ERROR_FACTOR x its measured interpolation_error (cell centres, edge midpoints)."""
+    MAP_ERROR_FACTOR x its interpolation error at cell centres and edge midpoints, and it
+    is the bilinear interpolation of its nodes."""
     m = _map(name)
     assert m.success
     v1, v2 = _arrays(pairs_)
     direct = solve_steady_state(m.robot, v1, v2)
     ok = direct.converged        # a point that did not converge is flagged, not hidden
     assert np.all(np.isnan(direct.V_F[~ok]))
+    assert ok.any(), direct.message
     got = m.twist(v1, v2)
-    for k, g in zip(("V_F", "V_S", "yaw_rate"), got):
+    for k, g, ref in zip(("V_F", "V_S", "yaw_rate"), got, reference_twist(m, v1, v2)):
+        np.testing.assert_allclose(g, ref, rtol=0, atol=1e-12 * max(1.0, np.abs(ref).max()))
         err = np.abs(g - getattr(direct, k))[ok]
-        assert np.all(err <= MAP_ERROR_FACTOR * m.interpolation_error[k] + 1e-9), (k, err)
-
-
-def test_example_budget():
-    """The properties above draw thousands of examples in total."""
-    assert N_TOTAL >= 3000
+        assert np.all(err <= MAP_ERROR_FACTOR * _bound(name)[k] + 1e-9), (k, err)
 
 
 @pytest.mark.parametrize("name", sorted(MAP_ROBOTS))
 def test_map_robots_are_in_the_unique_regime(name):
     m = _map(name)
     assert _unique_regime(m.robot, 3.0, 3.0)
+
+
+@pytest.mark.parametrize("name", sorted(MAP_ROBOTS))
+def test_stated_interpolation_error_is_the_independent_measure(name):
+    m = _map(name)
+    for k in ("V_F", "V_S", "yaw_rate"):
+        assert m.interpolation_error[k] == pytest.approx(_bound(name)[k], rel=1e-9, abs=1e-15)

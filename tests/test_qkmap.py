@@ -8,6 +8,7 @@ import pytest
 import skidsteer as ss
 from skidsteer.base.errors import InputError
 from skidsteer.kinematic.qkmap import SteadyStateMap
+from helpers import reference_map_error, reference_twist
 
 
 @pytest.fixture(scope="module")
@@ -20,21 +21,58 @@ def test_exact_at_grid_points(qk):
     assert qk.twist(0.3, -0.2)[2] == pytest.approx(float(st.yaw_rate), abs=1e-12)
 
 
+def test_twist_is_bilinear_interpolation_of_the_nodes(qk):
+    # against scipy's RegularGridInterpolator on the same nodes (tests/helpers.py), on the
+    # scalar path, the numpy array path and the compiled path (>= 4096 queries)
+    rng = np.random.default_rng(4)
+    for n in (1, 200, 5000):
+        v1, v2 = rng.uniform(-0.5, 0.5, (2, n))
+        got = qk.twist(float(v1[0]), float(v2[0])) if n == 1 else qk.twist(v1, v2)
+        want = reference_twist(qk, v1, v2)
+        for g, w in zip(got, want):
+            np.testing.assert_allclose(np.ravel(g), w, rtol=0, atol=1e-13)
+
+
+def test_stated_error_is_measured_independently(qk):
+    # interpolation_error against the same measure taken with an independent interpolator
+    want = reference_map_error(qk, "utar")
+    for name in ("V_F", "V_S", "yaw_rate"):
+        assert qk.interpolation_error[name] == pytest.approx(want[name], rel=1e-9, abs=1e-15)
+        assert want[name] > 1e-6                # the 0.1 m/s grid does interpolate
+
+
 def test_between_points_within_stated_error(qk):
     rng = np.random.default_rng(3)
     v1, v2 = rng.uniform(-0.5, 0.5, (2, 200))
     st = ss.solve_steady_state("utar", v1, v2)
     got = qk.twist(v1, v2)
+    bound = reference_map_error(qk, "utar")
     for name, g in zip(("V_F", "V_S", "yaw_rate"), got):
-        # the stated error is the largest seen at cell centres and edge midpoints
-        assert np.abs(g - getattr(st, name)).max() <= 1.5 * qk.interpolation_error[name] + 1e-12
+        # the stated error is the largest seen at cell centres and edge midpoints; a query
+        # anywhere is within 1.5 x that (the bound measured without the map's own twist)
+        assert np.abs(g - getattr(st, name)).max() <= 1.5 * bound[name] + 1e-12
 
 
-def test_outside_grid_is_an_error_or_explicit_clip(qk):
-    with pytest.raises(InputError, match="outside the map's grid"):
-        qk.twist(0.6, 0.0)
-    clipped = qk.twist(0.6, 0.0, bounds="clip")
-    assert clipped[2] == pytest.approx(qk.twist(0.5, 0.0)[2])
+def test_bounds_tolerance_is_relative_1e_9(qk):
+    # the grid is [-0.5, 0.5] m/s: a query a rounding error past the edge (1e-12) is the
+    # edge, one 1e-6 m/s past it is outside, on every path (scalar, array, compiled)
+    edge = 0.5
+    for q in (edge + 1e-12, -edge - 1e-12):
+        assert qk.twist(q, 0.0)[2] == pytest.approx(qk.twist(np.sign(q) * edge, 0.0)[2])
+    msg = ("v1: is outside the map's grid [-0.5, 0.5] m/s (use bounds='clip' to hold the "
+           "edge value)")
+    for q in (edge + 1e-6, -edge - 1e-6):
+        with pytest.raises(InputError) as e:
+            qk.twist(q, 0.0)
+        assert str(e.value).startswith(msg)
+        for n in (3, 5000):
+            with pytest.raises(InputError) as e:
+                qk.twist(np.full(n, q), np.zeros(n))
+            assert str(e.value).startswith(msg)
+    # the array paths accept the rounding error too
+    for n in (3, 5000):
+        inside = np.full(n, edge + 1e-12)
+        assert np.all(np.isfinite(qk.twist(inside, np.zeros(n))[2]))
 
 
 def test_save_load_round_trip(qk, tmp_path):

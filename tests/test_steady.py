@@ -106,3 +106,28 @@ def test_simulation_converges_as_step_shrinks():
     errs = [np.abs(out[k] - out[-1]).max() for k in range(3)]
     assert errs[0] > errs[1] > errs[2]
     assert errs[1] < 1e-7
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_residual_is_scaled_by_weight_and_weight_times_radius(utar, backend):
+    # SteadyState.residual's docstring: the max-norm of eq. 3.1 with the forces scaled by
+    # M g and the moment by M g L, L the RMS contact-point radius. A start already inside a
+    # loose tolerance is returned as it is, so the residual reported is the one at the start
+    # (recomputed here from eq. 2.7's sums in model.dynamics, not from the solver's module).
+    if backend == "numba":
+        pytest.importorskip("numba")
+    from skidsteer.model.dynamics import generalized_forces
+
+    ch = utar.chassis()
+    st = solve_steady_state(utar, -0.12, 0.12)
+    vf, vs, r = float(st.V_F), float(st.V_S), float(st.yaw_rate) + 2e-3   # off in yaw rate
+    fx, fy, mz = generalized_forces(ch, vf, vs, r, -0.12, 0.12)
+    weight = float(ch.load.sum())                                    # M g, N
+    radius = float(np.sqrt(np.mean(ch.x ** 2 + ch.y ** 2)))          # L, m
+    force_part = max(abs(fx + ch.mass * r * vs), abs(fy - ch.mass * r * vf)) / weight
+    moment_part = abs(mz) / (weight * radius)
+    assert moment_part > 2.5 * force_part          # the moment decides the residual here
+    off = solve_steady_state(utar, -0.12, 0.12, tol=1e-2, guess=(vf, vs, r), backend=backend)
+    assert bool(off.converged) and int(off.iterations) == 0
+    assert float(off.yaw_rate) == r
+    assert float(off.residual) == pytest.approx(max(force_part, moment_part), rel=1e-9)
