@@ -102,12 +102,46 @@ def test_map_method_and_saturation(fine_map):
                                        abs=1e-15)
 
 
+PROVEN = ("proven infeasible (the centripetal force M |yaw_rate V_F| exceeds the friction "
+          "limit sum mu0 W_i: no steady state has this twist)")
+NOT_FOUND = "not solved (no steady state with this twist found; not proven infeasible)"
+
+
 def test_no_steady_state_is_reported(utar):
     # 5 m/s at 3 rad/s needs a centripetal force M r V_F = 900 N, more than friction can
-    # give (mu0 M g = 359 N, eq. 2.4): eq. 3.1 has no solution
+    # give (mu0 M g = 359 N, eq. 2.4): eq. 3.1 has no solution, and that is proven
     inv = inverse_steady_state(utar, [5.0, 0.1], [3.0, 0.2])
     assert inv.converged.tolist() == [False, True]
-    assert np.isnan(inv.v1[0]) and "no steady state" in inv.message
+    assert inv.infeasible.tolist() == [True, False]
+    assert np.isnan(inv.v1[0])
+    assert inv.message == ("1 of 2 requests infeasible: 1 " + PROVEN
+                           + "; first at V_F=5 m/s, yaw_rate=3 rad/s")
+
+
+def test_infeasibility_proof_threshold_is_the_friction_limit(utar):
+    # the proof: M |r V_F| <= sum mu0 W_i in steady state (eq. 3.1 with eq. 2.4's bound);
+    # at V_F = 1 m/s the limit is r = 0.61 * 9.81 = 5.984 rad/s (U.T.A.R., MODEL.md). Just
+    # above it is proven; just below it is not proven (and not solvable either: the whole
+    # friction would have to push sideways), so it is reported as not found
+    limit = 0.61 * 9.81 * 60.0 / 60.0
+    above = inverse_steady_state(utar, 1.0, 1.001 * limit)
+    assert bool(above.infeasible) and PROVEN in above.message
+    below = inverse_steady_state(utar, 1.0, 0.999 * limit)
+    assert not bool(below.converged) and not bool(below.infeasible)
+    assert NOT_FOUND in below.message and "proven infeasible (" not in below.message
+
+
+def test_default_start_is_the_equivalent_drive(utar, grid):
+    # the first start is the equivalent differential drive at spin (eq. 3.2): v1, v2 =
+    # V_F -+ chi b r / 2. It lies in Newton's basin over this grid: at most 4 iterations
+    # measured (the mirrored start, v1 and v2 swapped, needs up to 42), 6 allowed
+    V_F, r = grid
+    inv = inverse_steady_state(utar, V_F, r)
+    assert inv.converged.all()
+    assert inv.iterations.max() <= 6
+    assert np.all(inv.iterations[r == 0] <= 2)      # straight: the start is the answer
+    few = inverse_steady_state(utar, [0.3, 0.0, 0.1], [0.2, 0.5, -0.3])
+    assert few.iterations.max() <= 4                # measured 3 each (mirrored: 9-10)
 
 
 def test_map_inverse_close_to_direct_inverse(utar, fine_map, grid):
