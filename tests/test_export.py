@@ -5,13 +5,29 @@ import json
 import numpy as np
 import pytest
 
-yaml = pytest.importorskip("yaml")
+from skidsteer.kinematic.equivalent import equivalent_drive
+from skidsteer.base.errors import InputError
+from skidsteer.export.icr import icr_model
+from skidsteer.export.ros2 import drive_mapping, ros2_control_params, ros2_control_yaml, to_yaml
+from skidsteer.solve.steady import solve_steady_state
 
-from skidsteer.kinematic.equivalent import equivalent_drive  # noqa: E402
-from skidsteer.base.errors import InputError  # noqa: E402
-from skidsteer.export.icr import icr_model  # noqa: E402
-from skidsteer.export.ros2 import (drive_mapping, ros2_control_params,  # noqa: E402
-                                   ros2_control_yaml, to_yaml)
+
+@pytest.fixture
+def yaml():
+    """PyYAML, a second YAML implementation to parse the written files back with (the
+    export writes with ruamel.yaml); only the tests that parse need it."""
+    return pytest.importorskip("yaml")
+
+
+def direct_chi(robot, spin_speed=0.25):
+    """chi = b_eq / b at spin in place from a direct steady solve: b_eq = (v2 - v1) / phi'
+    (eq. 3.2) with v1 = -v2 = -spin_speed (MODEL.md section 3), not equivalent_drive."""
+    from skidsteer import Robot
+
+    rob = Robot.load(robot)
+    st = solve_steady_state(rob, -spin_speed, spin_speed)
+    assert bool(st.converged)
+    return float(2 * spin_speed / st.yaw_rate) / rob.track
 
 
 def _controller(doc, name="diff_drive_controller"):
@@ -19,20 +35,23 @@ def _controller(doc, name="diff_drive_controller"):
     return doc[name]["ros__parameters"]
 
 
-def test_cli_husky_yaml_every_value(tmp_path, run_cli):
+def test_cli_husky_yaml_every_value(tmp_path, run_cli, yaml):
     out = tmp_path / "husky.yaml"
     status, _, err = run_cli("export", "ros2-control", "--robot", "husky", "-o", out)
     assert status == 0 and f"wrote {out}" in err
     doc = yaml.safe_load(out.read_text())
     assert list(doc) == ["diff_drive_controller"]
     p = _controller(doc)
-    e = equivalent_drive("husky")                        # chi at spin in place (eq. 3.2)
+    e = equivalent_drive("husky")                        # b_eq for the comment below
+    chi = direct_chi("husky")                            # chi at spin in place (eq. 3.2)
+    assert p["wheel_separation_multiplier"] == pytest.approx(chi, rel=1e-12)
+    p = {**p, "wheel_separation_multiplier": chi}
     assert p == {
         "left_wheel_names": ["front_left_wheel_joint", "rear_left_wheel_joint"],
         "right_wheel_names": ["front_right_wheel_joint", "rear_right_wheel_joint"],
         "wheel_separation": 0.5708,                       # husky.urdf.xacro track
         "wheel_radius": 0.1651,                           # husky.urdf.xacro wheel_radius
-        "wheel_separation_multiplier": e.chi,
+        "wheel_separation_multiplier": chi,
         "left_wheel_radius_multiplier": 1.0,
         "right_wheel_radius_multiplier": 1.0,
         "publish_rate": 50.0,
@@ -48,9 +67,10 @@ def test_cli_husky_yaml_every_value(tmp_path, run_cli):
     text = out.read_text()
     assert "# controller type: diff_drive_controller/DiffDriveController" in text
     assert "b_eq = 1.0300 m" in text
+    assert f"b_eq = {e.b_eq:.4f} m" in text
 
 
-def test_options_names_radius_manager(run_cli, tmp_path):
+def test_options_names_radius_manager(run_cli, tmp_path, yaml):
     out = tmp_path / "c.yaml"
     status, _, _ = run_cli("export", "ros2-control", "--robot", "utar", "--wheel-radius", "0.12",
                            "--left-wheels", "wl", "--right-wheels", "wr1,wr2",
@@ -66,7 +86,7 @@ def test_options_names_radius_manager(run_cli, tmp_path):
     assert p["wheel_radius"] == 0.12 and p["wheel_separation"] == 0.5      # U.T.A.R. track
     assert p["publish_rate"] == 20.0
     assert (p["base_frame_id"], p["odom_frame_id"]) == ("base_footprint", "odom2")
-    assert p["wheel_separation_multiplier"] == equivalent_drive("utar").chi
+    assert p["wheel_separation_multiplier"] == pytest.approx(direct_chi("utar"), rel=1e-12)
 
 
 @pytest.mark.parametrize("preset, radius, left0", [
@@ -80,7 +100,7 @@ def test_every_preset_exports(preset, radius, left0):
     p = _controller(ros2_control_params(preset))
     assert p["wheel_radius"] == radius and p["left_wheel_names"][0] == left0
     assert p["wheel_separation"] == get_preset(preset).track
-    assert p["wheel_separation_multiplier"] == equivalent_drive(preset).chi
+    assert p["wheel_separation_multiplier"] == pytest.approx(direct_chi(preset), rel=1e-12)
 
 
 def _equivalent_fit(tmp_path, **params):
@@ -90,7 +110,7 @@ def _equivalent_fit(tmp_path, **params):
     return path
 
 
-def test_equivalent_fit_maps_exactly(tmp_path, run_cli):
+def test_equivalent_fit_maps_exactly(tmp_path, run_cli, yaml):
     # fit: v_x = g (vl + vr)/2, yaw = (vr - vl)/b_eq. Controller: v_x = (gl vl + gr vr)/2,
     # yaw = (gr vr - gl vl)/(chi b) -> gl = gr = g, chi = g b_eq / b (export.py docstring)
     fit = _equivalent_fit(tmp_path, b_eq=1.76, forward_gain=1.02, track=1.136)
@@ -169,7 +189,8 @@ def test_multi_fit_document_and_dynamic_fit(tmp_path, run_cli):
     p = _controller(ros2_control_params(fit=path, model="icr"))
     assert p["wheel_separation_multiplier"] == pytest.approx(1.2 / husky.track)
     p = _controller(ros2_control_params(fit=path, model="dynamic"))
-    assert p["wheel_separation_multiplier"] == equivalent_drive(husky.replace(friction=0.5)).chi
+    assert p["wheel_separation_multiplier"] == pytest.approx(
+        direct_chi(husky.replace(friction=0.5)), rel=1e-12)
     status, _, err = run_cli("export", "ros2-control", "--fit", path, "--model", "linear")
     assert status == 2 and "linear" in err and "fits: equivalent, icr, dynamic" in err
     j = icr_model(fit=path)                                  # the icr fit first
@@ -219,7 +240,7 @@ def test_cli_errors(tmp_path, run_cli):
     assert status == 2 and "no 'parameters' object" in err
 
 
-def test_yaml_writer_types_parse_back():
+def test_yaml_writer_types_parse_back(yaml):
     doc = {"a": {"ros__parameters": {"small": 1e-05, "big": 1e20, "int": 3, "neg": -0.5,
                                      "flag": False, "name": 'say "hi": yes', "xs": [1.0, 2.5],
                                      "names": ["a b", "c"]}}}
@@ -277,3 +298,62 @@ def test_fit_json_is_self_contained_for_export(tmp_path):
     with pytest.raises(InputError) as e:
         ros2_control_params(fit=tmp_path / "f.json")
     assert "wheel_radius" in str(e.value)
+
+
+def _multiplier_line(text):
+    """(value, end-of-line comment) of the wheel_separation_multiplier line."""
+    line = next(x for x in text.splitlines() if "wheel_separation_multiplier:" in x)
+    value, _, comment = line.partition("#")
+    return float(value.split(":")[1]), comment.strip()
+
+
+@pytest.mark.parametrize("fit, formula", [
+    # equivalent: chi = g b_eq / b (module docstring), icr: S = y_l - y_r, linear:
+    # S = 2 (a + c) / (e - d); the comment shows the numbers, which give the multiplier
+    ({"model": "equivalent", "parameters": {"b_eq": 1.76, "forward_gain": 1.02},
+      "track": 1.136}, "= forward_gain * b_eq / b = 1.02 * 1.76 / 1.136"),
+    ({"model": "icr", "parameters": {"y_icr_left": 0.9, "y_icr_right": -0.8, "x_icr": 0.05},
+      "track": 1.0}, "= (y_icr_left - y_icr_right) / b = 1.7 / 1"),
+    ({"model": "linear", "parameters": {"vx_left": 0.5, "vx_right": 0.5, "yaw_left": -0.5,
+                                        "yaw_right": 0.5}, "track": 1.25},
+     "= 2 (vx_left + vx_right) / ((yaw_right - yaw_left) b) = 2 / 1.25"),
+])
+def test_yaml_multiplier_comment_is_its_formula(fit, formula):
+    value, comment = _multiplier_line(ros2_control_yaml(fit=fit, wheel_radius=0.2))
+    assert comment == formula
+    nums = [float(x) for x in formula.split("=")[-1].replace("*", "/").split("/")]
+    expect = nums[0] * nums[1] / nums[2] if len(nums) == 3 else nums[0] / nums[1]
+    assert value == pytest.approx(expect, rel=1e-12)
+
+
+def test_yaml_multiplier_comment_of_the_physics():
+    value, comment = _multiplier_line(ros2_control_yaml("husky"))
+    b_eq = direct_chi("husky") * 0.5708                  # eq. 3.2; husky.urdf.xacro track
+    assert comment == (f"= b_eq / b = {b_eq:.6g} / 0.5708 (physics at spin in place, "
+                       "eq. 3.2)")
+    assert value == pytest.approx(b_eq / 0.5708, rel=1e-12)
+
+
+@pytest.mark.parametrize("fit", [
+    {"model": "icr", "parameters": {"y_icr_left": 0.9, "y_icr_right": -0.8, "x_icr": 0.05}},
+    {"model": "linear", "parameters": {"vx_left": 0.51, "vx_right": 0.49, "vy_left": 0.02,
+                                       "vy_right": -0.03, "yaw_left": -0.6,
+                                       "yaw_right": 0.5}},
+    {"model": "equivalent", "parameters": {"b_eq": 1.3, "forward_gain": 0.97}},
+])
+def test_linear_coefficients_reproduce_the_fitted_model(fit):
+    # fitdoc.linear_coefficients (v_x = a vl + c vr, yaw = d vl + e vr, v_y = f vl + g vr)
+    # against the fitted model's own twist (calibration.fits.model_twist; the ICR model of
+    # Mandow et al. 2007, the linear matrix, the equivalent drive eq. 3.2)
+    from skidsteer.calibration.fits import model_twist
+    from skidsteer.export.fitdoc import linear_coefficients
+
+    doc = {**fit, "_where": "fit"}
+    a, c, d, e, f, g, sep = linear_coefficients(doc)
+    rng = np.random.default_rng(6)
+    vl, vr = rng.uniform(-1, 1, (2, 50))
+    want = model_twist(fit["model"], fit["parameters"], vl, vr)
+    np.testing.assert_allclose(a * vl + c * vr, want.v_x, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(f * vl + g * vr, want.v_y, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(d * vl + e * vr, want.yaw_rate, rtol=1e-12, atol=1e-15)
+    assert sep == pytest.approx(2 * (a + c) / (e - d), rel=1e-12)
