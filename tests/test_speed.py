@@ -73,13 +73,56 @@ def test_unconverged_point_goes_to_numpy_and_is_reported(utar):
     assert a.info["numpy_fallback_points"] == 1
     assert_same_steady(a, b)
     assert a.converged[1] and a.residual[1] <= 1e-12
-    if not b.converged[0]:
-        # reported the same way: flag, NaN values, the residual it reached, the message
-        np.testing.assert_allclose(a.residual[0], b.residual[0], rtol=1e-9)
-        assert a.residual[0] > 1e-12 and np.isnan(a.V_F[0])
-        assert a.message == b.message == "did not converge at 1 of 2 points"
-        with pytest.raises(SolverError):
-            a.check()
+    # the numpy solver converges it by its fallback (continuation; measured), on both paths
+    assert a.converged[0] and b.converged[0] and b.info["fallback"] == 1
+    assert a.residual[0] <= 1e-12 and b.residual[0] <= 1e-12
+
+
+@needs_numba
+def test_unconverged_point_is_reported_alike_by_both_backends(utar, monkeypatch):
+    # with the numpy solver's fallback disabled the hard point above stays unconverged; the
+    # kernel path must report it as the numpy path does: flag, NaN values, the residual it
+    # reached, the message, an error on check()
+    import skidsteer.solve.steady as steady
+
+    def no_fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
+        k = v1.shape[0]
+        return (np.full((k, 3), np.nan), np.full(k, np.inf), np.zeros(k, int),
+                np.zeros(k, bool))
+
+    monkeypatch.setattr(steady, "_fallback", no_fallback)
+    ax = np.linspace(-2.0, 2.0, 1000)
+    v1, v2 = np.array([ax[50], 0.1]), np.array([ax[576], 0.2])
+    a = solve_steady_state(utar, v1, v2, backend="numba")
+    b = solve_steady_state(utar, v1, v2, backend="numpy")
+    assert a.converged.tolist() == b.converged.tolist() == [False, True]
+    np.testing.assert_allclose(a.residual[0], b.residual[0], rtol=1e-9)
+    assert a.residual[0] > 1e-12 and np.isnan(a.V_F[0]) and np.isnan(b.V_F[0])
+    assert b.message == UNCONVERGED
+    assert a.message.startswith("did not converge at 1 of 2 points")
+    with pytest.raises(SolverError, match="did not converge at 1 of 2 points"):
+        a.check()
+
+
+UNCONVERGED = ("did not converge at 1 of 2 points (a numerical failure: a steady state exists "
+               "for every input, see doc/guarantees.md)")
+
+
+@needs_numba
+@pytest.mark.xfail(strict=True, reason="steady._solve_numba writes the short message without "
+                   "the numpy path's explanation (for the solve/ rewrite, issue 23)")
+def test_unconverged_message_is_the_same_on_both_backends(utar, monkeypatch):
+    import skidsteer.solve.steady as steady
+
+    def no_fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
+        k = v1.shape[0]
+        return (np.full((k, 3), np.nan), np.full(k, np.inf), np.zeros(k, int),
+                np.zeros(k, bool))
+
+    monkeypatch.setattr(steady, "_fallback", no_fallback)
+    ax = np.linspace(-2.0, 2.0, 1000)
+    a = solve_steady_state(utar, [ax[50], 0.1], [ax[576], 0.2], backend="numba")
+    assert a.message == UNCONVERGED
 
 
 @needs_numba

@@ -84,16 +84,23 @@ def test_jacobian_is_exact(law):
     v1, v2 = rng.uniform(-0.6, 0.6, (2, 200))
     _R, J = steady_jacobian(ch, *q, v1, v2)
     h = 1e-7
+    # central differences are exact to O(h^2) where the law is smooth within the stencil:
+    # leave out the points where some contact's slip speed u_i (eq. 2.3) is within 1e-4 m/s
+    # of the Coulomb law's kink u = mu0 W_i / C (eq. 2.4), with the loads the law uses
+    c = contact_state(ch, *q, v1, v2)
+    load = ch.load if c.load is None else c.load
+    kink = ch.friction * load / ch.slip_stiffness
+    smooth = np.all(np.abs(c.speed - kink) > 1e-4, axis=-1)
+    assert smooth.sum() >= 150, smooth.sum()      # measured: all 200 on every law
+    scale = np.abs(J).max()
     for j in range(3):
         dq = np.zeros((3, 1))
         dq[j] = h
         Rp, _ = steady_jacobian(ch, *(q + dq), v1, v2)
         Rm, _ = steady_jacobian(ch, *(q - dq), v1, v2)
         fd = (Rp - Rm) / (2 * h)
-        # central differences: exact to O(h^2) away from the Coulomb law's kink
-        scale = np.abs(J).max()
-        close = np.abs(fd - J[..., j]) <= 1e-5 * scale
-        assert close.mean() > 0.97, (law, j, close.mean())
+        err = np.abs(fd - J[..., j])[smooth]
+        assert np.all(err <= 1e-5 * scale), (law, j, err.max() / scale)
 
 
 def test_anisotropic_with_equal_values_is_exactly_coulomb():
