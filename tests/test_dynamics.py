@@ -83,6 +83,11 @@ def test_friction_power_is_minus_sum_p_u(utar):
                                rtol=1e-12, atol=1e-9)
     # the lateral term alone is not negligible here, so dropping it would fail above
     assert np.max(np.abs((P * lat**2 / np.maximum(u, 1e-300)).sum(axis=-1))) > 1.0
+    # any batch shape (module docstring): a scalar state and a (2, 1000) batch
+    one = friction_power(ch, vf[0], vs[0], r[0], v1[0], v2[0])
+    assert np.shape(one) == () and one == pytest.approx(expected[0], rel=1e-12)
+    grid = friction_power(ch, *(x.reshape(2, 1000) for x in (vf, vs, r, v1, v2)))
+    np.testing.assert_allclose(grid, expected.reshape(2, 1000), rtol=1e-12, atol=1e-9)
 
 
 def test_world_and_body_forms_agree(utar):

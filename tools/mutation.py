@@ -1,0 +1,260 @@
+#!/usr/bin/env python
+"""Mutation testing of the core modules with mutmut (issue 24).
+
+Each module is mutated on its own, in a scratch copy of the checkout, and only the test
+files that cover it are run (mutmut runs, of those, only the tests that call the mutated
+function), so a module takes minutes, not hours. The results go to doc/mutation.md:
+killed / total per module, and every surviving mutant with its diff and why it is
+equivalent (``EQUIVALENT`` below) or "NOT EXPLAINED".
+
+    python tools/mutation.py                      # every module (about 30 min on 1 core)
+    python tools/mutation.py model/dynamics.py    # one module
+    python tools/mutation.py --ci                 # CI: the mutants of CI_SAMPLE (~1 min)
+    python tools/mutation.py model/dynamics.py --only '*friction_power*'
+    python tools/mutation.py --jobs 2             # mutmut's --max-children
+
+``--ci`` and ``--only`` run the mutants whose names match (fnmatch) and fail (exit 1) if
+one of them survives and is not listed as equivalent; they do not write doc/mutation.md.
+
+Needs ``pip install mutmut`` (the ``[mutation]`` extra). Numba stays enabled: kernels are
+compiled in mutmut's parent process, whose forks inherit them; the kernels themselves are
+not mutated (they are compared with the numpy path in the tests).
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: tests/test_tyres.py without its three slow tests (solver box, simulation, kernels)
+_TYRES_FAST = ["tests/test_tyres.py", "-k",
+               "not robustness_box and not simulated and not compiled_kernels"]
+
+#: module under src/skidsteer -> pytest arguments selecting the tests that cover it (the
+#: narrowest selection; mutmut runs, for each mutant, those of them that call its function)
+MODULES: dict[str, list[str]] = {
+    "model/dynamics.py": ["tests/test_dynamics.py", *_TYRES_FAST],
+    "export/fitdoc.py": ["tests/test_export.py"],
+    "export/ros2.py": ["tests/test_export.py"],
+    "calibration/fits.py": ["tests/test_calibrate.py", "tests/test_fit_uncertainty.py"],
+    # solve/ and kinematic/ are being rewritten (issue 23): run them last
+    "solve/equations.py": ["tests/test_steady.py", *_TYRES_FAST],
+    "kinematic/qkmap.py": ["tests/test_qkmap.py"],
+    "kinematic/inverse.py": ["tests/test_inverse.py"],
+}
+
+#: The CI sample: the friction law and its power (the issue's first surviving mutation).
+CI_SAMPLE = ("model/dynamics.py", ["*.x_friction_power__mutmut_*",
+                                   "*.x_friction_gain__mutmut_*"])
+
+#: Surviving mutants that are equivalent (no test can tell them from the original), keyed
+#: by (module, the line removed, the line put in), stripped. Keyed by text, not by
+#: mutmut's mutant number, so an unrelated edit elsewhere does not unhook them.
+EQUIVALENT: dict[tuple[str, str, str], str] = {}
+
+
+def _copy_checkout(dest: Path) -> None:
+    """The files the tests read: src, tests, the docs they quote, pyproject."""
+    for name in ("src", "tests", "doc", "examples"):
+        if (ROOT / name).exists():
+            shutil.copytree(ROOT / name, dest / name,
+                            ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "mutants"))
+    for name in ("pyproject.toml", "README.md", "MODEL.md"):
+        if (ROOT / name).exists():
+            shutil.copy2(ROOT / name, dest / name)
+
+
+def _config(module: str, tests: list[str]) -> str:
+    """mutmut's configuration (setup.cfg of the scratch copy; pyproject has none)."""
+    return "\n".join([
+        "[mutmut]",
+        "source_paths=src/",
+        f"only_mutate=src/skidsteer/{module}",
+        "pytest_add_cli_args_test_selection=",
+        *[f"    {t}" for t in tests],
+        # the repository's addopts add doctests of all src/ and xdist: not here
+        "pytest_add_cli_args=",
+        "    -o", "    addopts=", "    -p", "    no:cacheprovider", "    -p", "    no:xdist",
+        "    -q",
+        "use_git_change_detection=false",
+        "",
+    ])
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.update(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", MPLBACKEND="Agg",
+               PYTHONDONTWRITEBYTECODE="1")
+    return env
+
+
+def _mutmut(work: Path, *args: str, check: bool = True) -> str:
+    proc = subprocess.run([sys.executable, "-m", "mutmut", *args], cwd=work, env=_env(),
+                          capture_output=True, text=True)
+    if check and proc.returncode not in (0,):
+        sys.stderr.write(proc.stdout[-3000:] + proc.stderr[-3000:])
+        raise SystemExit(f"mutmut {' '.join(args[:1])} failed ({proc.returncode})")
+    return proc.stdout
+
+
+def _results(work: Path, module: str) -> dict[str, int | None]:
+    meta = work / "mutants" / "src" / "skidsteer" / (module + ".meta")
+    return json.loads(meta.read_text())["exit_code_by_key"]
+
+
+def _status(code: int | None) -> str:
+    if code in (1, 3):
+        return "killed"
+    if code in (24, -24, 36, 152, 255):
+        return "timeout"          # counted as killed: the mutant hangs the tests
+    if code == 0:
+        return "survived"
+    if code in (5, 33):
+        return "no tests"
+    if code is None:
+        return "not checked"
+    return f"suspicious ({code})"
+
+
+def _diff(work: Path, name: str) -> str:
+    out = _mutmut(work, "show", name, check=False)
+    lines = [ln for ln in out.splitlines() if ln.startswith(("-", "+", "@", " "))
+             and not ln.startswith(("---", "+++"))]
+    return "\n".join(lines)
+
+
+def _key(module: str, diff: str) -> tuple[str, str, str]:
+    minus = " / ".join(ln[1:].strip() for ln in diff.splitlines()
+                       if ln.startswith("-"))
+    plus = " / ".join(ln[1:].strip() for ln in diff.splitlines()
+                      if ln.startswith("+"))
+    return module, minus, plus
+
+
+def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dict:
+    """Mutate one module; returns {'module', 'counts', 'survivors': [(name, diff, why)]}."""
+    tests = MODULES[module]
+    with tempfile.TemporaryDirectory(prefix="skidsteer-mutation-") as tmp:
+        work = Path(tmp)
+        _copy_checkout(work)
+        (work / "setup.cfg").write_text(_config(module, tests))
+        if names is None:
+            _mutmut(work, "run", "--max-children", str(jobs))
+        else:
+            # mutmut makes every mutant first; run only the named ones
+            _mutmut(work, "run", "--max-children", str(jobs), *names)
+        codes = _results(work, module)
+        if names is not None:
+            codes = {k: v for k, v in codes.items()
+                     if any(fnmatch.fnmatch(k, n) for n in names)}
+        counts: dict[str, int] = {}
+        survivors = []
+        for name, code in sorted(codes.items(), key=lambda kv: _order(kv[0])):
+            st = _status(code)
+            counts[st] = counts.get(st, 0) + 1
+            if st in ("survived", "no tests") or st.startswith("suspicious"):
+                diff = _diff(work, name)
+                why = EQUIVALENT.get(_key(module, diff))
+                survivors.append((name, st, diff, why))
+    return {"module": module, "tests": tests, "counts": counts, "survivors": survivors}
+
+
+def _order(name: str):
+    m = re.match(r"(.*)__mutmut_(\d+)$", name)
+    return (m.group(1), int(m.group(2))) if m else (name, 0)
+
+
+def killed(r: dict) -> int:
+    return r["counts"].get("killed", 0) + r["counts"].get("timeout", 0)
+
+
+def total(r: dict) -> int:
+    return sum(r["counts"].values())
+
+
+def write_doc(results: list[dict], path: Path) -> None:
+    out = ["# Mutation testing", "",
+           "Generated by `python tools/mutation.py` (mutmut; issue 24). Each core module is "
+           "mutated on its own and only the test files that cover it are run. A mutant is "
+           "*killed* when some test fails (or hangs: timeout); a *survivor* is listed below "
+           "with why no test can tell it from the original.", "",
+           "| module | tests run | killed | total | score | survivors explained |",
+           "|---|---|---:|---:|---:|---:|"]
+    for r in results:
+        n_sv = len(r["survivors"])
+        n_ok = sum(1 for s in r["survivors"] if s[3])
+        score = killed(r) / total(r) if total(r) else float("nan")
+        shown = " ".join(repr(t) if " " in t else t for t in r["tests"]).replace("tests/", "")
+        out.append(f"| `{r['module']}` | `{shown}`"
+                   f" | {killed(r)} | {total(r)} | {score:.1%} | {n_ok} of {n_sv} |")
+    for r in results:
+        out += ["", f"## `{r['module']}`", ""]
+        if not r["survivors"]:
+            out.append("No survivors.")
+            continue
+        for name, st, diff, why in r["survivors"]:
+            out += [f"### `{name.split('.')[-1]}` ({st})", "", "```diff", diff, "```", "",
+                    f"Why: {why}" if why else "Why: NOT EXPLAINED (a missing test?)", ""]
+    path.write_text("\n".join(out).rstrip() + "\n")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("modules", nargs="*", help="modules under src/skidsteer (default: all)")
+    ap.add_argument("--jobs", type=int, default=1, help="mutmut --max-children (default 1)")
+    ap.add_argument("--ci", action="store_true", help="run the CI sample (CI_SAMPLE)")
+    ap.add_argument("--only", action="append", default=[],
+                    help="run only the mutants matching this fnmatch pattern (repeatable)")
+    ap.add_argument("--doc", default=str(ROOT / "doc" / "mutation.md"))
+    args = ap.parse_args(argv)
+    unknown = [m for m in args.modules if m not in MODULES]
+    if unknown:
+        ap.error(f"unknown module {unknown[0]!r}; known: {', '.join(MODULES)}")
+    if args.ci or args.only:
+        module, names = CI_SAMPLE if args.ci else ((args.modules or [None])[0], args.only)
+        if module is None:
+            ap.error("--only needs a module")
+        r = run_module(module, jobs=args.jobs, names=names)
+        bad = [s for s in r["survivors"] if not s[3]]
+        print(f"{module}: {killed(r)} of {total(r)} selected mutants killed; "
+              f"{len(r['survivors']) - len(bad)} equivalent, {len(bad)} unexplained")
+        for name, st, diff, _ in bad:
+            print(f"{name} ({st}):\n{diff}")
+        return 1 if bad else 0
+    results = []
+    for module in args.modules or list(MODULES):
+        r = run_module(module, jobs=args.jobs)
+        print(f"{module}: {killed(r)} of {total(r)} killed, "
+              f"{len(r['survivors'])} survivors", flush=True)
+        results.append(r)
+        _merge_into_doc(Path(args.doc), results)
+    return 0
+
+
+def _merge_into_doc(path: Path, results: list[dict]) -> None:
+    """Write the doc from these results and the modules a previous run left in
+    ``doc/mutation.json`` (so modules can be run one at a time)."""
+    store = path.with_suffix(".json")
+    old = json.loads(store.read_text()) if store.exists() else {}
+    for r in results:
+        old[r["module"]] = {**r, "survivors": [list(s) for s in r["survivors"]]}
+    store.write_text(json.dumps(old, indent=1) + "\n")
+    ordered = [old[m] for m in MODULES if m in old]
+    for r in ordered:       # re-apply the explanations (they may have been added since)
+        r["survivors"] = [(n, st, d, EQUIVALENT.get(_key(r["module"], d)))
+                          for n, st, d, _ in r["survivors"]]
+    write_doc(ordered, path)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
