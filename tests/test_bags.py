@@ -239,9 +239,9 @@ def test_no_overlap_and_no_ground_truth(tmp_path, run):
             Writer(mixed, version=9) as w:
         cj = w.add_connection("/joint_states", "sensor_msgs/msg/JointState", typestore=ts)
         cg = w.add_connection("/ground_truth", "nav_msgs/msg/Odometry", typestore=ts)
-        for con, t, raw in ra.messages([c for c in ra.connections if c.topic == "/joint_states"]):
+        for _con, t, raw in ra.messages([c for c in ra.connections if c.topic == "/joint_states"]):
             w.write(cj, t, raw)
-        for con, t, raw in rb.messages([c for c in rb.connections if c.topic == "/ground_truth"]):
+        for _con, t, raw in rb.messages([c for c in rb.connections if c.topic == "/ground_truth"]):
             w.write(cg, t, raw)
     with pytest.raises(InputError, match="too few samples where wheel speeds"):
         load_log(mixed, wheel_radius=RADIUS)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from skidsteer.calibration.fits import fit_equivalent, fit_icr
-from test_calibrate import YL, YR, icr_windows
+from test_calibrate import icr_windows
 
 N_REPEATS = 80          # standard deviation of a sample std over 80 repeats: ~8 %
 

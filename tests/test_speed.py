@@ -256,7 +256,7 @@ def test_cli_import_is_light_and_lazy_names_work():
                          timeout=60)
     assert out.stdout.split() == ["True"] * 5, out.stderr
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
-        ss.nope
+        ss.nope  # noqa: B018 (the attribute access is the test)
 
 
 @needs_numba

@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, SupportsFloat, SupportsIndex, cast
+
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["SkidsteerError", "InputError", "SolverError", "check_finite", "check_int",
            "check_range", "check_speeds", "check_speed_pair", "check_body_state", "printable",
@@ -93,7 +97,7 @@ def check_finite(field: str, value: object, *, positive: bool = False,
     if isinstance(value, bool) or not isinstance(value, (int, float)) and not _is_np_real(value):
         raise InputError(field, "must be a real number", value)
     try:
-        x = float(value)
+        x = float(cast(SupportsFloat, value))
     except OverflowError:      # an int beyond the float range
         raise InputError(field, "must be finite", value) from None
     if math.isnan(x) or math.isinf(x):
@@ -113,7 +117,7 @@ def check_int(field: str, value: object, *, minimum: int | None = None,
     """
     if isinstance(value, bool) or not (isinstance(value, int) or _is_np_int(value)):
         raise InputError(field, "must be a whole number", value)
-    n = int(value)
+    n = int(cast(SupportsIndex, value))
     if minimum is not None and n < minimum:
         raise InputError(field, f"must be >= {minimum}", value)
     if maximum is not None and n > maximum:
@@ -136,7 +140,7 @@ def check_range(field: str, value: object, lo: float, hi: float, unit: str = "",
     return x
 
 
-def _real_array(field: str, value: object, what: str):
+def _real_array(field: str, value: object, what: str) -> np.ndarray:
     """``value`` as a float array, refusing what is not a real number: booleans, complex
     numbers, strings (even ``'0.1'``), None and other objects."""
     import numbers
@@ -165,7 +169,7 @@ def _real_array(field: str, value: object, what: str):
         raise InputError(field, f"must be {what}", _brief(value)) from None
 
 
-def _has_bool(items) -> bool:
+def _has_bool(items: Iterable[object]) -> bool:
     for v in items:
         if isinstance(v, bool) or type(v).__name__ == "bool_":
             return True
@@ -174,7 +178,7 @@ def _has_bool(items) -> bool:
     return False
 
 
-def check_speeds(field: str, value: object):
+def check_speeds(field: str, value: object) -> np.ndarray:
     """Return ``value`` as a float numpy array of speeds (m/s), checked.
 
     Refuses what is not a real number (booleans, complex numbers, strings such as
@@ -192,7 +196,8 @@ def check_speeds(field: str, value: object):
     return arr
 
 
-def check_speed_pair(v1: object, v2: object, names: tuple[str, str] = ("v1", "v2")):
+def check_speed_pair(v1: object, v2: object,
+                     names: tuple[str, str] = ("v1", "v2")) -> Sequence[np.ndarray]:
     """Check two arrays of speeds (m/s) with :func:`check_speeds` and broadcast them
     together; a shape mismatch names the second."""
     import numpy as np
@@ -205,7 +210,7 @@ def check_speed_pair(v1: object, v2: object, names: tuple[str, str] = ("v1", "v2
                          a2.shape) from None
 
 
-def check_body_state(field: str, value: object, rows: int = 6):
+def check_body_state(field: str, value: object, rows: int = 6) -> np.ndarray:
     """A state ``[x, y, yaw, V_F, V_S, yaw_rate]`` (m, m, rad, m/s, m/s, rad/s; shape
     (6, ...)) given by the user, as a float array: real numbers, finite, speeds within
     :data:`MAX_SPEED`, yaw rate within :data:`MAX_YAW_RATE`, pose within

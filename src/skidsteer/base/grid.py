@@ -89,7 +89,7 @@ def parse_range(spec: str, *, name: str = "range", max_points: int | None = None
     count = int((stop - start) // step) + 1
     # values = (S + k T) / 10^d with integers S, T: exact integers below 2^53 and an exact
     # power of ten (d <= 22) make each quotient the double nearest to the decimal value
-    d = max(0, -start.as_tuple().exponent, -step.as_tuple().exponent)
+    d = max(0, -int(start.as_tuple().exponent), -int(step.as_tuple().exponent))
     S, T = int(start.scaleb(d)), int(step.scaleb(d))
     top = max(abs(S), abs(S + (count - 1) * T))
     if d <= 22 and top < 2 ** 53:

@@ -17,7 +17,7 @@ import re
 import stat
 import sys
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
@@ -71,8 +71,8 @@ def parse_json(text: str, where: str) -> Any:
         raise InputError(where, f"is nested too deeply ({depth} levels; at most "
                          f"{MAX_JSON_DEPTH})")
 
-    def pairs(items):
-        out = {}
+    def pairs(items: Iterable[tuple[str, Any]]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
         for key, value in items:
             if key in out:
                 raise InputError(where, "has a key given twice in one object", key)
@@ -104,7 +104,7 @@ def _json_depth(text: str) -> int:
     return best
 
 
-def shipped_name(spec: object, names, *, fold_case: bool = False) -> str | None:
+def shipped_name(spec: object, names: Iterable[str], *, fold_case: bool = False) -> str | None:
     """The shipped name (a robot preset, a data set) that ``spec`` means, or None.
 
     An existing local path always wins over a shipped name: with a file or folder
@@ -130,7 +130,8 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     text = read_text(path)
     p = Path(path)
     try:
-        return tomllib.loads(text)
+        data: dict[str, Any] = tomllib.loads(text)
+        return data
     except tomllib.TOMLDecodeError as exc:
         raise InputError(str(p), f"is not valid TOML: {exc}") from None
 
@@ -140,7 +141,7 @@ def read_toml(path: str | Path) -> dict[str, Any]:
 _FD_ALIAS = re.compile(r"(?:/dev/std(out|err)|/dev/fd/(\d+)|/proc/self/fd/(\d+))\Z")
 
 
-def output_target(path: str | os.PathLike) -> tuple[str, Any]:
+def output_target(path: str | os.PathLike[str]) -> tuple[str, Any]:
     """What writing to ``path`` means: ``("file", real path)`` for a regular file (new or
     existing; a symlink is followed and its target is the file replaced), ``("fd", n)``
     for ``-`` (standard output) and ``/dev/stdout``, ``/dev/stderr``, ``/dev/fd/N``, or
@@ -175,7 +176,7 @@ def output_target(path: str | os.PathLike) -> tuple[str, Any]:
                      "not replaced")
 
 
-def check_writable(path: str | os.PathLike) -> Path:
+def check_writable(path: str | os.PathLike[str]) -> Path:
     """Check that ``path`` can be created or replaced (see :func:`output_target`); return
     it as a Path.
 
@@ -199,7 +200,7 @@ def check_writable(path: str | os.PathLike) -> Path:
     return p
 
 
-def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
     """True if ``a`` and ``b`` are one file: the same real path (symlinks resolved) or the
     same device and inode (hard links)."""
     try:
@@ -211,7 +212,8 @@ def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
     return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
 
 
-def check_not_input(output: str | os.PathLike, inputs, field: str = "output") -> None:
+def check_not_input(output: str | os.PathLike[str], inputs: Iterable[object],
+                    field: str = "output") -> None:
     """Refuse an output that is one of the ``inputs`` (existing paths; others are
     skipped) of the same command, before anything is read: writing it would destroy the
     input. Streams (``-``, devices, FIFOs) are not compared."""
@@ -280,7 +282,7 @@ def atomic_open(path: str | Path, mode: str = "w", **kwargs: Any) -> Iterator[IO
 
 
 @contextlib.contextmanager
-def _stream(kind: str, target, mode: str, kwargs: dict) -> Iterator[IO[Any]]:
+def _stream(kind: str, target: Any, mode: str, kwargs: dict[str, Any]) -> Iterator[IO[Any]]:
     """A stream output: a duplicate of descriptor ``target`` (kind ``fd``), or the device
     or FIFO opened for writing (kind ``stream``); flushed, closed, never renamed."""
     if "b" not in mode:

@@ -10,7 +10,12 @@ the key path (``fit.json: fits.icr.parameters.x_icr: must be a finite real numbe
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel
+
+Model = TypeVar("Model", bound="BaseModel")
 
 from .errors import InputError
 
@@ -36,7 +41,7 @@ _RULES = {
 }
 
 
-def validate(model_cls, data: Any, where: str):
+def validate(model_cls: type[Model], data: Any, where: str) -> Model:
     """``model_cls.model_validate(data)``, or an :class:`InputError` for the first problem:
     ``where: key.path``, the rule broken and the value found."""
     from pydantic import ValidationError
