@@ -9,10 +9,15 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 def test_readme_opens_with_the_two_commands():
     text = README.read_text()
     block = re.search(r"```bash\n(.*?)```", text, re.S).group(1).strip().splitlines()
-    assert block[0].startswith("pip install -e . && skidsteer verify")
+    assert block[0].startswith('pip install -e ".[report]" && skidsteer verify')
     assert block[1].startswith('pip install -e ".[test]" && python -m pytest')
     ci = (README.parent / ".ci" / "run").read_text()
-    assert block[1].split("#")[0].strip() in ci     # CI calls the README's test command
+    # CI runs the README's test command: its install, then (after the lint and type
+    # checks) its test run, each as a line of its own
+    install, run = (part.strip() for part in block[1].split("#")[0].split("&&"))
+    lines = [ln.strip() for ln in ci.splitlines()]
+    assert install in lines and run in lines
+    assert lines.index(install) < lines.index(run)
 
 
 def test_python_examples_run(tmp_path, monkeypatch):

@@ -35,7 +35,7 @@ class SkidsteerError(Exception):
     """Base class of all errors skidsteer raises on purpose."""
 
 
-class SolverError(SkidsteerError):
+class SolverError(SkidsteerError, RuntimeError):
     """A numerical solver did not converge (the CLI reports it and exits with status 1)."""
 
 

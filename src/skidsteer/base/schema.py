@@ -15,9 +15,9 @@ from typing import TYPE_CHECKING, Any, TypeVar
 if TYPE_CHECKING:
     from pydantic import BaseModel
 
-Model = TypeVar("Model", bound="BaseModel")
-
 from .errors import InputError
+
+Model = TypeVar("Model", bound="BaseModel")
 
 __all__ = ["validate", "STRICT"]
 

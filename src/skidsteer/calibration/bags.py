@@ -98,13 +98,11 @@ def parse_joint_list(spec, field: str) -> list[tuple[str, float]] | None:
 
 
 def _import_rosbags():
-    try:
-        from rosbags.highlevel import AnyReader
-        from rosbags.typesys import Stores, get_typestore
-    except ImportError:
-        raise InputError("rosbags", "is needed to read ROS bags and is not installed",
-                         hint="pip install rosbags") from None
-    return AnyReader, get_typestore(Stores.ROS2_HUMBLE)
+    from ..base.deps import require
+
+    highlevel = require("rosbags.highlevel", "to read ROS bags")
+    typesys = require("rosbags.typesys", "to read ROS bags")
+    return highlevel.AnyReader, typesys.get_typestore(typesys.Stores.ROS2_HUMBLE)
 
 
 def _open(path, fmt: str | None):

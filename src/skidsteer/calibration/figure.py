@@ -13,7 +13,9 @@ __all__ = ["plot_calibration"]
 def plot_calibration(report: CalibrationReport, path, *, title: str = ""):
     """Predicted against measured ``v_x``, ``v_y`` (m/s) and yaw rate (rad/s), one row per
     model (ideal differential drive, prediction from dimensions, each fit); PNG, atomic."""
-    import matplotlib
+    from ..base.deps import require
+
+    matplotlib = require("matplotlib", "to draw figures")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

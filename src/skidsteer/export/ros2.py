@@ -362,6 +362,9 @@ def to_yaml(data: dict, comments: Sequence[str] = (), eol: dict | None = None) -
     (the path may be a suffix: ``("ros__parameters", "x")`` matches under every top key).
     Comments are made printable (:func:`~skidsteer.base.errors.printable`): a user string in
     them cannot start a new line. Floats keep a decimal point (``1.0e-05``)."""
+    from ..base.deps import require
+
+    require("ruamel.yaml", "to write ros2_control YAML")
     from ruamel.yaml import YAML
     from ruamel.yaml.comments import CommentedMap, CommentedSeq
 

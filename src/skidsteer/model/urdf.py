@@ -79,10 +79,9 @@ def read_urdf(path) -> ET.Element:
             raise InputError(str(p), "uses $(find ...), which needs a ROS workspace; "
                              "expand it there (xacro FILE > robot.urdf) or include by "
                              "relative path")
-        try:
-            import xacro
-        except ImportError:
-            raise InputError(str(p), "needs the xacro package (pip install xacro)") from None
+        from ..base.deps import require
+
+        xacro = require("xacro", f"to expand {p.name}")
         try:
             doc = xacro.process_file(str(p))
         except Exception as exc:       # xacro raises its own errors and others

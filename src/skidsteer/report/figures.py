@@ -23,7 +23,9 @@ __all__ = ["plot_chassis", "plot_map", "plot_equivalent_map", "plot_manoeuvre_pa
 def value_colour(value: float, lo: float, hi: float, cmap: str = "RdBu_r") -> str:
     """Hex colour ``#rrggbb`` of ``value`` on ``cmap`` scaled to ``[lo, hi]`` (for HTML
     table cells); a light grey for a non-finite value or an empty range."""
-    import matplotlib
+    from ..base.deps import require
+
+    matplotlib = require("matplotlib", "to draw figures")
 
     if not np.isfinite(value) or not hi > lo:
         return "#eeeeee"
@@ -206,7 +208,9 @@ def _map_axes(ax, m, values, title, unit, *, cmap="RdBu_r", symmetric=True, leve
     labelled so that no two read alike (:func:`contour_levels`); the zero level is drawn
     dashed and not labelled (:data:`ZERO_CONTOUR`). Not-converged or undefined points are
     grey."""
-    import matplotlib
+    from ..base.deps import require
+
+    matplotlib = require("matplotlib", "to draw figures")
 
     vals = np.ma.masked_invalid(values)
     if symmetric:

@@ -27,7 +27,9 @@ _STYLE = {"font.size": 11, "axes.titlesize": 12, "axes.labelsize": 11,
 
 
 def _pyplot():
-    import matplotlib
+    from ..base.deps import require
+
+    matplotlib = require("matplotlib", "to draw figures")
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

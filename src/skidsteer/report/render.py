@@ -10,8 +10,10 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-import jinja2
-from markupsafe import Markup
+from ..base.deps import require
+
+jinja2 = require("jinja2", "to build the HTML report")
+from markupsafe import Markup  # noqa: E402 (jinja2's dependency, after the check)
 
 __all__ = ["Badge", "render", "DASH", "is_numeric"]
 
