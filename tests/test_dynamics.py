@@ -118,3 +118,48 @@ def test_fleet_chassis_broadcasts(utar):
     a = body_accelerations(fleet, 0.0, 0.0, 0.0, 0.3, 0.3)
     single = [body_accelerations(r.chassis(), 0.0, 0.0, 0.0, 0.3, 0.3) for r in (utar, heavy)]
     assert a[0] == pytest.approx([single[0][0], single[1][0]])
+
+
+def test_equations_of_motion_at_random_states(utar):
+    # eq. 2.7: M (V_F' - r V_S) = sum F, M (V_S' + r V_F) = sum S, J r' = moment; and
+    # eq. 2.6: the world-frame accelerations are the body-frame forces rotated by the yaw,
+    # over M. At random states (seeded), where every sum is far from zero
+    ch = utar.chassis()
+    rng = np.random.default_rng(7)
+    vf, vs, r, v1, v2 = rng.uniform(-1, 1, (5, 50))
+    fx, fy, mz = generalized_forces(ch, vf, vs, r, v1, v2)
+    assert np.min(np.abs(fx)) > 1e-3 and np.min(np.abs(fy)) > 1e-3
+    af, as_, ar = body_accelerations(ch, vf, vs, r, v1, v2)
+    np.testing.assert_allclose(af, fx / 60.0 + r * vs, rtol=1e-12)     # U.T.A.R.: M = 60 kg
+    np.testing.assert_allclose(as_, fy / 60.0 - r * vf, rtol=1e-12)
+    np.testing.assert_allclose(ar, mz / 2.0, rtol=1e-12)               # J = 2 kg m^2
+    phi = rng.uniform(-3, 3, 50)
+    c, s = np.cos(phi), np.sin(phi)
+    state = np.stack([np.zeros(50), np.zeros(50), phi, vf * c - vs * s, vf * s + vs * c, r])
+    d = derivative(0.0, state, ch, lambda t: (v1, v2))
+    np.testing.assert_allclose(d[0], vf * c - vs * s, rtol=1e-12)     # eq. 1.2
+    np.testing.assert_allclose(d[1], vf * s + vs * c, rtol=1e-12)
+    np.testing.assert_allclose(d[3], (fx * c - fy * s) / 60.0, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(d[4], (fx * s + fy * c) / 60.0, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(d[5], mz / 2.0, rtol=1e-12)
+
+
+def test_derivative_reads_the_inputs_at_its_time(utar):
+    # the side speeds are those of the schedule at time t (a ramp here)
+    ch = utar.chassis()
+    state = np.array([0.0, 0.0, 0.3, 0.1, 0.02, 0.2])
+    ramp = derivative(2.0, state, ch, lambda t: (0.1 * t, 0.3))
+    held = derivative(2.0, state, ch, lambda t: (0.2, 0.3))
+    np.testing.assert_array_equal(ramp, held)
+    assert not np.allclose(derivative(1.0, state, ch, lambda t: (0.1 * t, 0.3)), held)
+
+
+def test_load_transfer_reports_the_loads_it_used():
+    # with load transfer the normal loads move (module tyres, eq. 2.7 at steady motion):
+    # contact_state returns them; they sum to the weight M g (a transfer, not a source)
+    rob = ss.Robot.preset("utar").replace(load_transfer=True, cog_height=0.25)
+    ch = rob.chassis()
+    c = contact_state(ch, 0.4, 0.0, 1.0, 0.1, 0.7)
+    assert c.load is not None
+    assert not np.allclose(c.load, ch.load)
+    assert float(np.sum(c.load)) == pytest.approx(float(np.sum(ch.load)), rel=1e-12)

@@ -60,7 +60,20 @@ CI_SAMPLE = ("model/dynamics.py", ["*.x_friction_power__mutmut_*",
 #: Surviving mutants that are equivalent (no test can tell them from the original), keyed
 #: by (module, the line removed, the line put in), stripped. Keyed by text, not by
 #: mutmut's mutant number, so an unrelated edit elsewhere does not unhook them.
-EQUIVALENT: dict[tuple[str, str, str], str] = {}
+_DTYPE = ("the array is only combined with the chassis' float arrays (positions, loads), "
+          "so the result is float whatever dtype numpy picks for the input; a non-number "
+          "was refused before (base.errors checks)")
+EQUIVALENT: dict[tuple[str, str, str], str] = {
+    **{("model/dynamics.py", f"{v} = np.asarray({a}, dtype=float)[..., None]",
+        f"{v} = np.asarray({a}, {m})[..., None]"): _DTYPE
+       for v, a in (("vf", "V_F"), ("vs", "V_S"), ("r", "yaw_rate"))
+       for m in ("dtype=None", "")},
+    **{("model/dynamics.py", "r = np.asarray(yaw_rate, dtype=float)",
+        f"r = np.asarray(yaw_rate, {m})"): _DTYPE.replace("chassis' float arrays "
+                                                          "(positions, loads)",
+                                                          "forces over the mass (float)")
+       for m in ("dtype=None", "")},
+}
 
 
 def _copy_checkout(dest: Path) -> None:
