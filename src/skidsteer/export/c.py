@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..base.kinds import ModelKind
 from ..base.errors import InputError, SkidsteerError
 from ..kinematic.equivalent import equivalent_drive
 from ..kinematic.qkmap import SteadyStateMap
@@ -163,7 +164,7 @@ def _from_fit(doc: dict, where: str, v1, v2) -> CModel:
     if not isinstance(doc, dict):
         raise InputError(where, "is not a fit (a JSON object is expected)",
                             type(doc).__name__)
-    if doc.get("model") == "all":
+    if doc.get("model") == ModelKind.ALL:
         fits = doc.get("fits")
         if not isinstance(fits, dict) or not fits:
             raise InputError(where, "has model 'all' but no fits")
@@ -181,7 +182,7 @@ def _from_fit(doc: dict, where: str, v1, v2) -> CModel:
     if not isinstance(params, dict):
         raise InputError(where, "is not a fit: it has no 'parameters' object")
     model = doc.get("model", "equivalent")
-    if model == "dynamic":
+    if model == ModelKind.DYNAMIC:
         rob = _robot_from(doc.get("robot"), where)
         keys = [k for k in rob.to_dict() if k != "name"]
         try:
@@ -198,7 +199,7 @@ def _from_fit(doc: dict, where: str, v1, v2) -> CModel:
                       m, fitted, e.b_eq, 1.0,
                       [f"equivalent drive: the fitted robot's b_eq at spin in place "
                        f"(v = +-{e.spin_speed:g} m/s), forward_gain 1"])
-    if model != "equivalent":
+    if model != ModelKind.EQUIVALENT:
         raise InputError(where, f"is a {model!r} fit: the C runtime takes a dynamic fit "
                             "(as a map) or an equivalent fit (b_eq, forward_gain)", model)
     if v1 is not None or v2 is not None:

@@ -18,6 +18,7 @@ from typing import Literal, Optional
 
 from pydantic import BaseModel, ConfigDict, field_validator
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_range
 from ..base.schema import STRICT, validate
 from ..model.robot import ROBOT_KEYS, ROBOT_LIMITS, Robot
@@ -101,7 +102,7 @@ def read_fit_document(fit) -> dict:
         doc = read_json(fit, "fit JSON file")
     if not isinstance(doc, dict):
         raise InputError(where, "is not a fit (a JSON object is expected)", type(doc).__name__)
-    if doc.get("model") == "all":
+    if doc.get("model") == ModelKind.ALL:
         if not isinstance(doc.get("fits"), dict) or not doc["fits"]:
             raise InputError(where, "has model 'all' but no fits")
         validate(FitDocument, doc, where)
@@ -117,7 +118,7 @@ def select_fit(doc: dict, model: str | None, purpose: str) -> dict:
     """The fit ``model`` of a document (or the first of :data:`FIT_PREFERENCE` for
     ``purpose``), with the document's robot, track and data filled in."""
     where = doc["_where"]
-    if doc.get("model") != "all":
+    if doc.get("model") != ModelKind.ALL:
         if model is not None and doc.get("model", model) != model:
             raise InputError("model", f"is not the model of {where}", model,
                              hint=f"it holds the {doc.get('model')!r} fit")
@@ -209,7 +210,7 @@ def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, f
     the effective separation ``S = 2 (a + c) / (e - d)`` (m; computed exactly where the
     model has it as a parameter)."""
     model = doc.get("model")
-    if model == "icr":
+    if model == ModelKind.ICR:
         yl = fit_param(doc, "y_icr_left")
         yr = fit_param(doc, "y_icr_right")
         x = fit_param(doc, "x_icr", required=False) or 0.0
@@ -218,7 +219,7 @@ def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, f
             raise InputError(f"{doc['_where']}", "has y_icr_left <= y_icr_right: not a "
                              "turning robot", [yl, yr])
         return -yr / den, yl / den, -1 / den, 1 / den, x / den, -x / den, den
-    if model == "linear":
+    if model == ModelKind.LINEAR:
         names = ("vx_left", "vx_right", "yaw_left", "yaw_right", "vy_left", "vy_right")
         a, c, d, e = (fit_param(doc, n) for n in names[:4])
         f, g = (fit_param(doc, n, required=False) or 0.0 for n in names[4:])

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite, check_range
 from ..model.robot import ROBOT_KEYS, Robot
 from .fitdoc import (fit_param, fit_robot, fit_track, linear_coefficients, read_fit_document,
@@ -86,11 +87,11 @@ def icr_model(robot=None, fit=None, *, model: str | None = None,
         track = fit_track(doc)
         name = None if rob is None else rob.name
         frame = "body frame, origin at the reference point of the ground truth"
-        if doc.get("model") == "icr":
+        if doc.get("model") == ModelKind.ICR:
             yl, yr = fit_param(doc, "y_icr_left"), fit_param(doc, "y_icr_right")
             x = fit_param(doc, "x_icr", required=False) or 0.0
             source = f"icr fit {doc['_where']}"
-        elif doc.get("model") == "dynamic":
+        elif doc.get("model") == ModelKind.DYNAMIC:
             if rob is None:
                 raise InputError(doc["_where"], "is a dynamic fit without its robot")
             fitted = rob.replace(**{k: fit_param(doc, k) for k in ROBOT_KEYS[1:]

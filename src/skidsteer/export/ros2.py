@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite, check_range, printable
 from ..model.robot import ROBOT_KEYS, Robot
 from .fitdoc import (FIT_PREFERENCE, fit_param, fit_robot, fit_track, linear_coefficients,
@@ -135,7 +136,7 @@ def drive_mapping(robot=None, fit=None, *, model: str | None = None,
     doc = select_fit(read_fit_document(fit), model, "ros2-control")
     rob = fit_robot(doc)
     preset = _preset_of(None, rob)
-    if doc.get("model") == "dynamic":
+    if doc.get("model") == ModelKind.DYNAMIC:
         if rob is None:
             raise InputError(doc["_where"], "is a dynamic fit without its robot")
         fitted = rob.replace(**{k: fit_param(doc, k) for k in ROBOT_KEYS[1:]
@@ -164,9 +165,9 @@ def drive_mapping(robot=None, fit=None, *, model: str | None = None,
     if track is None:
         notes.append("the fit has no track: wheel_separation is the effective separation")
         track = sep
-    if kind == "icr":
+    if kind == ModelKind.ICR:
         formula = (f"= (y_icr_left - y_icr_right) / b = {sep:.6g} / {track:.6g}")
-    elif kind == "linear":
+    elif kind == ModelKind.LINEAR:
         formula = (f"= 2 (vx_left + vx_right) / ((yaw_right - yaw_left) b) = {sep:.6g} / "
                    f"{track:.6g}")
     else:
@@ -230,7 +231,7 @@ def _own_wheels(robot, fit, model):
 
     doc = read_fit_document(fit)
     r, left, right = fit_wheels(doc)
-    if doc.get("model") == "all" and r is None:
+    if doc.get("model") == ModelKind.ALL and r is None:
         r, left, right = fit_wheels(select_fit(doc, model, "ros2-control"))
     return r, left, right
 

@@ -1,0 +1,29 @@
+"""The kinds of fitted model, as one vocabulary for calibration, fit files and export.
+
+:class:`ModelKind` is a ``str`` enum: each member equals its text (``ModelKind.ICR ==
+"icr"``), prints as it (``f"{ModelKind.ICR}"`` is ``icr``) and is written to JSON as it, so
+fit files and command-line text are the same as with plain strings.
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+
+__all__ = ["ModelKind", "FIT_KINDS"]
+
+
+class ModelKind(str, Enum):
+    """A calibration model (skidsteer.calibration.fits, .dynamic) or a multi-fit document."""
+
+    EQUIVALENT = "equivalent"     # equivalent differential drive (eq. 3.2)
+    ICR = "icr"                   # constant instantaneous centres (Mandow et al. 2007)
+    LINEAR = "linear"             # 3 x 2 matrix (Anousaki and Kyriakopoulos 2007)
+    DYNAMIC = "dynamic"           # the robot's parameters in the dynamic model
+    ALL = "all"                   # a document holding several fits
+
+    __str__ = str.__str__         # "icr", not "ModelKind.ICR", on every Python version
+    __format__ = str.__format__
+
+
+#: The single-fit kinds, in the order calibrate fits them.
+FIT_KINDS = (ModelKind.EQUIVALENT, ModelKind.ICR, ModelKind.LINEAR, ModelKind.DYNAMIC)
