@@ -21,8 +21,11 @@ class ModelKind(str, Enum):
     DYNAMIC = "dynamic"           # the robot's parameters in the dynamic model
     ALL = "all"                   # a document holding several fits
 
-    __str__ = str.__str__         # "icr", not "ModelKind.ICR", on every Python version
-    __format__ = str.__format__
+    def __str__(self) -> str:     # "icr", not "ModelKind.ICR", on every Python version
+        return str(self.value)
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)
 
 
 #: The single-fit kinds, in the order calibrate fits them.
