@@ -189,10 +189,12 @@ def _result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=No
         inf["robot"] = robot
     pred = model_twist(model, params, w.v_left, w.v_right, robot)
     ok = fit.success if success is None else success
-    return FitResult(model, params, unc, units, fixed, pred, pred.rmse(w), len(w),
-                     int(np.count_nonzero(fit.weight < 0.5)), int(np.count_nonzero(fit.outlier)),
-                     robust, bool(ok and pred.n_failed == 0),
-                     message or fit.message, inf)
+    return FitResult(model=model, parameters=params, uncertainty=unc, units=units,
+                     fixed=fixed, prediction=pred, rmse=pred.rmse(w), n_windows=len(w),
+                     n_downweighted=int(np.count_nonzero(fit.weight < 0.5)),
+                     n_outliers=int(np.count_nonzero(fit.outlier)), robust=robust,
+                     success=bool(ok and pred.n_failed == 0),
+                     message=message or fit.message, info=inf)
 
 
 # ----- the four models ------------------------------------------------------------------
@@ -228,12 +230,13 @@ def fit_equivalent(windows: SteadyWindows, track: float | None = None, *,
     g0 = float(s @ w.v_x / (s @ s)) if s @ s > 0 else 1.0
     fwd = robust_least_squares(lambda X: (w.v_x - X[:, :1] * s)[:, None, :], [g0],
                                robust=robust)
-    both = RobustFit(np.r_[yaw.x, fwd.x], np.r_[yaw.x_ls, fwd.x_ls],
-                     np.diag([yaw.cov[0, 0], fwd.cov[0, 0]]), np.r_[fwd.sigma, yaw.sigma],
-                     np.r_[fwd.z, yaw.z], np.minimum(yaw.weight, fwd.weight),
-                     yaw.outlier | fwd.outlier, np.zeros((0, 2)), yaw.success and fwd.success,
-                     yaw.message, yaw.nfev + fwd.nfev,
-                     at_bound=np.r_[yaw.at_bound, fwd.at_bound])
+    both = RobustFit(x=np.r_[yaw.x, fwd.x], x_ls=np.r_[yaw.x_ls, fwd.x_ls],
+                     cov=np.diag([yaw.cov[0, 0], fwd.cov[0, 0]]),
+                     sigma=np.r_[fwd.sigma, yaw.sigma], z=np.r_[fwd.z, yaw.z],
+                     weight=np.minimum(yaw.weight, fwd.weight),
+                     outlier=yaw.outlier | fwd.outlier, jac=np.zeros((0, 2)),
+                     success=yaw.success and fwd.success, message=yaw.message,
+                     nfev=yaw.nfev + fwd.nfev, at_bound=np.r_[yaw.at_bound, fwd.at_bound])
     derived, fixed = {}, {}
     units = {"b_eq": "m", "forward_gain": "1"}
     if b is not None:
@@ -305,13 +308,14 @@ def fit_linear(windows: SteadyWindows, *, robust: bool = True) -> FitResult:
     cov = np.zeros((6, 6))
     for i, f in enumerate(fits):
         cov[2 * i:2 * i + 2, 2 * i:2 * i + 2] = f.cov
-    both = RobustFit(np.concatenate([f.x for f in fits]), np.concatenate([f.x_ls for f in fits]),
-                     cov, np.concatenate([f.sigma for f in fits]),
-                     np.concatenate([f.z for f in fits]),
-                     np.min([f.weight for f in fits], axis=0),
-                     np.any([f.outlier for f in fits], axis=0), np.zeros((0, 6)),
-                     all(f.success for f in fits), fits[0].message,
-                     sum(f.nfev for f in fits),
+    both = RobustFit(x=np.concatenate([f.x for f in fits]),
+                     x_ls=np.concatenate([f.x_ls for f in fits]), cov=cov,
+                     sigma=np.concatenate([f.sigma for f in fits]),
+                     z=np.concatenate([f.z for f in fits]),
+                     weight=np.min([f.weight for f in fits], axis=0),
+                     outlier=np.any([f.outlier for f in fits], axis=0), jac=np.zeros((0, 6)),
+                     success=all(f.success for f in fits), message=fits[0].message,
+                     nfev=sum(f.nfev for f in fits),
                      at_bound=np.concatenate([f.at_bound for f in fits]))
     units = {k: ("1/m" if k.startswith("yaw") else "1") for k in _LINEAR_NAMES}
     return _result("linear", both, _LINEAR_NAMES, units, w, robust=robust,
