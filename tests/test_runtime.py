@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import skidsteer as ss
@@ -329,8 +329,8 @@ def test_twist_equals_python(cmaps, maps, real, data):
         with np.errstate(over="ignore"):
             vl, vr = float(np.float32(vl)), float(np.float32(vr))
     want = _status_twist(m, real, vl, vr)
-    if want is None:      # a grid line next to a hole: float and double pick other cells
-        return
+    # a grid line next to a hole: float and double pick other cells
+    assume(want is not None)
     got = cmaps[real][name].twist(vl, vr)
     assert got[0] == want[0], (name, vl, vr)
     if want[0] == "SS_OK":
@@ -390,8 +390,7 @@ def test_inverse_equals_python(cmaps, maps, real, data):
         a = data.draw(st.floats(float(m.v1[0]), float(m.v1[-1])))
         b = data.draw(st.floats(float(m.v2[0]), float(m.v2[-1])))
         F, _, Y = (float(x) for x in m.twist(a, b, strict=False))
-        if not math.isfinite(F):
-            return
+        assume(math.isfinite(F))
     else:
         fmax = float(np.nanmax(np.abs(m.V_F)))
         ymax = float(np.nanmax(np.abs(m.yaw_rate)))
