@@ -45,7 +45,7 @@ _TYRES_FAST = ["tests/test_tyres.py", "-k",
 MODULES: dict[str, list[str]] = {
     "model/dynamics.py": ["tests/test_dynamics.py", *_TYRES_FAST],
     "export/fitdoc.py": ["tests/test_fitdoc.py", "tests/test_export.py"],
-    "export/ros2.py": ["tests/test_export.py"],
+    "export/ros2.py": ["tests/test_ros2_export.py", "tests/test_export.py"],
     "calibration/fits.py": ["tests/test_calibrate.py", "tests/test_fit_uncertainty.py"],
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
     "solve/equations.py": ["tests/test_steady.py", *_TYRES_FAST],
