@@ -79,6 +79,16 @@ def test_version_is_written_once():
     assert skidsteer.__version__.count(".") == 2
 
 
+def test_error_classes():
+    # a numerical failure is a RuntimeError, bad input a ValueError (both SkidsteerError)
+    import skidsteer as ss
+
+    assert issubclass(ss.SolverError, RuntimeError) and issubclass(ss.SolverError,
+                                                                   ss.SkidsteerError)
+    assert issubclass(ss.InputError, ValueError) and issubclass(ss.InputError,
+                                                                ss.SkidsteerError)
+
+
 if __name__ == "__main__" and sys.argv[1:] == ["--update"]:
     SNAPSHOT.write_text(describe())
     print(f"wrote {SNAPSHOT}")
