@@ -46,7 +46,8 @@ MODULES: dict[str, list[str]] = {
     "model/dynamics.py": ["tests/test_dynamics.py", *_TYRES_FAST],
     "export/fitdoc.py": ["tests/test_fitdoc.py", "tests/test_export.py"],
     "export/ros2.py": ["tests/test_ros2_export.py", "tests/test_export.py"],
-    "calibration/fits.py": ["tests/test_calibrate.py", "tests/test_fit_uncertainty.py"],
+    "calibration/fits.py": ["tests/test_fits.py", "tests/test_fit_uncertainty.py",
+                            "tests/test_calibrate.py"],
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
     "solve/equations.py": ["tests/test_steady.py", *_TYRES_FAST],
     "kinematic/qkmap.py": ["tests/test_qkmap.py"],
