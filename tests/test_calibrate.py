@@ -236,8 +236,7 @@ def test_calibrate_report_on_husky():
     assert "ideal diff drive (b = 0.571 m)" in text and "b_eq" in text and "+-" in text
     # b_eq the dimensions predict, least squares over the predicted yaw rates (eq. 3.2)
     assert rep.predicted_b_eq() == pytest.approx(1.03, abs=0.01)
-    assert "b_eq predicted from the dimensions: 1.02" in text or \
-        "b_eq predicted from the dimensions: 1.03" in text
+    assert f"b_eq predicted from the dimensions: {rep.predicted_b_eq():.4f} m " in text
 
 
 # ----- JSON ----------------------------------------------------------------------------
