@@ -50,8 +50,8 @@ MODULES: dict[str, list[str]] = {
                             "tests/test_calibrate.py"],
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
     "solve/equations.py": ["tests/test_steady.py", *_TYRES_FAST],
-    "kinematic/qkmap.py": ["tests/test_qkmap.py"],
-    "kinematic/inverse.py": ["tests/test_inverse.py"],
+    "kinematic/qkmap.py": ["tests/test_qkmap.py", "tests/test_kinematic_errors.py"],
+    "kinematic/inverse.py": ["tests/test_inverse.py", "tests/test_kinematic_errors.py"],
 }
 
 #: The CI sample: the friction law and its power (the issue's first surviving mutation).
