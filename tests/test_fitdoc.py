@@ -153,3 +153,37 @@ def test_linear_coefficients_defaults():
                                "parameters": {"chi": 1.6, "forward_gain": 0.9}})
     assert chi[:4] == (0.45, 0.45, pytest.approx(-1.25), pytest.approx(1.25))
     assert chi[-1] == pytest.approx(0.72)
+
+
+def test_more_messages_and_what_they_carry(tmp_path):
+    # a folder given as the fit file names what was expected
+    with pytest.raises(InputError) as e:
+        read_fit_document(tmp_path)
+    assert str(e.value) == f"{tmp_path}: is a folder, not a fit JSON file"
+    # the robot of a fit is checked as a robot file: the value is in the message, and the
+    # robot remembers the fit it came from
+    from skidsteer import Robot
+
+    good = Robot.preset("utar").to_dict()
+    assert fit_robot({"_where": "f.json", "robot": good}).source == "f.json"
+    with pytest.raises(InputError) as e:
+        fit_robot({"_where": "f.json", "robot": {**good, "mass": -1}})
+    assert str(e.value) == "f.json: robot.mass: must be > 0 (got -1)"
+    # neither b_eq nor chi: the rule that says what is needed, not "chi is missing"
+    with pytest.raises(InputError) as e:
+        linear_coefficients({"_where": "f.json", "model": "equivalent", "parameters": {}})
+    assert str(e.value) == "f.json: needs parameters.b_eq, or parameters.chi with a track"
+    # a parameter without limits of its own is within +-1e6 exactly
+    assert _limited("f", "q", 1e6) == 1e6 and _limited("f", "q", -1e6) == -1e6
+    for x in (1e6 + 0.5, -1e6 - 0.5):
+        with pytest.raises(InputError):
+            _limited("f", "q", x)
+
+
+def test_separation_of_a_linear_fit_and_joint_names():
+    # S = 2 (a + c) / (e - d) with a + c != 1 (doc/export.md)
+    lin = linear_coefficients({"_where": "f", "model": "linear", "parameters": {
+        "vx_left": 0.6, "vx_right": 0.5, "yaw_left": -1.0, "yaw_right": 1.2}})
+    assert lin[-1] == pytest.approx(2 * 1.1 / 2.2)
+    # only the leading '-' of a negated joint is dropped: 'X' is a name's letter
+    assert fit_wheels({"data": {"left_joints": ["-Xfl", "X-rl"]}})[1] == ["Xfl", "X-rl"]

@@ -74,6 +74,26 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
                                                           "(positions, loads)",
                                                           "forces over the mass (float)")
        for m in ("dtype=None", "")},
+    # fitdoc: keyword arguments whose mutants pass a value the callee treats the same
+    ("export/fitdoc.py", "return check_range(field, value, -1e6, 1e6, magnitude=False)",
+     "return check_range(field, value, -1e6, 1e6, magnitude=None)"):
+        "check_range tests `if magnitude:`; None and False are both false",
+    ("export/fitdoc.py", "return check_range(field, value, -1e6, 1e6, magnitude=False)",
+     "return check_range(field, value, -1e6, 1e6, )"):
+        "magnitude=False is check_range's default",
+    **{("export/fitdoc.py", f"{lhs} = fit_param(doc, {arg}, required=False){tail}",
+        f"{lhs} = fit_param(doc, {arg}, required=None){tail}"):
+       "fit_param tests `if required:`; None and False are both false"
+       for lhs, arg, tail in (("x", '"x_icr"', " or 0.0"), ("gain", '"forward_gain"', " or 1.0"),
+                              ("b_eq", '"b_eq"', ""), ("chi", '"chi"', ""))},
+    ("export/fitdoc.py",
+     "f, g = (fit_param(doc, n, required=False) or 0.0 for n in names[4:])",
+     "f, g = (fit_param(doc, n, required=None) or 0.0 for n in names[4:])"):
+        "fit_param tests `if required:`; None and False are both false",
+    ("export/fitdoc.py",
+     'sep = 2 * (a + c) / (e - d) if e - d > 0 else float("nan")',
+     'sep = 2 * (a + c) / (e - d) if e - d > 0 else float("NAN")'):
+        'float() reads "NAN" as "nan": the same NaN',
 }
 
 
