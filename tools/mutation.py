@@ -64,6 +64,10 @@ CI_SAMPLE = ("model/dynamics.py", ["*.x_friction_power__mutmut_*",
 _DTYPE = ("the array is only combined with the chassis' float arrays (positions, loads), "
           "so the result is float whatever dtype numpy picks for the input; a non-number "
           "was refused before (base.errors checks)")
+_REPR_SIGN = ("repr() of a float always writes the exponent's sign ('1e-05', '1e+20'), so "
+              "the branch that adds one is never taken")
+_REPR_DOT = ("repr() of a finite float without an exponent always has a '.', so the last "
+             "branch is never taken (non-finite floats are refused before)")
 EQUIVALENT: dict[tuple[str, str, str], str] = {
     **{("model/dynamics.py", f"{v} = np.asarray({a}, dtype=float)[..., None]",
         f"{v} = np.asarray({a}, {m})[..., None]"): _DTYPE
@@ -94,6 +98,35 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
      'sep = 2 * (a + c) / (e - d) if e - d > 0 else float("nan")',
      'sep = 2 * (a + c) / (e - d) if e - d > 0 else float("NAN")'):
         'float() reads "NAN" as "nan": the same NaN',
+    # ros2: _float_text's repairs of repr() that Python's repr never needs
+    **{("export/ros2.py", 'if exp[0] not in "+-":', f'if exp[0] not in {m}:'):
+       _REPR_SIGN for m in ('"XX+-XX"',)},
+    **{("export/ros2.py", 'exp = "+" + exp', f"exp = {m}"): _REPR_SIGN
+       for m in ("None", '"+" - exp', '"XX+XX" + exp')},
+    **{("export/ros2.py", 'return text if "." in text or "n" in text else text + ".0"', m):
+       _REPR_DOT for m in (
+           'return text if ("." in text or "n" in text) or True else text + ".0"',
+           'return text if "." in text or "XXnXX" in text else text + ".0"',
+           'return text if "." in text or "N" in text else text + ".0"',
+           'return text if "." in text or "n" not in text else text + ".0"',
+           'return text if "." in text or "n" in text else text - ".0"',
+           'return text if "." in text or "n" in text else text + "XX.0XX"')},
+    ("export/ros2.py",
+     'eol = {("ros__parameters", "wheel_separation_multiplier"): m.formula} if m.formula else {}',
+     'eol = {("ros__parameters", "wheel_separation_multiplier"): m.formula} if (m.formula) or '
+     'True else {}'):
+        "every DriveMapping drive_mapping makes has a formula, so the condition is always true",
+    ("export/ros2.py", 'yaml = YAML(typ="rt")', "yaml = YAML(typ=None)"):
+        "ruamel.yaml's YAML() defaults to typ='rt'",
+    ("export/ros2.py", "yaml.width = 4096", "yaml.width = 4097"):
+        "only a line longer than 4096 characters could tell; no value written is that long",
+    ("export/ros2.py", "with_manager=False, update_rate=50.0)",
+     "with_manager=None, update_rate=50.0)"):
+        "the option is only tested for truth (`if with_manager:`); None and False are false",
+    ("export/ros2.py", 'if doc.get("model") == ModelKind.ALL and r is None:',
+     'if doc.get("model") == ModelKind.ALL or r is None:'):
+        "for a single-fit document select_fit returns the document itself, so reading its "
+        "wheels again gives the same (None) answer",
 }
 
 
