@@ -11,9 +11,11 @@ from test_calibrate import icr_windows
 N_REPEATS = 80          # standard deviation of a sample std over 80 repeats: ~8 %
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def repeats():
-    """Estimates and reported one-sigma errors of 80 seeded data sets (120 windows each)."""
+    """Estimates and reported one-sigma errors of 80 seeded data sets (120 windows each).
+    Function-scoped on purpose: each test calls the fits itself, so mutation testing
+    (tools/mutation.py) sees which tests exercise them."""
     est, sig = {}, {}
     for seed in range(N_REPEATS):
         w = icr_windows(100 + seed, n=120)
@@ -27,14 +29,14 @@ def repeats():
     return {k: np.array(v) for k, v in est.items()}, {k: np.array(v) for k, v in sig.items()}
 
 
-@pytest.mark.parametrize("name", ["alpha_left", "alpha_right", "b_icr", "b_eq", "chi"])
-def test_derived_sigma_is_the_spread_over_repeats(repeats, name):
+def test_derived_sigma_is_the_spread_over_repeats(repeats):
     # the reported sigma of a derived parameter (delta method on the fit's covariance) is
     # the standard deviation of the estimate over seeded repeats, within 20 %
     # (measured ratios 0.93-1.06)
     est, sig = repeats
-    ratio = np.std(est[name], ddof=1) / np.mean(sig[name])
-    assert 0.8 <= ratio <= 1.25, ratio
+    for name in ("alpha_left", "alpha_right", "b_icr", "b_eq", "chi"):
+        ratio = np.std(est[name], ddof=1) / np.mean(sig[name])
+        assert 0.8 <= ratio <= 1.25, (name, ratio)
 
 
 def test_b_icr_sigma_uses_the_covariance_of_the_two_centres(repeats):

@@ -100,3 +100,35 @@ def test_clean_makes_json_safe_data():
                    "n": None}
     assert [type(v) for v in got["1"]] == [int, type(None), bool]
 
+
+
+def test_equivalent_fit_recovers_an_exact_equivalent_drive():
+    # data made by the equivalent drive itself: v_x = g (vl + vr)/2, yaw = (vr - vl)/b_eq
+    rng = np.random.default_rng(11)
+    vl, vr = rng.uniform(-1, 1, (2, 40))
+    w = SteadyWindows(vl, vr, 0.93 * (vl + vr) / 2, 0 * vl, (vr - vl) / 0.87)
+    f = fit_equivalent(w, robust=False)
+    assert f.parameters["b_eq"] == pytest.approx(0.87, rel=1e-9)
+    assert f.parameters["forward_gain"] == pytest.approx(0.93, rel=1e-9)
+    assert f.robust is False and f.to_dict()["robust"]["robust"] is False
+
+
+def test_icr_fit_reports_its_units_fixed_track_and_b_icr():
+    f = fit_icr(icr_windows(2, outliers=0.15), track=0.5)
+    p = f.parameters
+    assert p["b_icr"] == pytest.approx(p["y_icr_left"] - p["y_icr_right"], rel=1e-12)
+    assert f.units == {"y_icr_left": "m", "y_icr_right": "m", "x_icr": "m", "b_icr": "m",
+                       "alpha_left": "1", "alpha_right": "1", "track": "m"}
+    assert f.fixed == {"track": 0.5} and f.robust is True
+    plain = fit_icr(icr_windows(2), robust=False)
+    assert plain.robust is False and plain.fixed == {}
+    assert set(plain.units) == {"y_icr_left", "y_icr_right", "x_icr", "b_icr"}
+
+
+def test_linear_fit_units_and_down_weighting():
+    f = fit_linear(icr_windows(3, outliers=0.15))
+    assert f.units == {"vx_left": "1", "vx_right": "1", "vy_left": "1", "vy_right": "1",
+                       "yaw_left": "1/m", "yaw_right": "1/m"}
+    # 30 of 200 windows are gross errors: they, and a few clean ones, are down-weighted
+    assert 30 <= f.n_outliers <= f.n_downweighted <= 50
+    assert fit_linear(icr_windows(3), robust=False).robust is False
