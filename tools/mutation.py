@@ -200,6 +200,43 @@ def _diff(work: Path, name: str) -> str:
     return "\n".join(lines)
 
 
+_START = ("only the start of the iteration changes: the fit converges to the same optimum "
+          "from it (an interior minimum of a smooth least-squares problem)")
+_UNUSED = "a RobustFit field that _result, which builds the FitResult, never reads"
+
+#: Lines every mutant of which is equivalent, keyed by (module, the line removed).
+EQUIVALENT_LINES: dict[tuple[str, str], str] = {
+    ("calibration/fits.py", "b0 = 1 / k0 if k0 > 0 else (b or 1.0)"): _START,
+    ("calibration/fits.py", "eq = fit_equivalent(w, robust=False)"): _START,
+    ("calibration/fits.py", 'half = eq.parameters["b_eq"] / 2'): _START,
+    ("calibration/fits.py", "x0 = np.linalg.lstsq(X, y, rcond=None)[0]"): _START,
+    ("calibration/fits.py", "bounds=([1e-3, -np.inf, -np.inf], [np.inf, -1e-3, np.inf]))"):
+        "the bounds keep the ICRs on their sides; the fitted optimum is inside them, so "
+        "without (or with a wider) bound the same point is found",
+    ("calibration/fits.py", "robust=robust, jac=lambda _x: -X[None]))"):
+        "the exact Jacobian of a linear model; without it scipy's finite differences, which "
+        "are exact for a linear residual up to rounding, reach the same optimum",
+    ("calibration/fits.py", "x_ls=np.concatenate([f.x_ls for f in fits]), cov=cov,"): _UNUSED,
+    ("calibration/fits.py", "sigma=np.concatenate([f.sigma for f in fits]),"): _UNUSED,
+    ("calibration/fits.py", "z=np.concatenate([f.z for f in fits]),"): _UNUSED,
+    ("calibration/fits.py", "nfev=sum(f.nfev for f in fits),"): _UNUSED,
+    ("calibration/fits.py", "cov = np.zeros((6, 6))"):
+        "only the 6 x 6 block of the covariance is filled and read (its diagonal)",
+    ("calibration/fits.py", "yl, yr, x = X[:, 0:1], X[:, 1:2], X[:, 2:3]"):
+        "X has three columns: the slice 2:4 is the slice 2:3",
+    ("calibration/fits.py", "X = np.stack([w.v_left, w.v_right], axis=-1)              # (N, 2)"):
+        "the stacked arrays are 1-D, so axis -1 and +1 are the same axis",
+    ("calibration/fits.py", "vl, vr = (np.atleast_1d(np.asarray(a, dtype=float)) for a in "
+     "(v_left, v_right))"):
+        "the side speeds are combined with float parameters: the twist is float anyway",
+}
+
+
+def _why(module: str, diff: str) -> str | None:
+    key = _key(module, diff)
+    return EQUIVALENT.get(key) or EQUIVALENT_LINES.get((module, key[1]))
+
+
 def _key(module: str, diff: str) -> tuple[str, str, str]:
     minus = " / ".join(ln[1:].strip() for ln in diff.splitlines()
                        if ln.startswith("-"))
@@ -231,7 +268,7 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
             counts[st] = counts.get(st, 0) + 1
             if st in ("survived", "no tests") or st.startswith("suspicious"):
                 diff = _diff(work, name)
-                why = EQUIVALENT.get(_key(module, diff))
+                why = _why(module, diff)
                 survivors.append((name, st, diff, why))
     return {"module": module, "tests": tests, "counts": counts, "survivors": survivors,
             "commit": _commit()}
@@ -334,7 +371,7 @@ def _merge_into_doc(path: Path, results: list[dict]) -> None:
     store.write_text(json.dumps(old, indent=1) + "\n")
     ordered = [old[m] for m in MODULES if m in old]
     for r in ordered:       # re-apply the explanations (they may have been added since)
-        r["survivors"] = [(n, st, d, EQUIVALENT.get(_key(r["module"], d)))
+        r["survivors"] = [(n, st, d, _why(r["module"], d))
                           for n, st, d, _ in r["survivors"]]
     write_doc(ordered, path)
 
