@@ -130,6 +130,24 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
 }
 
 
+#: What to know about a module's result, printed under its heading in doc/mutation.md.
+NOTES: dict[str, str] = {
+    "kinematic/qkmap.py": (
+        "Being rewritten (issue 23): re-run after the rewrite. Most survivors are in the "
+        "compiled fast paths (`_make_fast`, `_twist_kernel`: a mutant there is compiled by "
+        "numba in the worker) and in code the tests reach only through module-scoped "
+        "fixtures (`qk`, `fine_map`): mutmut records a fixture's calls for the first test "
+        "that builds it only, so a mutant of `build` or `measure_error` runs too few tests. "
+        "`suspicious (-15)`: the worker was ended by a signal (mutmut's timeout), counted "
+        "as not killed."),
+    "calibration/fits.py": (
+        "The full run was stopped at 513 of 843 mutants (machine time): 384 killed, 129 "
+        "survived, before tests/test_fits.py's last additions and the function-scoped "
+        "repeats of tests/test_fit_uncertainty.py. Re-run with `python tools/mutation.py "
+        "calibration/fits.py`."),
+}
+
+
 def _copy_checkout(dest: Path) -> None:
     """The files the tests read: src, tests, the docs they quote, pyproject."""
     for name in ("src", "tests", "doc", "examples"):
@@ -310,6 +328,8 @@ def write_doc(results: list[dict], path: Path) -> None:
            "| module | tests run | killed | total | score | survivors explained | commit |",
            "|---|---|---:|---:|---:|---:|---|"]
     for r in results:
+        if not r.get("counts"):
+            continue
         n_sv = len(r["survivors"])
         n_ok = sum(1 for s in r["survivors"] if s[3])
         score = killed(r) / total(r) if total(r) else float("nan")
@@ -319,6 +339,8 @@ def write_doc(results: list[dict], path: Path) -> None:
                    f"| {r.get('commit', '?')} |")
     for r in results:
         out += ["", f"## `{r['module']}`", ""]
+        if r["module"] in NOTES:
+            out += [NOTES[r["module"]], ""]
         if not r["survivors"]:
             out.append("No survivors.")
             continue
