@@ -140,6 +140,10 @@ NOTES: dict[str, str] = {
         "that builds it only, so a mutant of `build` or `measure_error` runs too few tests. "
         "`suspicious (-15)`: the worker was ended by a signal (mutmut's timeout), counted "
         "as not killed."),
+    "kinematic/inverse.py": (
+        "Not run to the end (machine time; being rewritten, issue 23)."),
+    "solve/equations.py": (
+        "Not run (machine time; being rewritten, issue 23)."),
     "calibration/fits.py": (
         "The full run was stopped at 513 of 843 mutants (machine time): 384 killed, 129 "
         "survived, before tests/test_fits.py's last additions and the function-scoped "
