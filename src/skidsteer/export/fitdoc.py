@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_range
 from ..base.fitschema import FitDocument, FitEntry, check_fit_document
 from ..model.robot import ROBOT_KEYS, ROBOT_LIMITS, Robot
@@ -62,7 +63,7 @@ def select_fit(doc: dict, model: str | None, purpose: str) -> dict:
     """The fit ``model`` of a document (or the first of :data:`FIT_PREFERENCE` for
     ``purpose``), with the document's robot, track and data filled in."""
     where = doc["_where"]
-    if doc.get("model") != "all":
+    if doc.get("model") != ModelKind.ALL:
         if model is not None and doc.get("model", model) != model:
             raise InputError("model", f"is not the model of {where}", model,
                              hint=f"it holds the {doc.get('model')!r} fit")
@@ -154,7 +155,7 @@ def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, f
     the effective separation ``S = 2 (a + c) / (e - d)`` (m; computed exactly where the
     model has it as a parameter)."""
     model = doc.get("model")
-    if model == "icr":
+    if model == ModelKind.ICR:
         yl = fit_param(doc, "y_icr_left")
         yr = fit_param(doc, "y_icr_right")
         x = fit_param(doc, "x_icr", required=False) or 0.0
@@ -163,7 +164,7 @@ def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, f
             raise InputError(f"{doc['_where']}", "has y_icr_left <= y_icr_right: not a "
                              "turning robot", [yl, yr])
         return -yr / den, yl / den, -1 / den, 1 / den, x / den, -x / den, den
-    if model == "linear":
+    if model == ModelKind.LINEAR:
         names = ("vx_left", "vx_right", "yaw_left", "yaw_right", "vy_left", "vy_right")
         a, c, d, e = (fit_param(doc, n) for n in names[:4])
         f, g = (fit_param(doc, n, required=False) or 0.0 for n in names[4:])

@@ -470,7 +470,6 @@ def map_inverse(steady_map, V_F, yaw_rate, *, v_max: float | None = None,
         raise InputError("map", "needs at least 2 x 2 grid points to be inverted",
                          (m.v1.size, m.v2.size))
     a, r = _requests(V_F, yaw_rate)
-    shape = a.shape
     half_track = 0.5 * (m.robot.track if m.robot is not None else 1.0)
     lo1, hi1, lo2, hi2 = m.v1[0], m.v1[-1], m.v2[0], m.v2[-1]
     if guess is None:
