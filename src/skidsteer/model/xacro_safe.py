@@ -42,6 +42,7 @@ import re
 import threading
 import time
 from pathlib import Path
+from typing import Any
 
 from ..base.errors import InputError, printable
 
@@ -397,11 +398,9 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
     -------
     (xml, messages) : the expanded URDF text, and xacro's warnings (printable lines)
     """
-    try:
-        import xacro
-    except ImportError:
-        raise InputError(str(path), "needs the xacro package to expand (pip install "
-                         "xacro), or expand it yourself: xacro FILE > robot.urdf") from None
+    from ..base.deps import require
+
+    xacro: Any = require("xacro", f"to expand {Path(path).name}")   # untyped package
     import xml.dom.minidom
 
     top = Path(os.path.realpath(path))
