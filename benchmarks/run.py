@@ -26,8 +26,8 @@ first). The machine's load average is printed at the start and the end. Rows
    and the paper's method (simulation from rest until settled);
 2. 1e6-point map over -2..2 m/s: time and CPU time, convergence, difference from the
    cold-started solver (today's answers before issue 16);
-3. batch simulation: 1000 robots x 10 s (``simulate_batch(method="rodas4")``) against
-   plain ``solve_ivp`` LSODA one by one at rtol 1e-8, both against a tight reference;
+3. batch simulation: 1000 robots x 10 s (``simulate_batch`` with its default method,
+   Rosenbrock ``rodas4``) against plain ``solve_ivp`` LSODA one by one at rtol 1e-8, both against a tight reference;
 4. map queries: vectorised against ``RegularGridInterpolator``, one scalar query against
    a plain-Python bilinear function;
 5. numpy fallbacks against straightforward numpy code of the same algorithm;
@@ -328,16 +328,8 @@ def bench_batch(robot, quick: bool) -> dict:
     times, V1, V2 = _schedule(n_rob, duration)
     sched = Schedule(times, V1, V2)
 
-    import inspect
-
-    if "method" in inspect.signature(ss.simulate_batch).parameters:
-        def ours():
-            return ss.simulate_batch(robot, sched, duration, sample_dt=0.1,
-                                     method="rodas4", rtol=BATCH_RTOL,
-                                     atol=BATCH_RTOL * 1e-2)
-    else:                   # a version before issue 16 (to measure the old figures)
-        def ours():
-            return ss.simulate_batch(robot, sched, duration, sample_dt=0.1)
+    def ours():                 # the default method and tolerances (issue 23)
+        return ss.simulate_batch(robot, sched, duration, sample_dt=0.1)
 
     tr = ours()
     t_batch = timed(ours, 5)
@@ -355,7 +347,8 @@ def bench_batch(robot, quick: bool) -> dict:
     per_robot_batch = t_batch["median"] / n_rob
     return {"batch_sim": t_batch, "batch_sim_lsoda_5_robots": t_ivp,
             "batch_sim_robots": n_rob, "batch_sim_duration": duration,
-            "batch_sim_rtol": BATCH_RTOL, "batch_sim_integrator": tr.info["integrator"],
+            "batch_sim_rtol": tr.info.get("rtol"),
+            "batch_sim_integrator": tr.info["integrator"],
             "batch_sim_steps_per_robot": (tr.info["steps"] / n_rob if "steps" in tr.info
                                           else tr.nfev / 4),
             "batch_sim_speedup_lsoda": per_robot_ivp / per_robot_batch,
@@ -364,10 +357,6 @@ def bench_batch(robot, quick: bool) -> dict:
             "batch_sim_rel_error": _rel_error(tr.final_state[:, :n_check], refs),
             "batch_sim_lsoda_rel_error": _rel_error(np.stack(got, axis=1), refs),
             "batch_sim_checked_robots": n_check}
-
-
-#: Velocity tolerance of the benchmarked batch (see the accuracy-cost curves)
-BATCH_RTOL = 1e-5
 
 
 def accuracy_cost_curves(robot, quick: bool) -> dict:
@@ -390,7 +379,8 @@ def accuracy_cost_curves(robot, quick: bool) -> dict:
                 "rel_error": _rel_error(tr.final_state[:, :n_check], refs)}
 
     curves["rk4"] = [point(lambda f=f: ss.simulate_batch(robot, sched, duration, dt=h * f,
-                                                         sample_dt=0.1), f"dt={h * f:.3g}")
+                                                         sample_dt=0.1, method="rk4"),
+                           f"dt={h * f:.3g}")
                      for f in ((1.0, 0.5) if quick else (2.5, 1.0, 0.5, 0.25))]
     tols = (1e-3, 1e-5, 1e-7) if quick else (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8)
     for method in ("rodas3", "rodas4"):
@@ -461,7 +451,8 @@ def bench_numpy_rk4(robot, quick: bool) -> dict:
     h = default_step(ch)
     steps = 10 if quick else 20
     ours = timed(lambda: ss.simulate_batch(robot, (v1, v2), steps * h, dt=h,
-                                           sample_dt=steps * h, backend="numpy"), 5)
+                                           sample_dt=steps * h, backend="numpy",
+                                           method="rk4"), 5)
     plain = timed(lambda: bl.numpy_rk4(ch, v1, v2, h, steps), 5)
     return {"numpy_rk4_10000": ours, "plain_numpy_rk4_10000": plain,
             **_ratio("numpy_rk4_over_plain", ours, plain)}
@@ -500,9 +491,7 @@ def bench_contention(robot, quick: bool) -> dict:
     cmds = {"paper_grid": (lambda: solve_steady_state(robot, P1, P2, backend=be), 50),
             "map": (lambda: solve_steady_state(robot, V1, V2), 1),
             "queries": (lambda: m.twist(q1, q2), 1),
-            "batch": (lambda: ss.simulate_batch(robot, sched, 10.0, sample_dt=0.1,
-                                                method="rodas4", rtol=BATCH_RTOL,
-                                                atol=BATCH_RTOL * 1e-2), 1)}
+            "batch": (lambda: ss.simulate_batch(robot, sched, 10.0, sample_dt=0.1), 1)}
     out = {}
     idle = {k: timed(f, 5, n)["median"] for k, (f, n) in cmds.items()}
     busy_proc = subprocess.Popen([sys.executable, "-c", _BUSY])

@@ -60,7 +60,7 @@ def test_constant_command_equals_open_loop_simulation(utar):
     # without lag or limit, a constant controller is the open-loop plant: the same RK4
     # steps as simulate_batch (steps of 0.02 s / ceil(0.02 / dt))
     run = simulate_closed_loop(utar, lambda t, m: (0.1, 0.3), 1.0)
-    tr = simulate_batch(utar, (0.1, 0.3), 1.0, sample_dt=0.02)
+    tr = simulate_batch(utar, (0.1, 0.3), 1.0, sample_dt=0.02, method="rk4")
     assert np.allclose(run.x, tr.x, rtol=0, atol=1e-12)
     assert np.allclose(run.yaw, tr.yaw, rtol=0, atol=1e-12)
     np.testing.assert_allclose(run.v1_measured, 0.1, rtol=1e-14)

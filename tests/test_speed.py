@@ -109,19 +109,21 @@ def _same_trajectory(a, b, tol=1e-12):
 def test_batch_rk4_numba_equals_numpy(utar):
     rng = np.random.default_rng(3)
     v1, v2 = rng.uniform(-1, 1, 40), rng.uniform(-1, 1, 40)
-    a = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numba")
-    b = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numpy")
+    a = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numba", method="rk4")
+    b = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numpy", method="rk4")
     assert a.info["backend"] == "numba" and b.info["backend"] == "numpy"
     _same_trajectory(a, b)
     # one robot, scalar inputs: shapes (T,) as on the numpy path
-    a = ss.simulate_batch(utar, (0.12, 0.0), 1.0, backend="numba")
-    b = ss.simulate_batch(utar, (0.12, 0.0), 1.0, backend="numpy")
+    a = ss.simulate_batch(utar, (0.12, 0.0), 1.0, backend="numba", method="rk4")
+    b = ss.simulate_batch(utar, (0.12, 0.0), 1.0, backend="numpy", method="rk4")
     assert a.x.shape == a.v1.shape == (101,)
     _same_trajectory(a, b)
     # a batch Schedule whose breakpoint 0.37 s is not on the 0.01 s sample grid
     sched = Schedule([0.0, 0.37, 1.0], np.stack([v1, v2, -v1]), np.stack([v2, v1, v1]))
-    a = ss.simulate_batch(utar, sched, 1.2, backend="numba", state0=[0, 0, 0.3, 0.1, 0, 0])
-    b = ss.simulate_batch(utar, sched, 1.2, backend="numpy", state0=[0, 0, 0.3, 0.1, 0, 0])
+    a = ss.simulate_batch(utar, sched, 1.2, backend="numba", state0=[0, 0, 0.3, 0.1, 0, 0],
+                          method="rk4")
+    b = ss.simulate_batch(utar, sched, 1.2, backend="numpy", state0=[0, 0, 0.3, 0.1, 0, 0],
+                          method="rk4")
     _same_trajectory(a, b)
 
 
@@ -130,8 +132,8 @@ def test_batch_rk4_fleet_with_shared_schedule(utar):
     fleet = ss.Chassis.stack([utar.chassis(), utar.replace(friction=0.3, cog_position=0.4)
                               .chassis()])
     sched = Schedule([0.0, 0.5], [0.3, -0.2], [0.1, 0.4])   # one schedule for both robots
-    a = ss.simulate_batch(fleet, sched, 1.0, backend="numba")
-    b = ss.simulate_batch(fleet, sched, 1.0, backend="numpy")
+    a = ss.simulate_batch(fleet, sched, 1.0, backend="numba", method="rk4")
+    b = ss.simulate_batch(fleet, sched, 1.0, backend="numpy", method="rk4")
     assert a.x.shape == (101, 2)
     _same_trajectory(a, b)
     # the other robot really moves differently (the fleet axis is not collapsed)
@@ -448,7 +450,7 @@ def test_rosenbrock_batch_matches_tight_reference(utar, method):
         errs.append(np.max(np.abs(tr.final_state - refs) / np.maximum(np.abs(refs), 1.0)))
     assert errs[1] <= 1e-6 and errs[1] < errs[0] / 5
     # the samples agree with RK4's too (a different method, same model)
-    rk = ss.simulate_batch(utar, sched, 4.0, sample_dt=0.1)
+    rk = ss.simulate_batch(utar, sched, 4.0, sample_dt=0.1, method="rk4")
     np.testing.assert_allclose(tr.V_F, rk.V_F, atol=1e-5)
 
 

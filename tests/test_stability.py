@@ -52,7 +52,7 @@ def test_unstable_root_replaced_by_the_state_from_rest(backend):
     assert "replaced by the stable state" in st.message
     # the state the robot reaches from rest: RK4 for 400 s (the slowest mode decays at
     # 0.01 1/s here)
-    tr = simulate_batch(HEAVY, (v1, v2), 400.0, sample_dt=1.0)
+    tr = simulate_batch(HEAVY, (v1, v2), 400.0, sample_dt=1.0, method="rk4")
     np.testing.assert_allclose(st.yaw_rate, tr.yaw_rate[-1], atol=1e-6)
     np.testing.assert_allclose(st.V_F, tr.V_F[-1], atol=1e-6)
     assert np.all(fd_growth(HEAVY.chassis(), st.V_F, st.V_S, st.yaw_rate, v1, v2) < 1e-6)
@@ -120,7 +120,7 @@ def test_sweep_no_unstable_state_unmarked():
         counts["marked"] += int(np.count_nonzero(~st.stable))
         counts["unmarked"] += int(np.count_nonzero(truly_unstable & st.stable))
         if mass / (4 * c) >= 0.1:        # RK4 affordable: the heavy, soft corners
-            tr = simulate_batch(rob, (V1, V2), 200.0, sample_dt=1.0)
+            tr = simulate_batch(rob, (V1, V2), 200.0, sample_dt=1.0, method="rk4")
             settled = np.abs(tr.yaw_rate[-1] - tr.yaw_rate[-2]) < 1e-9
             ok = st.stable & settled
             counts["compared"] += int(ok.sum())

@@ -101,7 +101,7 @@ def test_simulation_converges_as_step_shrinks():
     # RK4 from rest at (0.12, 0): the state at t = 0.2 s converges as dt shrinks
     out = []
     for dt in (4e-4, 2e-4, 1e-4, 5e-5):
-        tr = ss.simulate_batch("utar", (0.12, 0.0), 0.2, dt=dt, sample_dt=0.2)
+        tr = ss.simulate_batch("utar", (0.12, 0.0), 0.2, dt=dt, sample_dt=0.2, method="rk4")
         out.append(np.array([tr.V_F[-1], tr.V_S[-1], tr.yaw_rate[-1]]))
     errs = [np.abs(out[k] - out[-1]).max() for k in range(3)]
     assert errs[0] > errs[1] > errs[2]

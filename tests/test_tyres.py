@@ -191,8 +191,10 @@ def test_compiled_kernels_match_numpy(law):
     fa = solve_steady_state(fleet, 0.3, -0.1, backend="numpy")
     fb = solve_steady_state(fleet, 0.3, -0.1, backend="numba")
     np.testing.assert_allclose(fb.yaw_rate, fa.yaw_rate, atol=1e-12)
-    ta = simulate_batch(rob, (V1[::4, ::4], V2[::4, ::4]), 0.5, backend="numpy")
-    tb = simulate_batch(rob, (V1[::4, ::4], V2[::4, ::4]), 0.5, backend="numba")
+    ta = simulate_batch(rob, (V1[::4, ::4], V2[::4, ::4]), 0.5, backend="numpy",
+                        method="rk4")
+    tb = simulate_batch(rob, (V1[::4, ::4], V2[::4, ::4]), 0.5, backend="numba",
+                        method="rk4")
     np.testing.assert_allclose(tb.yaw_rate, ta.yaw_rate, atol=1e-12)
     np.testing.assert_allclose(tb.x, ta.x, atol=1e-12)
 

@@ -339,7 +339,7 @@ def dead_reckoning(robot="utar", *, duration: float = 60.0, seed: int = 0,
                                   max_samples=DEADRECKON_MAX_SAMPLES)
     seed = check_seed("seed", seed)
     cmds = random_commands(duration, seed=seed, v_max=v_max)
-    truth = simulate_batch(rob, cmds, duration, sample_dt=sample_dt, dt=dt)
+    truth = simulate_batch(rob, cmds, duration, sample_dt=sample_dt, dt=dt, method="rk4")
     if models is None:
         models = odometry_models(rob, v_max=max(0.5, v_max))
     # a breakpoint that falls between samples adds a sample: keep the odometry on the same

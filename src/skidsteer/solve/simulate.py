@@ -175,13 +175,18 @@ def rk4_step(chassis: Chassis, s: np.ndarray, v1, v2, h: float) -> np.ndarray:
 #: Integrators of :func:`simulate_batch`.
 BATCH_METHODS = ("rk4", "rodas4", "rodas3")
 
+#: The integrator of :func:`simulate_batch` when ``method`` is not given (constant or
+#: Schedule inputs, no load transfer): the batch's best speed at LSODA's accuracy
+#: (issue 23; doc/performance.md).
+DEFAULT_METHOD = "rodas4"
+
 
 def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
                    state0=None, sample_dt: float = 0.01, backend: str = "auto",
-                   method: str = "rk4", rtol: float = 1e-6,
-                   atol: float = 1e-8) -> Trajectory:
-    """Simulate a batch of robots and/or inputs, vectorised: fixed-step RK4 (default) or
-    an adaptive, L-stable Rosenbrock method.
+                   method: str | None = None, rtol: float = 3e-7,
+                   atol: float = 3e-9) -> Trajectory:
+    """Simulate a batch of robots and/or inputs, vectorised: an adaptive, L-stable
+    Rosenbrock method (default, ``"rodas4"``) or fixed-step RK4.
 
     Parameters
     ----------
@@ -192,8 +197,9 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
         breakpoints are on step boundaries).
     duration : float, s
     dt : float, s, optional
-        Step; default :func:`default_step`. Steps are shortened to end on every sample
-        and breakpoint.
+        RK4: the step, default :func:`default_step`; steps are shortened to end on every
+        sample and breakpoint. Rosenbrock methods: the first step (default
+        ``1 / max_rate``, :func:`default_step`).
     state0 : array_like, shape (6,) or (6, ...), optional
         Initial body-frame state ``[x, y, yaw, V_F, V_S, yaw_rate]``; default at rest.
     sample_dt : float, s
@@ -203,19 +209,25 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
         (constant or Schedule inputs only; a function of time needs ``"numpy"``);
         ``"auto"`` uses numba when it is installed, the inputs allow it and the run is
         long enough to repay loading it (see :data:`skidsteer.solve.backend.AUTO_MIN`).
-    method : ``"rk4"`` (default), ``"rodas4"`` or ``"rodas3"``
+    method : ``"rodas4"``, ``"rodas3"`` or ``"rk4"``; default (None) ``"rodas4"``, except
+        RK4 for inputs given as a function of time and for a robot with load transfer
+        (whose transient loads only the RK4 path computes)
         ``"rodas4"`` (order 4) and ``"rodas3"`` (order 3) are L-stable Rosenbrock methods
         with the exact Jacobian and adaptive steps per robot, for constant or Schedule
         inputs (compiled kernel, four-wheeled robots
         :mod:`skidsteer.solve._kernels_implicit`, which states the method, or its numpy
         reference :mod:`skidsteer.solve.rosenbrock`, chosen by ``backend``). Their step is
         set by accuracy, not by the stiffness of the unsaturated friction law that bounds
-        RK4's ``dt``; the pose follows exact arcs between steps. ``dt`` is then the first
-        step (default ``1 / max_rate``).
+        RK4's ``dt``; the pose follows exact arcs between steps. The default ``"rodas4"``
+        with its default tolerances is the fastest way to a given final-state accuracy
+        (doc/performance.md: several hundred times plain LSODA one robot at a time, at
+        LSODA's accuracy); ``"rk4"`` takes fixed steps of ``dt`` and any input.
     rtol, atol : float
         Rosenbrock methods only: error per step of the body velocities at most
-        ``atol + rtol |v|`` (m/s, rad/s). ``rtol=1e-6`` (default) gives final states to
-        about 1e-7 relative on the benchmark's 10 s runs (doc/performance.md).
+        ``atol + rtol |v|`` (m/s, rad/s). The defaults (``rtol=3e-7``, ``atol=3e-9``)
+        give final states to about 1e-8 relative on the benchmark's 10 s runs, better than
+        ``solve_ivp`` LSODA at ``rtol=1e-8`` (measured 9e-9 against 2.5e-8;
+        doc/performance.md).
 
     Returns
     -------
@@ -224,6 +236,11 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     chassis = as_chassis(robot)
     inp = lagged_inputs(inputs, robot_lag(robot))   # the robot's actuator lag (issue 19)
     duration, sample_dt = _check_duration(duration, sample_dt)
+    if method is None:
+        from ..model.inputs import FunctionInput
+
+        method = ("rk4" if isinstance(inp, FunctionInput) or chassis.has_load_transfer
+                  else DEFAULT_METHOD)
     if method not in BATCH_METHODS:
         from ..base.errors import suggest
 
@@ -290,14 +307,11 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
                          rtol, atol) -> Trajectory:
     """:func:`simulate_batch` with a Rosenbrock method: the compiled kernel, or its numpy
     reference (:mod:`skidsteer.solve.rosenbrock`)."""
-    from .backend import _held_inputs, resolve_backend, rosenbrock_numba
+    from .backend import _held_inputs, choose_backend, rosenbrock_numba
     from ..model.inputs import FunctionInput
 
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
-    use = resolve_backend(backend)
-    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
-        use = "numpy"
     if isinstance(inp, FunctionInput):
         raise InputError("method", f"'{method}' takes constant or Schedule inputs, not a "
                          "function of time; use method='rk4'", method)
@@ -307,6 +321,12 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
     s = _initial_state(state0, batch)
     t_out = time_grid(duration, sample_dt, inp.breakpoints)
     _check_memory(t_out.size * s.size * 8 * 8)
+    # "auto": numba from the size at which RK4 would use it (a short run of a few robots
+    # does not repay loading it), as :func:`simulate_batch`'s RK4 branch
+    work = (duration / h0 + t_out.size) * max(1.0, math.prod(batch) / 500)
+    use = choose_backend(backend, work, "rk4_steps")
+    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
+        use = "numpy"
     if use == "numba":
         out, vin, (acc, rej) = rosenbrock_numba(chassis, inp, s, t_out, method, rtol, atol,
                                                 h0, batch)
