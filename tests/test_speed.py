@@ -497,8 +497,11 @@ def test_rosenbrock_numba_equals_numpy(utar, method):
     V1, V2 = rng.uniform(-1, 1, (2, 6)), rng.uniform(-1, 1, (2, 6))
     sched = Schedule(times, V1, V2)
     s0 = [0.1, -0.2, 0.3, 0.05, 0.0, -0.1]
-    a = ss.simulate_batch(utar, sched, 1.5, method=method, backend="numba", state0=s0)
-    b = ss.simulate_batch(utar, sched, 1.5, method=method, backend="numpy", state0=s0)
+    tols = {"rtol": 1e-6, "atol": 1e-8}       # the tolerance of the measurement above
+    a = ss.simulate_batch(utar, sched, 1.5, method=method, backend="numba", state0=s0,
+                          **tols)
+    b = ss.simulate_batch(utar, sched, 1.5, method=method, backend="numpy", state0=s0,
+                          **tols)
     assert a.info["backend"] == "numba" and b.info["backend"] == "numpy"
     assert (a.info["steps"], a.info["rejected_steps"]) == (b.info["steps"],
                                                             b.info["rejected_steps"])
@@ -507,8 +510,8 @@ def test_rosenbrock_numba_equals_numpy(utar, method):
                                    err_msg=k)
     # a fleet
     fleet = ss.Chassis.stack([utar.chassis(), utar.replace(friction=0.3).chassis()])
-    a = ss.simulate_batch(fleet, (0.3, -0.2), 1.0, method=method, backend="numba")
-    b = ss.simulate_batch(fleet, (0.3, -0.2), 1.0, method=method, backend="numpy")
+    a = ss.simulate_batch(fleet, (0.3, -0.2), 1.0, method=method, backend="numba", **tols)
+    b = ss.simulate_batch(fleet, (0.3, -0.2), 1.0, method=method, backend="numpy", **tols)
     np.testing.assert_allclose(a.final_state, b.final_state, rtol=1e-8, atol=1e-8)
 
 

@@ -221,6 +221,14 @@ def check_speeds(field: str, value: object):
     """
     import numpy as np
 
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.size:
+        # the common case: a copy (as below), finite and within the limit exactly when
+        # its largest and smallest values are (NaN propagates and compares False); else
+        # the checks below name the rule
+        arr = value.astype(float)
+        if np.maximum.reduce(arr, axis=None) <= MAX_SPEED \
+                and np.minimum.reduce(arr, axis=None) >= -MAX_SPEED:
+            return arr
     arr = _real_array(field, value, "numbers (m/s)")
     if not np.all(np.isfinite(arr)):
         raise InputError(field, "must be finite (no NaN or inf)", _brief(arr))
@@ -236,6 +244,8 @@ def check_speed_pair(v1: object, v2: object, names: tuple[str, str] = ("v1", "v2
     import numpy as np
 
     a1, a2 = check_speeds(names[0], v1), check_speeds(names[1], v2)
+    if a1.shape == a2.shape:
+        return a1, a2
     try:
         return np.broadcast_arrays(a1, a2)
     except ValueError:

@@ -30,7 +30,7 @@ import numpy as np
 
 from ..model.dynamics import contact_state
 from ..base.errors import InputError, check_finite
-from ..solve._arith import bilinear_cell, bilinear_slopes
+from ..solve._arith import bilinear_cell3, bilinear_slopes
 from ..solve.equations import _scaled, _scales, _solve3, contact_partials, steady_jacobian
 from ..solve.steady import solve_steady_state
 
@@ -537,9 +537,10 @@ def _bilinear_with_gradient(m, q):
     i = np.clip(np.floor(p1).astype(int), 0, m.v1.size - 2)
     j = np.clip(np.floor(p2).astype(int), 0, m.v2.size - 2)
     fi, fj = p1 - i, p2 - j
-    vals, grads = [], []
-    for g in (m.V_F, m.V_S, m.yaw_rate):
-        g00, g01, g10, g11 = g[i, j], g[i, j + 1], g[i + 1, j], g[i + 1, j + 1]
-        vals.append(bilinear_cell(g00, g01, g10, g11, fi, fj))
-        grads.append(list(bilinear_slopes(g00, g01, g10, g11, fi, fj, s1, s2)))
+    grids = (m.V_F, m.V_S, m.yaw_rate)
+    corners = [tuple(g[a, b] for g in grids) for a, b in ((i, j), (i, j + 1), (i + 1, j),
+                                                          (i + 1, j + 1))]
+    vals = list(bilinear_cell3(*corners, fi, fj))
+    grads = [list(bilinear_slopes(*(c[k] for c in corners), fi, fj, s1, s2))
+             for k in range(3)]
     return vals, grads

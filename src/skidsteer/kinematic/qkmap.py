@@ -25,7 +25,7 @@ from ..base.grid import check_grid_size, paper_axis
 from . import mapfile
 from .mapfile import format_table
 from ..model.robot import Robot
-from ..solve._arith import bilinear_cell
+from ..solve._arith import bilinear_cell3
 from ..solve.steady import SolverError, solve_steady_state
 from ..solve.by_simulation import steady_state_by_simulation
 
@@ -272,10 +272,12 @@ class SteadyStateMap:
             # cached Python floats; anything unusual (off the grid, NaN, an unconverged
             # neighbour, a one-point axis) takes the checked path below
             fast = self._fast
-            if fast is False:
-                fast = self._make_fast()
-            if fast is not None:
+            if fast:
                 out = fast(v1, v2)
+                if out is not None:
+                    return out
+            elif fast is False and self._make_fast() is not None:
+                out = self._fast(v1, v2)
                 if out is not None:
                     return out
         from ..base.errors import MAX_SPEED, check_speed_pair
@@ -293,8 +295,10 @@ class SteadyStateMap:
         j, fj = self._cell(v2, 1, bounds)
         i1 = np.minimum(i + 1, self.v1.size - 1)
         j1 = np.minimum(j + 1, self.v2.size - 1)
-        out = [bilinear_cell(a[i, j], a[i, j1], a[i1, j], a[i1, j1], fi, fj)
-               for a in (self.V_F, self.V_S, self.yaw_rate)]
+        grids = (self.V_F, self.V_S, self.yaw_rate)
+        out = list(bilinear_cell3(tuple(a[i, j] for a in grids), tuple(a[i, j1] for a in grids),
+                                  tuple(a[i1, j] for a in grids),
+                                  tuple(a[i1, j1] for a in grids), fi, fj))
         if not self.success:
             c = self.converged
             bad = ~(c[i, j] & c[i, j1] & c[i1, j] & c[i1, j1])
@@ -323,7 +327,7 @@ class SteadyStateMap:
         cell_ok = (c[:-1, :-1] & c[:-1, 1:] & c[1:, :-1] & c[1:, 1:])
         bad = None if cell_ok.all() else set(np.flatnonzero(~cell_ok.ravel()).tolist())
         m1, m2, w = n1 - 2, n2 - 2, n2 - 1
-        cell = bilinear_cell
+        cell = bilinear_cell3
 
         def fast(v1, v2):
             if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN
@@ -332,21 +336,15 @@ class SteadyStateMap:
             i = int(p)                                          # floor: p >= 0
             if i > m1:
                 i = m1
-            fi = p - i
-            p = (v2 - lo2) / st2
-            j = int(p)
+            q = (v2 - lo2) / st2
+            j = int(q)
             if j > m2:
                 j = m2
-            fj = p - j
             if bad is not None and i * w + j in bad:
                 return None
             k = i * n2 + j
-            f00, s00, r00 = G[k]
-            f01, s01, r01 = G[k + 1]
-            f10, s10, r10 = G[k + n2]
-            f11, s11, r11 = G[k + n2 + 1]
-            return (cell(f00, f01, f10, f11, fi, fj), cell(s00, s01, s10, s11, fi, fj),
-                    cell(r00, r01, r10, r11, fi, fj))
+            # the corners as (V_F, V_S, yaw_rate) triples, one call for the three
+            return cell(G[k], G[k + 1], G[k + n2], G[k + n2 + 1], p - i, q - j)
 
         object.__setattr__(self, "_fast", fast)
         return fast
@@ -369,8 +367,10 @@ class SteadyStateMap:
                 raise SolverError(f"the map has no converged steady state next to "
                                   f"v1={v1:.4g}, v2={v2:.4g} m/s")
             return (float("nan"),) * 3
-        return tuple(bilinear_cell(a[i][j], a[i][j1], a[i1][j], a[i1][j1], fi, fj)
-                     for a in (f_, s_, r_))
+        grids = (f_, s_, r_)
+        return bilinear_cell3(tuple(a[i][j] for a in grids), tuple(a[i][j1] for a in grids),
+                              tuple(a[i1][j] for a in grids),
+                              tuple(a[i1][j1] for a in grids), fi, fj)
 
     def _cell_scalar(self, q: float, axis: int, n: int, bounds: str):
         """:meth:`_cell` for one Python float (same checks, same messages)."""
@@ -393,7 +393,7 @@ class SteadyStateMap:
 
     def _twist_kernel(self, v1, v2, bounds: str, strict: bool):
         """:meth:`twist` for large arrays with the compiled engine (same values: the
-        cell arithmetic of :func:`skidsteer.solve._arith.bilinear_cell`)."""
+        cell arithmetic of :func:`skidsteer.solve._arith.bilinear_cell3`)."""
         from ..solve.backend import bilinear_numba
 
         for axis, q in enumerate((v1, v2)):

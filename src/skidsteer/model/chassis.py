@@ -121,11 +121,12 @@ class Chassis:
             _check_array(name, arr, positive=True)
             object.__setattr__(self, name, _readonly(arr))
         try:
-            np.broadcast_shapes(*(getattr(self, k).shape[:-1] for k in POINT_FIELDS),
-                                self.mass.shape, self.yaw_inertia.shape)
+            bshape = np.broadcast_shapes(*(getattr(self, k).shape[:-1] for k in POINT_FIELDS),
+                                         self.mass.shape, self.yaw_inertia.shape)
         except ValueError:
             raise InputError("chassis", "batch shapes of the arrays do not broadcast",
                              {k: getattr(self, k).shape for k in ("x", "load", "mass")}) from None
+        object.__setattr__(self, "_batch_shape", bshape)     # the arrays are read-only
         transfer = bool(np.any(self.transfer_x != 0) or np.any(self.transfer_y != 0))
         object.__setattr__(self, "_transfer", transfer)
         rolling = bool(np.any(self.rolling_resistance != 0))
@@ -141,8 +142,7 @@ class Chassis:
     @property
     def batch_shape(self) -> tuple[int, ...]:
         """Shape of the robot batch (``()`` for one robot)."""
-        return np.broadcast_shapes(*(getattr(self, k).shape[:-1] for k in POINT_FIELDS),
-                                   self.mass.shape, self.yaw_inertia.shape)
+        return self._batch_shape
 
     @property
     def has_load_transfer(self) -> bool:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["bilinear_cell", "bilinear_slopes", "hurwitz_stable", "STABILITY_MARGIN"]
+__all__ = ["bilinear_cell3", "bilinear_slopes", "hurwitz_stable", "STABILITY_MARGIN"]
 
 #: Tolerance of the stability test, relative: a state is stable when every eigenvalue of
 #: the linearised eq. 2.7 has a real part below ``STABILITY_MARGIN * rho`` (1/s), ``rho``
@@ -21,18 +21,36 @@ __all__ = ["bilinear_cell", "bilinear_slopes", "hurwitz_stable", "STABILITY_MARG
 STABILITY_MARGIN = 1e-9
 
 
-def bilinear_cell(f00, f01, f10, f11, fi, fj):
-    """Bilinear interpolation inside one cell (section 3's map): the corner values ``f00``
-    (i, j), ``f01`` (i, j+1), ``f10`` (i+1, j), ``f11`` (i+1, j+1) weighted by the fractions
-    ``fi``, ``fj`` in [0, 1] of the query along v1 and v2. Units those of the values."""
+def bilinear_cell3(c00, c01, c10, c11, fi, fj):
+    """Bilinear interpolation inside one cell (section 3's map) of the map's three
+    quantities at once: the corners ``c00`` (i, j), ``c01`` (i, j+1), ``c10`` (i+1, j),
+    ``c11`` (i+1, j+1) are each a triple ``(V_F, V_S, yaw_rate)`` (m/s, m/s, rad/s; floats
+    or arrays), weighted by the fractions ``fi``, ``fj`` in [0, 1] of the query along v1
+    and v2. Returns the triple ``(V_F, V_S, yaw_rate)``.
+
+    The one bilinear interpolation of the package: the scalar and numpy queries, the
+    compiled kernel and the map's inverse all call it. Each quantity is
+    ``w00 f00 + w01 f01 + w10 f10 + w11 f11`` with the weights ``w00 = (1 - fi)(1 - fj)``,
+    ``w01 = (1 - fi) fj``, ``w10 = fi (1 - fj)``, ``w11 = fi fj`` formed once."""
+    f00, s00, r00 = c00
+    f01, s01, r01 = c01
+    f10, s10, r10 = c10
+    f11, s11, r11 = c11
     gi = 1 - fi
     gj = 1 - fj
-    return (gi * gj) * f00 + (gi * fj) * f01 + (fi * gj) * f10 + (fi * fj) * f11
+    w00 = gi * gj
+    w01 = gi * fj
+    w10 = fi * gj
+    w11 = fi * fj
+    return (w00 * f00 + w01 * f01 + w10 * f10 + w11 * f11,
+            w00 * s00 + w01 * s01 + w10 * s10 + w11 * s11,
+            w00 * r00 + w01 * r01 + w10 * r10 + w11 * r11)
 
 
 def bilinear_slopes(f00, f01, f10, f11, fi, fj, step1, step2):
-    """Derivatives ``(d/dv1, d/dv2)`` of :func:`bilinear_cell` in the cell (steps in m/s:
-    units of the values per m/s)."""
+    """Derivatives ``(d/dv1, d/dv2)`` of one quantity of :func:`bilinear_cell3` in the
+    cell (corner values ``f00`` .. ``f11`` of that quantity; steps in m/s: units of the
+    values per m/s)."""
     return (((1 - fj) * (f10 - f00) + fj * (f11 - f01)) / step1,
             ((1 - fi) * (f01 - f00) + fi * (f11 - f10)) / step2)
 

@@ -23,7 +23,7 @@ The kernels:
   and the same starts;
 - :func:`rk4`: classical RK4 for N robots, as :func:`skidsteer.solve.simulate.rk4_step`;
 - :func:`bilinear`: the map's queries, as :meth:`skidsteer.kinematic.qkmap.SteadyStateMap.twist`
-  (the cell arithmetic of :func:`._arith.bilinear_cell`).
+  (the cell arithmetic of :func:`._arith.bilinear_cell3`).
 
 Each has a serial twin (``*_serial``, its own cache entry) for small problems.
 """
@@ -49,7 +49,7 @@ BLOCK = 32
 # instead of raising, which keeps the loops over lanes branch-free.
 _fast = {"cache": True, "error_model": "numpy"}
 
-_cell = njit(inline="always", **_fast)(_arith.bilinear_cell)
+_cell3 = njit(inline="always", **_fast)(_arith.bilinear_cell3)
 _stable = njit(inline="always", **_fast)(_arith.hurwitz_stable)
 
 
@@ -501,9 +501,11 @@ def bilinear(q1, q2, grid, table, converged, out):
         i1 = min(i + 1, n1 - 1)
         j1 = min(j + 1, n2 - 1)
         if converged[i, j] and converged[i, j1] and converged[i1, j] and converged[i1, j1]:
-            for a in range(3):
-                out[a, p] = _cell(table[a, i, j], table[a, i, j1], table[a, i1, j],
-                                  table[a, i1, j1], fi, fj)
+            out[0, p], out[1, p], out[2, p] = _cell3(
+                (table[0, i, j], table[1, i, j], table[2, i, j]),
+                (table[0, i, j1], table[1, i, j1], table[2, i, j1]),
+                (table[0, i1, j], table[1, i1, j], table[2, i1, j]),
+                (table[0, i1, j1], table[1, i1, j1], table[2, i1, j1]), fi, fj)
         else:
             bad += 1
             for a in range(3):

@@ -189,6 +189,11 @@ def pack(chassis, shape=()):
     return out
 
 
+#: The kernel's ``q0`` when the points have no starts of their own (never read).
+_NO_Q0 = np.zeros((1, 3))
+_NO_Q0.setflags(write=False)
+
+
 def newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol, max_iter):
     """Run :func:`skidsteer.solve._engine.newton` at the flat points ``v1, v2`` (m/s, (N,),
     C-contiguous float64); ``q0`` (N, 3) own starts or None. Returns ``(q, res, its, ok,
@@ -202,7 +207,7 @@ def newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol, max_iter):
     stable = np.empty(N, dtype=np.int8)
     use_q0 = q0 is not None
     kern = _serial("newton", N)
-    kern(law, P, RB, v1, v2, q0 if use_q0 else np.zeros((1, 3)), use_q0, rows, cols,
+    kern(law, P, RB, v1, v2, q0 if use_q0 else _NO_Q0, use_q0, rows, cols,
          float(tol), int(max_iter), q, res, its, ok, stable)
     return q, res, its, ok, stable
 

@@ -12,6 +12,7 @@ Two methods, which agree to 1e-6:
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,6 +20,7 @@ import numpy as np
 from ..base.errors import InputError, SolverError, check_finite, check_int, check_speed_pair
 from ..model.chassis import POINT_FIELDS, Chassis
 from ..model.robot import as_chassis
+from .backend import choose_backend
 from .equations import _scaled, _scales, _solve3, steady_jacobian
 from .stability import attach_stability
 
@@ -153,8 +155,6 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     tol = check_finite("tol", tol, positive=True)
     max_iter = check_int("max_iter", max_iter, minimum=1, maximum=100_000)
     a1, a2 = check_speed_pair(v1, v2)
-    from .backend import choose_backend
-
     bshape = chassis.batch_shape
     shape = np.broadcast_shapes(a1.shape, bshape) if bshape else a1.shape
     if a1.shape != shape:
@@ -176,7 +176,8 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         st, stable = _solve_numba(chassis, a1, a2, tol=tol, max_iter=max_iter,
                                   guess=starts[0] if guess is not None else None,
                                   one=not bshape)
-        return attach_stability(chassis, st, stable=stable)
+        # stable is None: every converged point is stable (the result is complete)
+        return st if stable is None else attach_stability(chassis, st, stable=stable)
     fscale, mscale = _scales(chassis)
     fscale = np.broadcast_to(fscale, shape)
     mscale = np.broadcast_to(mscale, shape)
@@ -452,7 +453,7 @@ def _rows_cols(shape, block):
     """How :func:`skidsteer.solve._engine.newton` walks the points: rows of the last
     axis (warm-started from the row before) when that axis fills a block of lanes, else
     one row of independent points."""
-    size = int(np.prod(shape, dtype=np.int64))
+    size = math.prod(shape)
     if len(shape) >= 2 and shape[-1] >= block:
         return size // shape[-1], shape[-1]
     return 1, size
@@ -466,6 +467,26 @@ def _kernel_input(a) -> np.ndarray:
     return np.array(a, dtype=float, order="C").reshape(-1)
 
 
+#: Per single robot (by identity, a Chassis is immutable): the constants of its rounding
+#: floor from the packed robot, ``(8 eps sum(C_i), 1 / (M g))``.
+_FLOOR: dict = {}
+
+
+def _floor_constants(chassis):
+    hit = _FLOOR.get(id(chassis))
+    if hit is not None and hit[0] is chassis:
+        return hit[1]
+    from .backend import pack
+
+    _law, P, RB = pack(chassis)
+    csum = float(np.sum(np.maximum(P[0, :, 7], P[0, :, 7] * P[0, :, 9])))
+    out = (8 * np.finfo(float).eps * csum, 1.0 / RB[0, 2])
+    if len(_FLOOR) >= 16:
+        _FLOOR.pop(next(iter(_FLOOR)))
+    _FLOOR[id(chassis)] = (chassis, out)
+    return out
+
+
 def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled engine
     (:func:`skidsteer.solve._engine.newton`), for any chassis.
@@ -477,7 +498,10 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     them.
 
     Returns ``(SteadyState, stable)``, ``stable`` bool of the points' shape (from the
-    kernel's Routh-Hurwitz test, or the numpy path's for the points it solved).
+    kernel's Routh-Hurwitz test, or the numpy path's for the points it solved); or
+    ``(SteadyState, None)`` when every converged point is stable: the SteadyState is then
+    the one :func:`~skidsteer.solve.stability.attach_stability` would return (nothing to
+    repair or mark), built once.
     """
     from .backend import newton_numba
 
@@ -492,19 +516,16 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     q, res, its, ok, stab = newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol,
                                          max_iter)
     if one:           # _residual_floor from the packed robot (the same numbers, faster)
-        from .backend import pack
-
-        _law, P, RB = pack(chassis)
-        csum = float(np.sum(np.maximum(P[0, :, 7], P[0, :, 7] * P[0, :, 9])))
-        u = np.maximum(np.abs(a1), np.abs(a2))
-        floor = 8 * np.finfo(float).eps * csum * np.maximum(u, 1e-3) / (1.0 / RB[0, 2])
+        c, d = _floor_constants(chassis)
+        floor = c * np.maximum(np.maximum(np.abs(a1), np.abs(a2)), 1e-3) / d
     else:
         floor = _residual_floor(chassis, a1, a2,
                                 np.broadcast_to(_scales(chassis)[0], shape))
     stable = stab == 1
-    bad = np.flatnonzero(~ok)
+    all_ok = bool(ok.all())
+    bad = np.flatnonzero(~ok) if not all_ok else None
     n_fallback = 0
-    if bad.size:
+    if not all_ok:
         sub = chassis if one else _take(_flat_chassis(chassis, shape), bad)
         g = None if q0 is None else (q0[bad, 0], q0[bad, 1], q0[bad, 2])
         st = solve_steady_state(sub, v1[bad], v2[bad], tol=tol, max_iter=max_iter, guess=g,
@@ -515,15 +536,22 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
         ok[bad] = st.converged
         stable[bad] = st.stable
         n_fallback = int(st.info.get("fallback", 0))
-    q[~ok] = np.nan
-    n_bad = int(np.count_nonzero(~ok))
+        q[~ok] = np.nan
+        n_bad = int(np.count_nonzero(~ok))
+    else:
+        n_bad = 0
     msg = (f"converged at all {ok.size} points" if n_bad == 0 else
            f"did not converge at {n_bad} of {ok.size} points")
+    info = {"backend": "numba", "numpy_fallback_points": 0 if all_ok else int(bad.size),
+            "tol": tol, "fallback": n_fallback, "residual_floor": floor}
+    stable = stable.reshape(shape)
+    done = bool(stable.all()) or not np.any(ok & ~stable.reshape(-1))
+    if done:        # attach_stability's result when it has nothing to repair or mark
+        info["unstable_repaired"] = 0
+        info["unstable"] = 0
     st = SteadyState(v1=a1, v2=a2, V_F=q[:, 0].reshape(shape), V_S=q[:, 1].reshape(shape),
                      yaw_rate=q[:, 2].reshape(shape), converged=ok.reshape(shape),
                      residual=res.reshape(shape), iterations=its.reshape(shape),
-                     settling_time=np.broadcast_to(np.nan, shape), method="solve",
-                     message=msg,
-                     info={"backend": "numba", "numpy_fallback_points": int(bad.size),
-                           "tol": tol, "fallback": n_fallback, "residual_floor": floor})
-    return st, stable.reshape(shape)
+                     settling_time=np.full(shape, np.nan), method="solve",
+                     message=msg, info=info, stable=stable if done else None)
+    return st, (None if done else stable)
