@@ -13,6 +13,7 @@ extrapolates.
 
 from __future__ import annotations
 
+import contextvars
 import json
 import math
 from dataclasses import dataclass, field
@@ -35,6 +36,9 @@ __all__ = ["SteadyStateMap", "QUANTITIES", "format_table"]
 QUANTITIES = {"V_F": ("m/s", "forward speed f1"), "V_S": ("m/s", "lateral speed f2"),
               "yaw_rate": ("rad/s", "yaw rate f3")}
 _FORMAT_VERSION = 1
+#: True while :meth:`SteadyStateMap.build` constructs a map from arrays it owns (fresh
+#: results of the solver): they are made read-only instead of copied.
+_OWNED = contextvars.ContextVar("skidsteer_map_owned", default=False)
 
 
 def _bounds_tol(lo: float, hi: float) -> float:
@@ -99,25 +103,29 @@ class SteadyStateMap:
         v1 = _axis("v1", self.v1)
         v2 = _axis("v2", self.v2)
         shape = (v1.size, v2.size)
+        owned = _OWNED.get()        # build's own arrays: read-only, not copied
         for name in ("V_F", "V_S", "yaw_rate", "converged"):
             arr = np.asarray(getattr(self, name), dtype=bool if name == "converged" else float)
             if arr.shape != shape:
                 raise InputError(name, f"must have shape (len(v1), len(v2)) = {shape}",
                                  arr.shape)
-            arr = arr.copy()
+            if not owned:
+                arr = arr.copy()
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         for name, kind in (("residual", float), ("stable", bool)):
             if getattr(self, name) is not None:
-                arr = np.array(getattr(self, name), dtype=kind)
+                arr = (np.asarray if owned else np.array)(getattr(self, name), dtype=kind)
                 if arr.shape != shape:
                     raise InputError(name, f"must have shape (len(v1), len(v2)) = {shape}",
                                      arr.shape)
                 arr.setflags(write=False)
                 object.__setattr__(self, name, arr)
         conv = self.converged
+        every = bool(conv.all())
         for name in ("V_F", "V_S", "yaw_rate"):
-            if not np.all(np.isfinite(getattr(self, name))[conv]):
+            x = getattr(self, name)
+            if not np.isfinite(x if every else x[conv]).all():
                 raise InputError(name, "must be finite where converged is true")
         object.__setattr__(self, "v1", v1)
         object.__setattr__(self, "v2", v2)
@@ -147,7 +155,7 @@ class SteadyStateMap:
         a1 = paper_axis() if v1 is None else _axis("v1", v1)
         a2 = paper_axis() if v2 is None else _axis("v2", v2)
         check_grid_size(a1.size, a2.size)
-        V1, V2 = np.meshgrid(a1, a2, indexing="ij")
+        V1, V2 = np.meshgrid(a1, a2, indexing="ij", copy=False)   # the solver copies
         if method == "solve":
             st = solve_steady_state(rob, V1, V2)
         elif method == "simulate":
@@ -158,8 +166,12 @@ class SteadyStateMap:
             from ..solve.stability import attach_stability
 
             st = attach_stability(rob.chassis(), st, repair=False)
-        m = cls(a1, a2, st.V_F, st.V_S, st.yaw_rate, st.converged, robot=rob, method=method,
-                residual=st.residual, stable=st.stable)
+        token = _OWNED.set(True)        # st's arrays are the map's alone
+        try:
+            m = cls(a1, a2, st.V_F, st.V_S, st.yaw_rate, st.converged, robot=rob,
+                    method=method, residual=st.residual, stable=st.stable)
+        finally:
+            _OWNED.reset(token)
         if estimate_error:
             object.__setattr__(m, "interpolation_error", m.measure_error(rob))
         return m

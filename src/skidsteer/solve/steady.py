@@ -487,6 +487,19 @@ def _floor_constants(chassis):
     return out
 
 
+#: Read-only NaN arrays by shape (``settling_time`` of a solve; shared, never written).
+_NAN: dict = {}
+
+
+def _nan_view(shape):
+    hit = _NAN.get(shape)
+    if hit is None:
+        if len(_NAN) >= 16:
+            _NAN.pop(next(iter(_NAN)))
+        hit = _NAN[shape] = np.broadcast_to(np.nan, shape)
+    return hit
+
+
 def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled engine
     (:func:`skidsteer.solve._engine.newton`), for any chassis.
@@ -517,7 +530,15 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
                                          max_iter)
     if one:           # _residual_floor from the packed robot (the same numbers, faster)
         c, d = _floor_constants(chassis)
-        floor = c * np.maximum(np.maximum(np.abs(a1), np.abs(a2)), 1e-3) / d
+        if a1.ndim:       # in place: the same operations without three temporaries
+            floor = np.abs(a1)
+            tmp = np.abs(a2)
+            np.maximum(floor, tmp, out=floor)
+            np.maximum(floor, 1e-3, out=floor)
+            np.multiply(c, floor, out=floor)
+            np.divide(floor, d, out=floor)
+        else:
+            floor = c * np.maximum(np.maximum(np.abs(a1), np.abs(a2)), 1e-3) / d
     else:
         floor = _residual_floor(chassis, a1, a2,
                                 np.broadcast_to(_scales(chassis)[0], shape))
@@ -552,6 +573,6 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     st = SteadyState(v1=a1, v2=a2, V_F=q[:, 0].reshape(shape), V_S=q[:, 1].reshape(shape),
                      yaw_rate=q[:, 2].reshape(shape), converged=ok.reshape(shape),
                      residual=res.reshape(shape), iterations=its.reshape(shape),
-                     settling_time=np.full(shape, np.nan), method="solve",
+                     settling_time=_nan_view(shape), method="solve",
                      message=msg, info=info, stable=stable if done else None)
     return st, (None if done else stable)
