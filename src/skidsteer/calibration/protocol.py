@@ -239,7 +239,8 @@ def simulate_protocol(robot, protocol: Protocol, *, seed: int = 0, wheel_rate: f
                       gyro_noise: float = 0.02, gyro_bias: float = 0.0, gyro_sign: int = 1,
                       gyro_delay: float = 0.0, motor_tau: float = 0.15):
     """A recording of ``protocol`` played on the dynamic model of ``robot`` (MODEL.md
-    section 2, :func:`skidsteer.solve.simulate.simulate_batch`), with seeded sensor errors.
+    section 2, :func:`skidsteer.solve.simulate.simulate_batch` with RK4), with seeded
+    sensor errors.
 
     The wheels follow the commands through a first-order motor lag ``motor_tau`` (s); the
     encoders read those side speeds at ``wheel_rate`` Hz with Gaussian noise
@@ -266,7 +267,10 @@ def simulate_protocol(robot, protocol: Protocol, *, seed: int = 0, wheel_rate: f
         xl += a * (cl[i] - xl)
         xr += a * (cr[i] - xr)
         sl[i], sr[i] = xl, xr
-    traj = simulate_batch(rob, Schedule(tt, sl, sr), float(tt[-1]), sample_dt=0.005)
+    # RK4: inputs that change every 0.02 s (each change restarts an adaptive step), and
+    # the recordings stay those the calibration tests and documents were measured on
+    traj = simulate_batch(rob, Schedule(tt, sl, sr), float(tt[-1]), sample_dt=0.005,
+                          method="rk4")
     if not traj.success:
         raise InputError("robot", "the simulation of the protocol failed: " + traj.message)
     tw = np.arange(0.0, tt[-1], 1.0 / wheel_rate)

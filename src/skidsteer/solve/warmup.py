@@ -25,7 +25,7 @@ def warm_up() -> None:
         v = np.linspace(-0.5, 0.5, n)
         solve_steady_state(ch, v, v[::-1], backend="numba")
         solve_steady_state(ch, v, v[::-1], backend="numba", guess=(0.1, 0.0, 0.0))
-        simulate_batch(ch, (v, v[::-1]), 0.01, backend="numba")
+        simulate_batch(ch, (v, v[::-1]), 0.01, backend="numba", method="rk4")
     for n in (2, 8):                # the Rosenbrock kernel: serial and parallel
         v = np.linspace(-0.5, 0.5, n)
         simulate_batch(ch, (v, v[::-1]), 0.01, method="rodas4", backend="numba")
