@@ -205,13 +205,14 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     sample_dt : float, s
         Interval of the recorded samples.
     backend : ``"auto"`` (default), ``"numba"`` or ``"numpy"``
-        ``"numba"`` runs the same RK4 steps in a compiled kernel, one robot per thread
-        (constant or Schedule inputs only; a function of time needs ``"numpy"``);
+        ``"numba"`` runs the same steps (RK4 or Rosenbrock) in a compiled kernel, one
+        robot per thread (constant or Schedule inputs only; a function of time needs
+        ``"numpy"``);
         ``"auto"`` uses numba when it is installed, the inputs allow it and the run is
         long enough to repay loading it (see :data:`skidsteer.solve.backend.AUTO_MIN`).
     method : ``"rodas4"``, ``"rodas3"`` or ``"rk4"``; default (None) ``"rodas4"``, except
         RK4 for inputs given as a function of time and for a robot with load transfer
-        (whose transient loads only the RK4 path computes)
+        (whose transient loads only the RK4 path computes).
         ``"rodas4"`` (order 4) and ``"rodas3"`` (order 3) are L-stable Rosenbrock methods
         with the exact Jacobian and adaptive steps per robot, for constant or Schedule
         inputs (compiled kernel, four-wheeled robots
