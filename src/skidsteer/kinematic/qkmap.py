@@ -352,11 +352,30 @@ class SteadyStateMap:
             j = int(q)
             if j > m2:
                 j = m2
-            if bad is not None and i * w + j in bad:
+            if i * w + j in bad:
                 return None
             k = i * n2 + j
+            kn = k + n2
             # the corners as (V_F, V_S, yaw_rate) triples, one call for the three
-            return cell(G[k], G[k + 1], G[k + n2], G[k + n2 + 1], p - i, q - j)
+            return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+
+        def fast_all(v1, v2):           # as fast, every cell's corners converged
+            if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN
+                return None
+            p = (v1 - lo1) / st1
+            i = int(p)                                          # floor: p >= 0
+            if i > m1:
+                i = m1
+            q = (v2 - lo2) / st2
+            j = int(q)
+            if j > m2:
+                j = m2
+            k = i * n2 + j
+            kn = k + n2
+            return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+
+        if bad is None:
+            fast = fast_all
 
         object.__setattr__(self, "_fast", fast)
         return fast
