@@ -118,7 +118,7 @@ def test_one_hour_batch_rk4_stays_bounded_and_steady():
     sched, v1, v2 = _hour_schedule(60.0)
     sched = Schedule(sched.times, np.repeat(sched.v1[:, None], len(robots), 1),
                      np.repeat(sched.v2[:, None], len(robots), 1))
-    tr = simulate_batch(fleet, sched, 3600.0, sample_dt=1.0)
+    tr = simulate_batch(fleet, sched, 3600.0, sample_dt=1.0, method="rk4")
     assert tr.V_F.shape == (3601, len(robots))
     _check_bounded(tr, v1, v2, min(r.track for r in robots))
     # the light robots settle within the 60 s segments: compare with the direct solver
