@@ -13,6 +13,7 @@ extrapolates.
 
 from __future__ import annotations
 
+import contextvars
 import json
 import math
 from dataclasses import dataclass, field
@@ -25,7 +26,7 @@ from ..base.grid import check_grid_size, paper_axis
 from . import mapfile
 from .mapfile import format_table
 from ..model.robot import Robot
-from ..solve._arith import bilinear_cell
+from ..solve._arith import bilinear_cell3
 from ..solve.steady import SolverError, solve_steady_state
 from ..solve.by_simulation import steady_state_by_simulation
 
@@ -35,6 +36,9 @@ __all__ = ["SteadyStateMap", "QUANTITIES", "format_table"]
 QUANTITIES = {"V_F": ("m/s", "forward speed f1"), "V_S": ("m/s", "lateral speed f2"),
               "yaw_rate": ("rad/s", "yaw rate f3")}
 _FORMAT_VERSION = 1
+#: True while :meth:`SteadyStateMap.build` constructs a map from arrays it owns (fresh
+#: results of the solver): they are made read-only instead of copied.
+_OWNED = contextvars.ContextVar("skidsteer_map_owned", default=False)
 
 
 def _bounds_tol(lo: float, hi: float) -> float:
@@ -99,25 +103,29 @@ class SteadyStateMap:
         v1 = _axis("v1", self.v1)
         v2 = _axis("v2", self.v2)
         shape = (v1.size, v2.size)
+        owned = _OWNED.get()        # build's own arrays: read-only, not copied
         for name in ("V_F", "V_S", "yaw_rate", "converged"):
             arr = np.asarray(getattr(self, name), dtype=bool if name == "converged" else float)
             if arr.shape != shape:
                 raise InputError(name, f"must have shape (len(v1), len(v2)) = {shape}",
                                  arr.shape)
-            arr = arr.copy()
+            if not owned:
+                arr = arr.copy()
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         for name, kind in (("residual", float), ("stable", bool)):
             if getattr(self, name) is not None:
-                arr = np.array(getattr(self, name), dtype=kind)
+                arr = (np.asarray if owned else np.array)(getattr(self, name), dtype=kind)
                 if arr.shape != shape:
                     raise InputError(name, f"must have shape (len(v1), len(v2)) = {shape}",
                                      arr.shape)
                 arr.setflags(write=False)
                 object.__setattr__(self, name, arr)
         conv = self.converged
+        every = bool(conv.all())
         for name in ("V_F", "V_S", "yaw_rate"):
-            if not np.all(np.isfinite(getattr(self, name))[conv]):
+            x = getattr(self, name)
+            if not np.isfinite(x if every else x[conv]).all():
                 raise InputError(name, "must be finite where converged is true")
         object.__setattr__(self, "v1", v1)
         object.__setattr__(self, "v2", v2)
@@ -147,7 +155,7 @@ class SteadyStateMap:
         a1 = paper_axis() if v1 is None else _axis("v1", v1)
         a2 = paper_axis() if v2 is None else _axis("v2", v2)
         check_grid_size(a1.size, a2.size)
-        V1, V2 = np.meshgrid(a1, a2, indexing="ij")
+        V1, V2 = np.meshgrid(a1, a2, indexing="ij", copy=False)   # the solver copies
         if method == "solve":
             st = solve_steady_state(rob, V1, V2)
         elif method == "simulate":
@@ -158,8 +166,12 @@ class SteadyStateMap:
             from ..solve.stability import attach_stability
 
             st = attach_stability(rob.chassis(), st, repair=False)
-        m = cls(a1, a2, st.V_F, st.V_S, st.yaw_rate, st.converged, robot=rob, method=method,
-                residual=st.residual, stable=st.stable)
+        token = _OWNED.set(True)        # st's arrays are the map's alone
+        try:
+            m = cls(a1, a2, st.V_F, st.V_S, st.yaw_rate, st.converged, robot=rob,
+                    method=method, residual=st.residual, stable=st.stable)
+        finally:
+            _OWNED.reset(token)
         if estimate_error:
             object.__setattr__(m, "interpolation_error", m.measure_error(rob))
         return m
@@ -272,10 +284,12 @@ class SteadyStateMap:
             # cached Python floats; anything unusual (off the grid, NaN, an unconverged
             # neighbour, a one-point axis) takes the checked path below
             fast = self._fast
-            if fast is False:
-                fast = self._make_fast()
-            if fast is not None:
+            if fast:
                 out = fast(v1, v2)
+                if out is not None:
+                    return out
+            elif fast is False and self._make_fast() is not None:
+                out = self._fast(v1, v2)
                 if out is not None:
                     return out
         from ..base.errors import MAX_SPEED, check_speed_pair
@@ -293,8 +307,10 @@ class SteadyStateMap:
         j, fj = self._cell(v2, 1, bounds)
         i1 = np.minimum(i + 1, self.v1.size - 1)
         j1 = np.minimum(j + 1, self.v2.size - 1)
-        out = [bilinear_cell(a[i, j], a[i, j1], a[i1, j], a[i1, j1], fi, fj)
-               for a in (self.V_F, self.V_S, self.yaw_rate)]
+        grids = (self.V_F, self.V_S, self.yaw_rate)
+        out = list(bilinear_cell3(tuple(a[i, j] for a in grids), tuple(a[i, j1] for a in grids),
+                                  tuple(a[i1, j] for a in grids),
+                                  tuple(a[i1, j1] for a in grids), fi, fj))
         if not self.success:
             c = self.converged
             bad = ~(c[i, j] & c[i, j1] & c[i1, j] & c[i1, j1])
@@ -323,7 +339,7 @@ class SteadyStateMap:
         cell_ok = (c[:-1, :-1] & c[:-1, 1:] & c[1:, :-1] & c[1:, 1:])
         bad = None if cell_ok.all() else set(np.flatnonzero(~cell_ok.ravel()).tolist())
         m1, m2, w = n1 - 2, n2 - 2, n2 - 1
-        cell = bilinear_cell
+        cell = bilinear_cell3
 
         def fast(v1, v2):
             if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN
@@ -332,21 +348,34 @@ class SteadyStateMap:
             i = int(p)                                          # floor: p >= 0
             if i > m1:
                 i = m1
-            fi = p - i
-            p = (v2 - lo2) / st2
-            j = int(p)
+            q = (v2 - lo2) / st2
+            j = int(q)
             if j > m2:
                 j = m2
-            fj = p - j
-            if bad is not None and i * w + j in bad:
+            if i * w + j in bad:
                 return None
             k = i * n2 + j
-            f00, s00, r00 = G[k]
-            f01, s01, r01 = G[k + 1]
-            f10, s10, r10 = G[k + n2]
-            f11, s11, r11 = G[k + n2 + 1]
-            return (cell(f00, f01, f10, f11, fi, fj), cell(s00, s01, s10, s11, fi, fj),
-                    cell(r00, r01, r10, r11, fi, fj))
+            kn = k + n2
+            # the corners as (V_F, V_S, yaw_rate) triples, one call for the three
+            return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+
+        def fast_all(v1, v2):           # as fast, every cell's corners converged
+            if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN
+                return None
+            p = (v1 - lo1) / st1
+            i = int(p)                                          # floor: p >= 0
+            if i > m1:
+                i = m1
+            q = (v2 - lo2) / st2
+            j = int(q)
+            if j > m2:
+                j = m2
+            k = i * n2 + j
+            kn = k + n2
+            return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+
+        if bad is None:
+            fast = fast_all
 
         object.__setattr__(self, "_fast", fast)
         return fast
@@ -369,8 +398,10 @@ class SteadyStateMap:
                 raise SolverError(f"the map has no converged steady state next to "
                                   f"v1={v1:.4g}, v2={v2:.4g} m/s")
             return (float("nan"),) * 3
-        return tuple(bilinear_cell(a[i][j], a[i][j1], a[i1][j], a[i1][j1], fi, fj)
-                     for a in (f_, s_, r_))
+        grids = (f_, s_, r_)
+        return bilinear_cell3(tuple(a[i][j] for a in grids), tuple(a[i][j1] for a in grids),
+                              tuple(a[i1][j] for a in grids),
+                              tuple(a[i1][j1] for a in grids), fi, fj)
 
     def _cell_scalar(self, q: float, axis: int, n: int, bounds: str):
         """:meth:`_cell` for one Python float (same checks, same messages)."""
@@ -393,7 +424,7 @@ class SteadyStateMap:
 
     def _twist_kernel(self, v1, v2, bounds: str, strict: bool):
         """:meth:`twist` for large arrays with the compiled engine (same values: the
-        cell arithmetic of :func:`skidsteer.solve._arith.bilinear_cell`)."""
+        cell arithmetic of :func:`skidsteer.solve._arith.bilinear_cell3`)."""
         from ..solve.backend import bilinear_numba
 
         for axis, q in enumerate((v1, v2)):
