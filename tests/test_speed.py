@@ -109,8 +109,6 @@ UNCONVERGED = ("did not converge at 1 of 2 points (a numerical failure: a steady
 
 
 @needs_numba
-@pytest.mark.xfail(strict=True, reason="steady._solve_numba writes the short message without "
-                   "the numpy path's explanation (for the solve/ rewrite, issue 23)")
 def test_unconverged_message_is_the_same_on_both_backends(utar, monkeypatch):
     import skidsteer.solve.steady as steady
 

@@ -106,6 +106,14 @@ def initial_guess(chassis: Chassis, v1, v2):
     return _solve3(A, b)[0]
 
 
+def _convergence_message(n_bad: int, n: int) -> str:
+    """The solve's message, the same on every backend."""
+    if n_bad == 0:
+        return f"converged at all {n} points"
+    return (f"did not converge at {n_bad} of {n} points (a numerical failure: a steady "
+            "state exists for every input, see doc/guarantees.md)")
+
+
 def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
                        guess=None, backend: str = "auto") -> SteadyState:
     """Steady state ``(V_F, V_S, phi')`` for each side-speed pair, by Newton's method.
@@ -225,9 +233,7 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     its, done = its.reshape(shape), done.reshape(shape)
     out = np.where(done[..., None], q, np.nan)
     n_bad = int(np.count_nonzero(~done))
-    msg = (f"converged at all {done.size} points" if n_bad == 0 else
-           f"did not converge at {n_bad} of {done.size} points (a numerical failure: a "
-           "steady state exists for every input, see doc/guarantees.md)")
+    msg = _convergence_message(n_bad, done.size)
     st = SteadyState(v1=a1, v2=a2, V_F=out[..., 0], V_S=out[..., 1], yaw_rate=out[..., 2],
                      converged=done, residual=res, iterations=its,
                      settling_time=np.full(shape, np.nan), method="solve", message=msg,
@@ -568,8 +574,7 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
         n_bad = int(np.count_nonzero(~ok))
     else:
         n_bad = 0
-    msg = (f"converged at all {ok.size} points" if n_bad == 0 else
-           f"did not converge at {n_bad} of {ok.size} points")
+    msg = _convergence_message(n_bad, ok.size)
     info = {"backend": "numba", "numpy_fallback_points": 0 if all_ok else int(bad.size),
             "tol": tol, "fallback": n_fallback, "residual_floor": floor}
     stable = stable.reshape(shape)
