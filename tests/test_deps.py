@@ -30,6 +30,8 @@ def test_missing_package_names_the_extra(monkeypatch):
 
 def test_submodule_of_a_missing_package(monkeypatch):
     monkeypatch.setitem(sys.modules, "rosbags", None)
+    # an earlier test of this worker may have imported the submodule itself: hide it too
+    monkeypatch.setitem(sys.modules, "rosbags.highlevel", None)
     with pytest.raises(MissingDependency, match=r"pip install 'skidsteer\[ros\]'"):
         require("rosbags.highlevel", "to read ROS bags")
 

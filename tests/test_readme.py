@@ -12,12 +12,11 @@ def test_readme_opens_with_the_two_commands():
     assert block[0].startswith('pip install -e ".[report]" && skidsteer verify')
     assert block[1].startswith('pip install -e ".[test]" && python -m pytest')
     ci = (README.parent / ".ci" / "run").read_text()
-    # CI runs the README's test command: its install, then (after the lint and type
-    # checks) its test run, each as a line of its own
-    install, run = (part.strip() for part in block[1].split("#")[0].split("&&"))
-    lines = [ln.strip() for ln in ci.splitlines()]
-    assert install in lines and run in lines
-    assert lines.index(install) < lines.index(run)
+    # CI runs the README's test command verbatim, as its last line (after the lint, type,
+    # mutation, minimum-version and benchmark checks), so its summary closes the log
+    command = block[1].split("#")[0].strip()
+    lines = [ln.strip() for ln in ci.splitlines() if ln.strip()]
+    assert lines[-1] == command
 
 
 def test_python_examples_run(tmp_path, monkeypatch):
