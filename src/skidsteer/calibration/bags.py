@@ -125,6 +125,25 @@ def _open(path, fmt: str | None):
     return reader
 
 
+def _open_with_wheels(path, fmt: str | None, left_joints, right_joints,
+                      wheel_topic: str | None):
+    """The first steps of every bag reader: the wheel joint lists checked, the bag opened,
+    its connections and its ``sensor_msgs/JointState`` ones picked. Returns
+    ``(left_spec, right_spec, reader, conns, wconns)``; the reader is closed again if
+    picking fails (the caller closes it otherwise)."""
+    left_spec = parse_joint_list(left_joints, "left_joints")
+    right_spec = parse_joint_list(right_joints, "right_joints")
+    reader = _open(path, fmt)
+    try:
+        conns = list(reader.connections)
+        wconns = _pick(conns, (JOINT_STATE,), wheel_topic, "wheel_topic",
+                       "sensor_msgs/JointState", "joint_states")
+    except BaseException:
+        reader.close()
+        raise
+    return left_spec, right_spec, reader, conns, wconns
+
+
 def bag_topics(path) -> dict[str, str]:
     """Topic -> message type of a bag."""
     reader = _open(path, None)
@@ -222,14 +241,10 @@ def read_bag(path, *, wheel_radius: float | None, left_joints=None, right_joints
         raise InputError("odom_source", "must be 'auto', 'twist' or 'pose'", odom_source)
     if stamps not in ("header", "bag"):
         raise InputError("stamps", "must be 'header' or 'bag'", stamps)
-    left_spec = parse_joint_list(left_joints, "left_joints")
-    right_spec = parse_joint_list(right_joints, "right_joints")
     src = str(path)
-    reader = _open(path, format)
+    left_spec, right_spec, reader, conns, wconns = _open_with_wheels(
+        path, format, left_joints, right_joints, wheel_topic)
     try:
-        conns = list(reader.connections)
-        wconns = _pick(conns, (JOINT_STATE,), wheel_topic, "wheel_topic",
-                       "sensor_msgs/JointState", "joint_states")
         gconns = _pick(conns, GROUND_TRUTH_TYPES, odom_topic, "odom_topic",
                        "ground-truth (nav_msgs/Odometry or geometry_msgs/PoseStamped)", "")
         gtype = gconns[0].msgtype
@@ -446,14 +461,10 @@ def read_bag_gyro(path, *, wheel_radius: float | None, imu_topic: str | None = N
         raise InputError("wheel_radius", "is needed to read a bag: JointState velocities are "
                          "rad/s", hint="give --wheel-radius (m) or a robot preset with one")
     radius = check_finite("wheel_radius", wheel_radius, positive=True)
-    left_spec = parse_joint_list(left_joints, "left_joints")
-    right_spec = parse_joint_list(right_joints, "right_joints")
     src = str(path)
-    reader = _open(path, None)
+    left_spec, right_spec, reader, conns, wconns = _open_with_wheels(
+        path, None, left_joints, right_joints, wheel_topic)
     try:
-        conns = list(reader.connections)
-        wconns = _pick(conns, (JOINT_STATE,), wheel_topic, "wheel_topic",
-                       "sensor_msgs/JointState", "joint_states")
         iconns = _pick(conns, (IMU,), imu_topic, "imu_topic", "sensor_msgs/Imu", "imu/data")
         gts = [c for c in conns if c.msgtype in GROUND_TRUTH_TYPES]
         gconns = _pick(conns, GROUND_TRUTH_TYPES, odom_topic, "odom_topic", "ground-truth",
