@@ -19,7 +19,9 @@ from .logs import DATASET_CONTEXT, DATASETS
 from .windows import SteadyWindows
 
 __all__ = ["Prediction", "ideal_drive", "predict", "dataset_robot", "CHANNELS",
-           "CHANNEL_UNITS", "PhysicsScore", "score_physics"]
+           "CHANNEL_UNITS", "PhysicsScore", "score_physics", "CommandSteps", "command_steps",
+           "first_window_deficit", "step_fraction", "predicted_deficit", "FirstWindowLags",
+           "first_window_lags"]
 
 #: The measured channels, their units.
 CHANNELS = ("v_x", "v_y", "yaw_rate")
@@ -190,3 +192,213 @@ def dataclasses_replace(obj, **kw):
     import dataclasses
 
     return dataclasses.replace(obj, **kw)
+
+
+# --- the first window after a command change (issue 19) -----------------------------------
+
+#: Window length of the DRIVE tables, s (40 samples at 20 Hz).
+DRIVE_WINDOW = 2.0
+
+
+@dataclass(frozen=True)
+class CommandSteps:
+    """The yaw rate (rad/s) around each command change of a DRIVE ``*_all`` window table.
+
+    Row ``k`` of ``lidar`` (and of ``gyro``, ``None`` without a gyro) holds the window
+    before the change (the previous step's last steady window), window 1 (DRIVE's
+    ``transitory`` window, which starts at the change) and window 2 (the first ``steady``
+    one), shape (K, 3). ``lidar`` is the table's ``yaw_rate`` (the least-squares slope of the
+    lidar pose, data/README.md), ``gyro`` its ``yaw_rate_imu`` (window mean of the gyro).
+    ``n_icp`` (K, 3): lidar poses inside each window. Only changes followed by two steady
+    windows are kept."""
+
+    source: str
+    lidar: np.ndarray
+    gyro: np.ndarray | None
+    n_icp: np.ndarray | None
+
+    def __len__(self) -> int:
+        return int(self.lidar.shape[0])
+
+    def same_sign(self, min_rate: float = 0.2) -> np.ndarray:
+        """Mask (K,) of the changes after which the robot turns (``|window 2| > min_rate``
+        rad/s) the same way as before them (window before x window 2 > 0), on the lidar and,
+        where there is one, on the gyro."""
+        m = (np.abs(self.lidar[:, 2]) > min_rate) & (self.lidar[:, 0] * self.lidar[:, 2] > 0)
+        if self.gyro is not None:
+            m &= (np.abs(self.gyro[:, 2]) > min_rate) & (self.gyro[:, 0] * self.gyro[:, 2] > 0)
+        return m
+
+    def reversing(self, min_rate: float = 0.2) -> np.ndarray:
+        """Mask (K,) of the changes that reverse the turn (window before x window 2 < 0,
+        ``|window 2| > min_rate`` rad/s) on the lidar and, where there is one, the gyro."""
+        m = (np.abs(self.lidar[:, 2]) > min_rate) & (self.lidar[:, 0] * self.lidar[:, 2] < 0)
+        if self.gyro is not None:
+            m &= (np.abs(self.gyro[:, 2]) > min_rate) & (self.gyro[:, 0] * self.gyro[:, 2] < 0)
+        return m
+
+
+def command_steps(path) -> CommandSteps:
+    """The :class:`CommandSteps` of a DRIVE ``*_all`` window table (a shipped name such as
+    ``warthog_asphalt_all`` or a CSV path with the columns ``yaw_rate``, ``steady``,
+    ``transitory`` and optionally ``yaw_rate_imu``, ``n_icp_updates``)."""
+    from .logs import _Table
+
+    tab = _Table(path)
+    tab.need(("yaw_rate", "steady", "transitory"), "a DRIVE window table with every window")
+    tr, sd = tab.column("transitory"), tab.column("steady")
+    n = tr.size
+    idx = np.array([i for i in range(1, n - 1) if tr[i] == 1 and sd[i + 1] == 1 and
+                    tr[i - 1] == 0], dtype=int)
+    if idx.size == 0:
+        raise InputError(str(tab.path), "has no command change followed by a steady window")
+
+    def around(name):
+        col = np.array([float(r[name]) if r[name].strip() else math.nan for r in tab.rows])
+        if not np.any(np.isfinite(col)):
+            return None
+        return np.stack([col[idx - 1], col[idx], col[idx + 1]], axis=1)
+
+    lidar = around("yaw_rate")
+    assert lidar is not None
+    gyro = around("yaw_rate_imu") if tab.has("yaw_rate_imu") else None
+    n_icp = around("n_icp_updates") if tab.has("n_icp_updates") else None
+    return CommandSteps(str(path), lidar, gyro, n_icp)
+
+
+def first_window_deficit(y: np.ndarray) -> float:
+    """The first-window deficit, %: ``100 (1 - sum_k y1_k sgn(y2_k) / sum_k |y2_k|)`` over
+    the rows of ``y`` (K, 3) (window before, window 1, window 2; rad/s): how much less the
+    robot turns in the 2 s after a command change than in the next 2 s, pooled over
+    changes (select the changes with :meth:`CommandSteps.same_sign`)."""
+    y = np.asarray(y, dtype=float)
+    return float(100.0 * (1.0 - np.sum(y[:, 1] * np.sign(y[:, 2])) / np.sum(np.abs(y[:, 2]))))
+
+
+def step_fraction(tau: float, delay: float, *, window: float = DRIVE_WINDOW,
+                  offset: float = 0.0, estimator: str = "mean") -> float:
+    """The share of a step change not yet seen by a window estimate.
+
+    A signal follows a step at ``t = 0`` with a first-order lag ``tau`` (s) and is reported
+    ``delay`` (s) late, so the sensor sees ``1`` of the old value for ``t < delay`` and
+    ``exp(-(t - delay) / tau)`` after. Returned: its weighted mean over the window
+    ``[offset, offset + window]`` (s). ``estimator`` ``"mean"`` is the plain window mean
+    (a gyro's ``yaw_rate_imu``; with ``offset = 0`` this is the fraction of
+    :func:`skidsteer.model.inputs.lagged_window_mean`); ``"slope"`` the least-squares slope
+    of the integrated signal (the lidar-pose ``yaw_rate``), whose weights are
+    ``6 s (window - s) / window^3``, ``s`` the time into the window.
+    """
+    if estimator not in ("mean", "slope"):
+        raise InputError("estimator", "must be 'mean' or 'slope'", estimator)
+    tau = check_finite("tau", tau, nonnegative=True)
+    delay = check_finite("delay", delay, nonnegative=True)
+    s = np.linspace(0.0, window, 2001)
+    t = s + offset
+    after = np.maximum(t - delay, 0.0)
+    g = np.where(t < delay, 1.0, np.exp(-after / tau) if tau > 0 else 0.0)
+    w = np.full_like(s, 1.0 / window) if estimator == "mean" else 6 * s * (window - s) / window**3
+    return float(np.trapezoid(w * g, s))
+
+
+def _lagged_windows(y: np.ndarray, tau: float, delay: float, estimator: str) -> np.ndarray:
+    """Window 1 predicted from the window before and window 2 (rows of ``y``) by the lag."""
+    f1 = step_fraction(tau, delay, estimator=estimator)
+    f2 = step_fraction(tau, delay, offset=DRIVE_WINDOW, estimator=estimator)
+    y0, y2 = y[:, 0], y[:, 2]
+    y_new = y0 + (y2 - y0) / (1.0 - f2)
+    return y_new - (y_new - y0) * f1
+
+
+def predicted_deficit(y: np.ndarray, tau: float, delay: float = 0.0, *,
+                      estimator: str = "mean") -> float:
+    """The first-window deficit (%, :func:`first_window_deficit`) a first-order lag ``tau``
+    (s) and a sensor delay ``delay`` (s) give: window 1 of each row predicted from the
+    window before and window 2 of ``y`` (K, 3) (rad/s) with :func:`step_fraction` (the
+    settled value recovered from window 2, which the lag still reaches)."""
+    y = np.asarray(y, dtype=float)
+    pred = np.stack([y[:, 0], _lagged_windows(y, tau, delay, estimator), y[:, 2]], axis=1)
+    return first_window_deficit(pred)
+
+
+def _solve(f, target: float, lo: float, hi: float) -> tuple[float, bool]:
+    """x in [lo, hi] with f(x) = target for increasing f (bisection); (x, inside)."""
+    if f(lo) >= target:
+        return lo, False
+    if f(hi) <= target:
+        return hi, False
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(mid) < target else (lo, mid)
+    return 0.5 * (lo + hi), True
+
+
+def _change_share(y: np.ndarray, tau: float, delay: float, estimator: str) -> float:
+    """Pooled share of the change from the window before to window 2 still missing in
+    window 1, measured (tau None) or predicted."""
+    s = np.sign(y[:, 2] - y[:, 0])
+    y1 = y[:, 1] if tau is None else _lagged_windows(y, tau, delay, estimator)
+    return float(np.sum((y[:, 2] - y1) * s) / np.sum(np.abs(y[:, 2] - y[:, 0])))
+
+
+@dataclass(frozen=True)
+class FirstWindowLags:
+    """The two lags behind the first-window deficit of a data set (issue 19), s.
+
+    ``tau`` is the robot's own first-order lag (command to body yaw rate), identified on the
+    gyro (which has no localisation lag) from the same-sign changes' deficit, nothing
+    removed; ``delay`` the localisation's lag, identified from the lidar's deficit on the
+    same changes with ``tau`` held; ``delay_reversing`` the same from the lidar against the
+    gyro on the changes that reverse the turn (the share of the change window 1 misses, both
+    lags solved there). ``*_ok`` False where a solution hit its bound (0-4 s for ``tau``,
+    0-1.9 s for a delay): the lag model cannot reproduce that number. ``measured`` /
+    ``predicted``: first-window deficit (%) of the same-sign changes per channel
+    (``"gyro"``, ``"lidar"``); the lidar prediction uses both lags and the lidar's
+    pose-slope estimator (:func:`step_fraction`)."""
+
+    tau: float
+    delay: float
+    delay_reversing: float
+    tau_ok: bool
+    delay_ok: bool
+    n_same: int
+    n_reversing: int
+    measured: dict
+    predicted: dict
+
+
+def first_window_lags(steps: CommandSteps, *, tau: float | None = None,
+                      delay: float | None = None, min_rate: float = 0.2) -> FirstWindowLags:
+    """Identify the robot's lag and the localisation's lag of ``steps`` (either may be given
+    instead, e.g. carried from another data set of the same robot, which makes the
+    ``predicted`` deficits a prediction; without a gyro both must be given) and predict the
+    same-sign first-window deficit with them (see :class:`FirstWindowLags`)."""
+    same, rev = steps.same_sign(min_rate), steps.reversing(min_rate)
+    if steps.gyro is None and (tau is None or delay is None):
+        raise InputError("tau", "and delay must be given for a data set without a gyro",
+                         steps.source)
+    if not np.any(same):
+        raise InputError(steps.source, "has no change after which the robot turns the same way")
+    tau_ok = delay_ok = True
+    lid = steps.lidar[same]
+    if tau is None:
+        g = steps.gyro[same]
+        tau, tau_ok = _solve(lambda x: predicted_deficit(g, x), first_window_deficit(g),
+                             0.0, 4.0)
+    if delay is None:
+        delay, delay_ok = _solve(lambda d: predicted_deficit(lid, tau, d, estimator="slope"),
+                                 first_window_deficit(lid), 0.0, 1.9)
+    d_rev = math.nan
+    if steps.gyro is not None and np.count_nonzero(rev) >= 3:
+        lr, gr = steps.lidar[rev], steps.gyro[rev]
+        t_rev, _ = _solve(lambda x: _change_share(gr, x, 0.0, "mean"),
+                          _change_share(gr, None, 0.0, "mean"), 0.0, 4.0)
+        d_rev, _ = _solve(lambda d: _change_share(lr, t_rev, d, "slope"),
+                          _change_share(lr, None, 0.0, "slope"), 0.0, 1.9)
+    measured = {"lidar": first_window_deficit(lid)}
+    predicted = {"lidar": predicted_deficit(lid, tau, delay, estimator="slope")}
+    if steps.gyro is not None:
+        measured["gyro"] = first_window_deficit(steps.gyro[same])
+        predicted["gyro"] = predicted_deficit(steps.gyro[same], tau, 0.0)
+    return FirstWindowLags(float(tau), float(delay), float(d_rev), tau_ok, delay_ok,
+                           int(np.count_nonzero(same)), int(np.count_nonzero(rev)),
+                           measured, predicted)
