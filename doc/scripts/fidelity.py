@@ -33,7 +33,6 @@ from skidsteer.model.terrain import Terrain, apply_terrain, get_terrain
 from skidsteer.solve.steady import solve_steady_state
 
 SETS = ("warthog_asphalt", "warthog_sand", "husky_deflated_tile", "husky_wetgrass")
-FIRM = ("warthog_asphalt", "husky_deflated_tile")
 #: fitted parameters and their bounds
 PARAMS = (("friction", 0.05, 3.0), ("friction_lateral", 0.05, 4.0),
           ("rolling_resistance", 0.0, 0.45))
@@ -76,6 +75,47 @@ def fit_terrain(names, base: Terrain) -> tuple[Terrain, float]:
     return terrain_from(r.x, base), float(r.cost)
 
 
+#: Rolling resistance of a ground from the literature, for a ground the fit has not seen
+#: (leave-one-data-set-out): J. Y. Wong, Theory of Ground Vehicles, 4th ed., Wiley 2008,
+#: Table 1.1 (after Bekker): concrete 0.015 (car tyres; asphalt and tile taken alike),
+#: medium-hard soil 0.08 (car tyres; grass), sand 0.20-0.30 (tractor to car tyres; 0.25).
+LITERATURE_C_RR = {"asphalt": 0.015, "tile": 0.015, "grass": 0.08, "sand": 0.25}
+
+
+def fit_shared(names, start=(1.0, 1.3)) -> tuple[float, float, dict]:
+    """One friction pair (mu_x, mu_y) shared by the sets ``names`` (of any robot and
+    ground), a rolling resistance per set; the same residuals as :func:`fit_terrain`.
+    Returns (mu_x, mu_y, {set: c_rr})."""
+    data = [(n, Robot.preset(DATASET_CONTEXT[n][0]), windows(n)) for n in names]
+    k = len(names)
+
+    def res(x):
+        out = []
+        for i, (n, rob, w) in enumerate(data):
+            ter = get_terrain(DATASET_CONTEXT[n][1]).replace(
+                friction=x[0], friction_lateral=x[1], rolling_resistance=x[2 + i])
+            p = predict(apply_terrain(rob, ter), w)
+            ey = np.where(p.converged, p.yaw_rate - w.yaw_rate, 1.0) / np.std(w.yaw_rate)
+            ex = np.where(p.converged, p.v_x - w.v_x, 1.0) / np.std(w.v_x)
+            out += [ey / np.sqrt(ey.size), 0.5 * ex / np.sqrt(ex.size)]
+        return np.concatenate(out)
+
+    lo, hi = [0.05, 0.05] + [0.0] * k, [3.0, 4.0] + [0.45] * k
+    r = least_squares(res, list(start) + [0.05] * k, bounds=(lo, hi),
+                      x_scale=[0.3, 0.3] + [0.05] * k, diff_step=1e-3, max_nfev=30)
+    return float(r.x[0]), float(r.x[1]), {n: float(c) for n, c in zip(names, r.x[2:])}
+
+
+def loo_terrain(name) -> tuple[Terrain, tuple]:
+    """The terrain for set ``name`` learnt without it: friction shared by the other sets
+    (:func:`fit_shared`), the rolling resistance of its ground from the literature."""
+    mx, my, crr = fit_shared([m for m in SETS if m != name])
+    tname = DATASET_CONTEXT[name][1]
+    ter = get_terrain(tname).replace(friction=mx, friction_lateral=my,
+                                     rolling_resistance=LITERATURE_C_RR[tname])
+    return ter, (mx, my, crr)
+
+
 def spin_b_eq(robot) -> float:
     st = solve_steady_state(robot, -0.25, 0.25)
     return 0.5 / float(st.yaw_rate)
@@ -97,60 +137,81 @@ def gain(vx, vl, vr):
     return float(np.sum(vx[keep] * vf[keep]) / np.sum(vf[keep] ** 2))
 
 
-def step_windows(name):
-    """Per command step with a steady second window (|yaw| > 0.2 rad/s): yaw rate of the
-    window before the step (y0), of window 1 (transitory) and window 2, from lidar and gyro
-    (gyro None without an IMU)."""
-    from skidsteer.calibration.logs import _Table
-    t = _Table(name + "_all")
-    step = t.column("calib_step")
-    yl, trans = t.column("yaw_rate"), t.column("transitory")
-    yg = t.column("yaw_rate_imu") if t.rows[0]["yaw_rate_imu"] != "" else None
-    idx = [i for i in np.flatnonzero(trans == 1)
-           if 0 < i < step.size - 1 and step[i + 1] == step[i] and abs(yl[i + 1]) > 0.2]
-    idx = np.array(idx)
-    g = None if yg is None else (yg[idx - 1], yg[idx], yg[idx + 1])
-    return (yl[idx - 1], yl[idx], yl[idx + 1]), g
+def boot_se(y, n=2000):
+    """Bootstrap standard error of the first-window deficit over changes (seeded)."""
+    from skidsteer.calibration.prediction import first_window_deficit
+    rng = np.random.default_rng(19)
+    return float(np.std([first_window_deficit(y[rng.integers(0, len(y), len(y))])
+                         for _ in range(n)]))
 
 
-def deficit(y0, y1, y2):
-    """First-window deficit, %: 1 - sum |window 1| / sum |window 2| (same sign as window 2)."""
-    return 100 * (1 - np.sum(y1 * np.sign(y2)) / np.sum(np.abs(y2)))
+def first_window_section():
+    from skidsteer.calibration.prediction import command_steps, first_window_lags
+    print("| set | changes (same sign / reversing) | measured gyro (%) | measured lidar (%) "
+          "| robot lag tau (s) | localisation lag (s) | lag on reversals (s) "
+          "| predicted gyro (%) | predicted lidar (%) | difference (points) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    lag = {}
+    for n in SETS:
+        st = command_steps(n + "_all")
+        src = ""
+        if st.gyro is None:       # no gyro: both lags carried from the same robot's tile set
+            t = lag["husky_deflated_tile"]
+            r = first_window_lags(st, tau=t.tau, delay=t.delay)
+            src = " (both from husky_deflated_tile)"
+        else:
+            r = first_window_lags(st)
+        lag[n] = r
+        same = st.same_sign()
+        g = (f"{r.measured['gyro']:.1f} +- {boot_se(st.gyro[same]):.1f}"
+             if "gyro" in r.measured else "no gyro")
+        pg = f"{r.predicted['gyro']:.1f}" if "gyro" in r.predicted else "-"
+        diffs = [f"{r.predicted[c] - r.measured[c]:+.1f} {c}" for c in ("gyro", "lidar")
+                 if c in r.measured]
+        bound = lambda ok: "" if ok else " (at bound)"  # noqa: E731
+        print(f"| {n} | {r.n_same} / {r.n_reversing} | {g} | {r.measured['lidar']:.1f} +- "
+              f"{boot_se(st.lidar[same]):.1f} | {r.tau:.2f}{bound(r.tau_ok)}{src} | "
+              f"{r.delay:.2f}{bound(r.delay_ok)} | {r.delay_reversing:.2f} | {pg} | "
+              f"{r.predicted['lidar']:.1f} | {', '.join(diffs)} |")
+    print()
+    print("Carried to the same robot's other ground (nothing identified on the scored set):")
+    print()
+    for a, b in (("warthog_asphalt", "warthog_sand"), ("warthog_sand", "warthog_asphalt"),
+                 ("husky_deflated_tile", "husky_wetgrass")):
+        r = first_window_lags(command_steps(b + "_all"), tau=lag[a].tau, delay=lag[a].delay)
+        parts = [f"{c} {r.predicted[c]:.1f} % against {r.measured[c]:.1f} % "
+                 f"({r.predicted[c] - r.measured[c]:+.1f} points)" for c in ("gyro", "lidar")
+                 if c in r.measured]
+        print(f"- lags of {a} on {b}: " + "; ".join(parts))
+    st = {n: command_steps(n + "_all") for n in SETS if n.startswith("warthog")}
+    icp = ", ".join(f"{n} {s.n_icp[:, 1].mean():.1f} in window 1 against "
+                    f"{s.n_icp[:, 2].mean():.1f} in window 2" for n, s in st.items())
+    print()
+    print(f"Lidar poses per window (mean over changes): {icp}.")
 
 
-def model_deficit(y0, y2, tau, delay=0.0):
-    from skidsteer.model.inputs import lagged_window_mean
-    return deficit(y0, lagged_window_mean(y0, y2, 2.0, tau, delay), y2)
-
-
-def solve_for(target, f, lo, hi):
-    """x in [lo, hi] with f(x) = target (bisection; f increasing); clipped at the ends."""
-    if f(lo) >= target:
-        return lo
-    if f(hi) <= target:
-        return hi
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if f(mid) < target else (lo, mid)
-    return 0.5 * (lo + hi)
-
-
-def lags(name):
-    """(measured lidar deficit, gyro deficit, tau robot s, localisation delay s, n)."""
-    lid, gyr = step_windows(name)
-    dl = deficit(*lid)
-    if gyr is None:
-        return dl, float("nan"), float("nan"), float("nan"), lid[0].size
-    dg = deficit(*gyr)
-    tau = solve_for(dg, lambda x: model_deficit(gyr[0], gyr[2], x), 0.0, 2.0)
-    delay = solve_for(dl, lambda d: model_deficit(lid[0], lid[2], tau, d), 0.0, 1.9)
-    return dl, dg, tau, delay, lid[0].size
+def sensitivity_section():
+    print("| set | mu_x 0.15, mu_y 0.3 | 0.6, 0.8 | 1.0, 1.3 | 1.8, 2.4 |")
+    print("|---|---|---|---|---|")
+    for n in SETS:
+        w = windows(n)
+        preset, tname = DATASET_CONTEXT[n]
+        const = fit_equivalent(w, robust=False).rmse["yaw_rate"]
+        cells = []
+        for mx, my in ((0.15, 0.3), (0.6, 0.8), (1.0, 1.3), (1.8, 2.4)):
+            ter = get_terrain(tname).replace(friction=mx, friction_lateral=my)
+            p = predict(apply_terrain(Robot.preset(preset), ter), w)
+            cells.append(f"{p.rmse(w)['yaw_rate'] / const:.2f}")
+        print(f"| {n} | " + " | ".join(cells) + " |")
 
 
 def main(argv):
     refit = "--fit" in argv
     fitted = {}
     if refit:
+        mx, my, crr = fit_shared(SETS)
+        print(f"shared fit, all sets: mu_x = {mx:.4g}, mu_y = {my:.4g}, c_rr = "
+              + ", ".join(f"{n} {c:.4g}" for n, c in crr.items()))
         for n in SETS:
             ter, cost = fit_terrain([n], get_terrain(DATASET_CONTEXT[n][1]))
             fitted[n] = ter
@@ -172,15 +233,11 @@ def main(argv):
         ter = fitted.get(n, get_terrain(tname))
         s = scores(n, ter)
         const = fit_equivalent(w, robust=False).rmse["yaw_rate"]
-        # leave this set out: fit the terrain on the other sets of its ground, or else on
-        # the firm-ground sets other than this one
-        others = [m for m in SETS if m != n and DATASET_CONTEXT[m][1] == tname]
-        src = "same terrain, other sets" if others else "other firm-ground sets"
-        if not others:
-            others = [m for m in FIRM if m != n]
-        loo_t, _ = fit_terrain(others, get_terrain(tname)) if refit else (
-            _mean_terrain([fitted.get(m, get_terrain(DATASET_CONTEXT[m][1])) for m in others],
-                          ter), 0)
+        # leave this set out: friction shared by the other three sets, the rolling
+        # resistance of this ground from the literature
+        loo_t, (mx, my, _) = loo_terrain(n)
+        src = (f"mu_x {mx:.3f}, mu_y {my:.3f} (other three sets), c_rr "
+               f"{loo_t.rolling_resistance:g} (literature)")
         loo = scores(n, loo_t)
         rows[n] = dict(ideal=ideal, vendor=vend_r, default=default, map=s["map"]["yaw_rate"],
                        eq=s["eq"], const=const, loo=loo["map"]["yaw_rate"],
@@ -218,28 +275,14 @@ def main(argv):
               f"{gain(p.v_x, w.v_left, w.v_right):.3f} | {gain(pl.v_x, w.v_left, w.v_right):.3f}"
               f" | {r['map'] / r['const']:.2f} | {r['loo'] / r['const']:.2f} |")
     print()
-    print("| set | first-window deficit, lidar (%) | gyro (%) | robot lag tau from gyro (s) "
-          "| localisation lag (s) | steps |")
-    print("|---|---|---|---|---|---|")
-    lag = {n: lags(n) for n in SETS}
-    for n in SETS:
-        dl, dg, tau, delay, k = lag[n]
-        print(f"| {n} | {dl:.1f} | {dg:.1f} | {tau:.3f} | {delay:.3f} | {k} |")
+    print("Friction sensitivity: the map's yaw RMSE over the fitted constant's, for one "
+          "friction pair on every set (rolling resistance of the shipped terrain):")
     print()
-    print("Cross-check, the robot's lag carried to the robot's other terrain (same localisation "
-          "lag identification), predicted vs measured lidar deficit:")
-    for a, b in (("warthog_asphalt", "warthog_sand"), ("warthog_sand", "warthog_asphalt")):
-        tau = lag[a][2]
-        lid, gyr = step_windows(b)
-        pg = model_deficit(gyr[0], gyr[2], tau)
-        pl = model_deficit(lid[0], lid[2], tau, lag[b][3])
-        print(f"- tau from {a} ({tau:.3f} s) on {b}: gyro deficit {pg:.1f} % (measured "
-              f"{lag[b][1]:.1f} %), lidar {pl:.1f} % (measured {lag[b][0]:.1f} %)")
-
-
-def _mean_terrain(ters, base):
-    return base.replace(**{k: float(np.mean([getattr(t, k) for t in ters]))
-                           for k, _, _ in PARAMS})
+    sensitivity_section()
+    print()
+    print("First-window deficit after a command change:")
+    print()
+    first_window_section()
 
 
 if __name__ == "__main__":
