@@ -238,14 +238,15 @@ class CommandSteps:
         return m
 
 
-def command_steps(path) -> CommandSteps:
+def command_steps(path, *, lidar_column: str = "yaw_rate") -> CommandSteps:
     """The :class:`CommandSteps` of a DRIVE ``*_all`` window table (a shipped name such as
     ``warthog_asphalt_all`` or a CSV path with the columns ``yaw_rate``, ``steady``,
-    ``transitory`` and optionally ``yaw_rate_imu``, ``n_icp_updates``)."""
+    ``transitory`` and optionally ``yaw_rate_imu``, ``n_icp_updates``). ``lidar_column``
+    picks another lidar yaw-rate column (``yaw_rate_icp``: DRIVE's own window means)."""
     from .logs import _Table
 
     tab = _Table(path)
-    tab.need(("yaw_rate", "steady", "transitory"), "a DRIVE window table with every window")
+    tab.need((lidar_column, "steady", "transitory"), "a DRIVE window table with every window")
     tr, sd = tab.column("transitory"), tab.column("steady")
     n = tr.size
     idx = np.array([i for i in range(1, n - 1) if tr[i] == 1 and sd[i + 1] == 1 and
@@ -259,8 +260,9 @@ def command_steps(path) -> CommandSteps:
             return None
         return np.stack([col[idx - 1], col[idx], col[idx + 1]], axis=1)
 
-    lidar = around("yaw_rate")
-    assert lidar is not None
+    lidar = around(lidar_column)
+    if lidar is None:
+        raise InputError(f"{tab.path}: {lidar_column}", "has no value")
     gyro = around("yaw_rate_imu") if tab.has("yaw_rate_imu") else None
     n_icp = around("n_icp_updates") if tab.has("n_icp_updates") else None
     return CommandSteps(str(path), lidar, gyro, n_icp)
@@ -292,12 +294,29 @@ def step_fraction(tau: float, delay: float, *, window: float = DRIVE_WINDOW,
         raise InputError("estimator", "must be 'mean' or 'slope'", estimator)
     tau = check_finite("tau", tau, nonnegative=True)
     delay = check_finite("delay", delay, nonnegative=True)
-    s = np.linspace(0.0, window, 2001)
-    t = s + offset
-    after = np.maximum(t - delay, 0.0)
-    g = np.where(t < delay, 1.0, np.exp(-after / tau) if tau > 0 else 0.0)
-    w = np.full_like(s, 1.0 / window) if estimator == "mean" else 6 * s * (window - s) / window**3
-    return float(np.trapezoid(w * g, s))
+    T = check_finite("window", window, positive=True)
+    if estimator == "mean":
+        def p(u):
+            return np.array([1.0 / T, 0.0, 0.0])       # weight and its two derivatives
+
+        def P(u):
+            return u / T
+    else:
+        def p(u):
+            return np.array([6 * u * (T - u) / T**3, 6 * (T - 2 * u) / T**3, -12 / T**3])
+
+        def P(u):
+            return 3 * (u / T) ** 2 - 2 * (u / T) ** 3
+    sd = min(max(delay - offset, 0.0), T)           # time into the window the change is seen
+    out = P(sd) - P(0.0)
+    if tau > 0 and sd < T:
+        # int p(u) exp(-(u - c)/tau) du = -tau exp(-(u - c)/tau) (p + tau p' + tau^2 p'')
+        c = delay - offset
+
+        def A(u):
+            return -tau * math.exp(-(u - c) / tau) * float(np.dot(p(u), [1, tau, tau**2]))
+        out += A(T) - A(sd)
+    return float(out)
 
 
 def _lagged_windows(y: np.ndarray, tau: float, delay: float, estimator: str) -> np.ndarray:
