@@ -3,18 +3,20 @@
 
 For each shipped set: the yaw-rate RMSE (rad/s) of the ideal drive (the data set's nominal
 track), the vendor's odometry multiplier (where the preset has one), the map from the
-robot's dimensions with the paper's default parameters, the map with the terrain fitted
-on that set ("in-terrain"), the same physics' own equivalent drive (b_eq at spin in place,
-eq. 3.2), a constant b_eq fitted on the set, and leave-one-data-set-out (LOO): the terrain's
-parameters fitted on the *other* sets only (a set whose terrain has no other data falls back
-to the firm-ground mean of the other fits; labelled so). Then v_y (map vs predicting 0), the
-forward gain, and the first-window deficit after a command change, with the robot's own lag
-from the gyro and the localisation lag from the lidar-minus-gyro deficit.
+robot's dimensions with the paper's default parameters, the map with the set's shipped
+terrain ("in-terrain"), the same physics' own equivalent drive (b_eq at spin in place,
+eq. 3.2), a constant b_eq fitted on the set, and leave-one-data-set-out (LOO): one friction
+pair fitted on the *other three* sets together (each with its own rolling resistance), the
+scored ground's rolling resistance from the literature (no ground has a second set). Then
+the extended dynamic fit, v_y (map vs predicting 0), the forward gain, the map's
+sensitivity to friction, and the first-window deficit after a command change with the
+robot's own lag (gyro) and the localisation's lag (lidar) identified separately.
 
     PYTHONPATH=src python doc/scripts/fidelity.py [--fit]
 
-``--fit`` refits the terrain parameters (about a minute) and prints them; without it the
-shipped terrain files are used for the in-terrain rows.
+About five minutes (the four LOO fits). ``--fit`` also refits the terrain parameters
+(shared and per set) and prints them; the shipped terrain files are used for the
+in-terrain rows either way.
 """
 
 from __future__ import annotations
@@ -146,11 +148,13 @@ def boot_se(y, n=2000):
 
 
 def first_window_section():
-    from skidsteer.calibration.prediction import command_steps, first_window_lags
+    from skidsteer.calibration.prediction import (command_steps, first_window_deficit,
+                                                  first_window_lags)
     print("| set | changes (same sign / reversing) | measured gyro (%) | measured lidar (%) "
-          "| robot lag tau (s) | localisation lag (s) | lag on reversals (s) "
-          "| predicted gyro (%) | predicted lidar (%) | difference (points) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| lidar, DRIVE's window means (%) | robot lag tau (s) | localisation lag (s) "
+          "| lags on reversals tau, d (s) | predicted gyro (%) | predicted lidar (%) "
+          "| difference (points) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     lag = {}
     for n in SETS:
         st = command_steps(n + "_all")
@@ -163,6 +167,8 @@ def first_window_section():
             r = first_window_lags(st)
         lag[n] = r
         same = st.same_sign()
+        icp = first_window_deficit(command_steps(n + "_all", lidar_column="yaw_rate_icp")
+                                   .lidar[same])
         g = (f"{r.measured['gyro']:.1f} +- {boot_se(st.gyro[same]):.1f}"
              if "gyro" in r.measured else "no gyro")
         pg = f"{r.predicted['gyro']:.1f}" if "gyro" in r.predicted else "-"
@@ -170,8 +176,8 @@ def first_window_section():
                  if c in r.measured]
         bound = lambda ok: "" if ok else " (at bound)"  # noqa: E731
         print(f"| {n} | {r.n_same} / {r.n_reversing} | {g} | {r.measured['lidar']:.1f} +- "
-              f"{boot_se(st.lidar[same]):.1f} | {r.tau:.2f}{bound(r.tau_ok)}{src} | "
-              f"{r.delay:.2f}{bound(r.delay_ok)} | {r.delay_reversing:.2f} | {pg} | "
+              f"{boot_se(st.lidar[same]):.1f} | {icp:.1f} | {r.tau:.2f}{bound(r.tau_ok)}{src} | "
+              f"{r.delay:.2f}{bound(r.delay_ok)} | {r.tau_reversing:.2f}, {r.delay_reversing:.2f} | {pg} | "
               f"{r.predicted['lidar']:.1f} | {', '.join(diffs)} |")
     print()
     print("Carried to the same robot's other ground (nothing identified on the scored set):")
@@ -188,6 +194,25 @@ def first_window_section():
                     f"{s.n_icp[:, 2].mean():.1f} in window 2" for n, s in st.items())
     print()
     print(f"Lidar poses per window (mean over changes): {icp}.")
+
+
+def speed_section():
+    """The in-terrain map's yaw rate over the measured one (least squares) per bin of the
+    faster side speed."""
+    bins = ((0, 1), (1, 2), (2, 3), (3, 4.5))
+    print("| set | " + " | ".join(f"{a}-{b} m/s" for a, b in bins) + " |")
+    print("|---|---|---|---|---|")
+    for n in ("warthog_asphalt", "warthog_sand"):
+        w = windows(n)
+        preset, tname = DATASET_CONTEXT[n]
+        p = predict(apply_terrain(Robot.preset(preset), tname), w)
+        vmax = np.maximum(np.abs(w.v_left), np.abs(w.v_right))
+        cells = []
+        for a, b in bins:
+            k = (vmax >= a) & (vmax < b) & p.converged
+            g = np.sum(p.yaw_rate[k] * w.yaw_rate[k]) / np.sum(w.yaw_rate[k] ** 2)
+            cells.append(f"{g:.3f} ({np.count_nonzero(k)})")
+        print(f"| {n} | " + " | ".join(cells) + " |")
 
 
 def sensitivity_section():
@@ -279,6 +304,11 @@ def main(argv):
           "friction pair on every set (rolling resistance of the shipped terrain):")
     print()
     sensitivity_section()
+    print()
+    print("Speed dependence: the in-terrain map's yaw rate over the measured one (least "
+          "squares, windows in brackets) per bin of the faster side speed:")
+    print()
+    speed_section()
     print()
     print("First-window deficit after a command change:")
     print()

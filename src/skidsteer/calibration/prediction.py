@@ -368,7 +368,7 @@ class FirstWindowLags:
     removed; ``delay`` the localisation's lag, identified from the lidar's deficit on the
     same changes with ``tau`` held; ``delay_reversing`` the same from the lidar against the
     gyro on the changes that reverse the turn (the share of the change window 1 misses, both
-    lags solved there). ``*_ok`` False where a solution hit its bound (0-4 s for ``tau``,
+    lags solved there; ``tau_reversing`` the robot's lag they give). ``*_ok`` False where a solution hit its bound (0-4 s for ``tau``,
     0-1.9 s for a delay): the lag model cannot reproduce that number. ``measured`` /
     ``predicted``: first-window deficit (%) of the same-sign changes per channel
     (``"gyro"``, ``"lidar"``); the lidar prediction uses both lags and the lidar's
@@ -377,6 +377,7 @@ class FirstWindowLags:
     tau: float
     delay: float
     delay_reversing: float
+    tau_reversing: float
     tau_ok: bool
     delay_ok: bool
     n_same: int
@@ -406,7 +407,7 @@ def first_window_lags(steps: CommandSteps, *, tau: float | None = None,
     if delay is None:
         delay, delay_ok = _solve(lambda d: predicted_deficit(lid, tau, d, estimator="slope"),
                                  first_window_deficit(lid), 0.0, 1.9)
-    d_rev = math.nan
+    d_rev = t_rev = math.nan
     if steps.gyro is not None and np.count_nonzero(rev) >= 3:
         lr, gr = steps.lidar[rev], steps.gyro[rev]
         t_rev, _ = _solve(lambda x: _change_share(gr, x, 0.0, "mean"),
@@ -418,6 +419,6 @@ def first_window_lags(steps: CommandSteps, *, tau: float | None = None,
     if steps.gyro is not None:
         measured["gyro"] = first_window_deficit(steps.gyro[same])
         predicted["gyro"] = predicted_deficit(steps.gyro[same], tau, 0.0)
-    return FirstWindowLags(float(tau), float(delay), float(d_rev), tau_ok, delay_ok,
+    return FirstWindowLags(float(tau), float(delay), float(d_rev), float(t_rev), tau_ok, delay_ok,
                            int(np.count_nonzero(same)), int(np.count_nonzero(rev)),
                            measured, predicted)
