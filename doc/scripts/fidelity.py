@@ -174,10 +174,12 @@ def first_window_section():
         pg = f"{r.predicted['gyro']:.1f}" if "gyro" in r.predicted else "-"
         diffs = [f"{r.predicted[c] - r.measured[c]:+.1f} {c}" for c in ("gyro", "lidar")
                  if c in r.measured]
+        rev = ("-" if np.isnan(r.delay_reversing)
+               else f"{r.tau_reversing:.2f}, {r.delay_reversing:.2f}")
         bound = lambda ok: "" if ok else " (at bound)"  # noqa: E731
         print(f"| {n} | {r.n_same} / {r.n_reversing} | {g} | {r.measured['lidar']:.1f} +- "
               f"{boot_se(st.lidar[same]):.1f} | {icp:.1f} | {r.tau:.2f}{bound(r.tau_ok)}{src} | "
-              f"{r.delay:.2f}{bound(r.delay_ok)} | {r.tau_reversing:.2f}, {r.delay_reversing:.2f} | {pg} | "
+              f"{r.delay:.2f}{bound(r.delay_ok)} | {rev} | {pg} | "
               f"{r.predicted['lidar']:.1f} | {', '.join(diffs)} |")
     print()
     print("Carried to the same robot's other ground (nothing identified on the scored set):")

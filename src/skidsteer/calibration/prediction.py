@@ -401,6 +401,7 @@ def first_window_lags(steps: CommandSteps, *, tau: float | None = None,
     tau_ok = delay_ok = True
     lid = steps.lidar[same]
     if tau is None:
+        assert steps.gyro is not None          # checked above
         g = steps.gyro[same]
         tau, tau_ok = _solve(lambda x: predicted_deficit(g, x), first_window_deficit(g),
                              0.0, 4.0)
