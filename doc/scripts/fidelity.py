@@ -234,14 +234,13 @@ def sensitivity_section():
 
 def main(argv):
     refit = "--fit" in argv
-    fitted = {}
     if refit:
         mx, my, crr = fit_shared(SETS)
         print(f"shared fit, all sets: mu_x = {mx:.4g}, mu_y = {my:.4g}, c_rr = "
               + ", ".join(f"{n} {c:.4g}" for n, c in crr.items()))
         for n in SETS:
+            # one set at a time, from its shipped terrain (for comparison only)
             ter, cost = fit_terrain([n], get_terrain(DATASET_CONTEXT[n][1]))
-            fitted[n] = ter
             print(f"fit {n}: " + ", ".join(f"{k} = {getattr(ter, k):.4g}"
                                              for k, _, _ in PARAMS) + f" (cost {cost:.4g})")
     print()
@@ -257,7 +256,7 @@ def main(argv):
         vend = VENDOR_ODOMETRY.get(preset)
         vend_r = ideal_drive(w, vend[0] * vend[1]).rmse(w)["yaw_rate"] if vend else np.nan
         default = predict(rob0, w).rmse(w)["yaw_rate"]
-        ter = fitted.get(n, get_terrain(tname))
+        ter = get_terrain(tname)
         s = scores(n, ter)
         const = fit_equivalent(w, robust=False).rmse["yaw_rate"]
         # leave this set out: friction shared by the other three sets, the rolling
