@@ -24,7 +24,8 @@ def test_firm_grounds_share_one_friction_pair():
 def test_a_terrain_carries_to_the_other_robot(robot, data, terrain):
     # issue 19 goal: yaw RMSE from dimensions and terrain <= 1.15 x a constant b_eq fitted
     # on the data (DRIVE warthog_asphalt, husky_deflated_tile; lidar-pose columns). The
-    # tile-only fit of the Husky (mu_x 0.14, mu_y 0.31) lost 2.43 x on the Warthog
+    # tile-only fit of the Husky (mu_x 0.14, mu_y 0.31) lost 2.43 x on the Warthog. The pair
+    # was fitted with these sets among the four; the LOO of doc/fidelity.md leaves each out
     w = load_steady_csv(data).moving()
     const = fit_equivalent(w, robust=False).rmse["yaw_rate"]
     p = predict(apply_terrain(Robot.preset(robot), terrain), w)
