@@ -122,9 +122,70 @@ def _evaluate(model: "_DynamicModel", robust: bool) -> RobustFit:
                      "nothing left free: every candidate held", 0)
 
 
+#: Newton iterations of the warm-started steady solve of the dynamic fit, and its tolerance
+#: on the residuals of eq. 3.1 scaled by the weight M g (forces) and M g L (moment).
+_WARM_ITER, _WARM_TOL = 30, 1e-11
+
+
+def _warm_newton(chassis, q, v1, v2):
+    """Newton on eq. 3.1 from a nearby steady state (the dynamic fit's warm start).
+
+    ``chassis`` a fleet (k,), ``q`` (N, k, 3) starts, ``v1, v2`` (N, k) m/s. Full Newton
+    steps, halved (up to 20 times) where the scaled residual does not fall. Returns
+    ``(q, converged)``; the points it does not converge are left to
+    :func:`skidsteer.solve.steady.solve_steady_state`.
+    """
+    from ..solve.equations import steady_jacobian
+
+    weight = np.asarray(chassis.load.sum(-1))
+    arm = np.sqrt(np.mean(chassis.x ** 2 + chassis.y ** 2, axis=-1))
+
+    def scaled(R):
+        return np.maximum(np.maximum(np.abs(R[..., 0]), np.abs(R[..., 1])) / weight,
+                          np.abs(R[..., 2]) / (weight * arm))
+
+    q = np.array(q, dtype=float)
+    R, J = steady_jacobian(chassis, q[..., 0], q[..., 1], q[..., 2], v1, v2)
+    res = scaled(R)
+    for _ in range(_WARM_ITER):
+        work = ~(res <= _WARM_TOL) & np.isfinite(res)
+        if not work.any():
+            break
+        det = np.linalg.det(J)
+        good = work & np.isfinite(det) & (np.abs(det) > 0)
+        Js = np.where(good[..., None, None], J, np.eye(3))
+        step = -np.linalg.solve(Js, np.where(good[..., None], R, 0.0)[..., None])[..., 0]
+        alpha = np.ones(res.shape)
+        for _h in range(20):
+            qt = q + alpha[..., None] * step
+            Rt, Jt = steady_jacobian(chassis, qt[..., 0], qt[..., 1], qt[..., 2], v1, v2)
+            rt = scaled(Rt)
+            acc = good & np.isfinite(rt) & (rt < res)
+            if acc.all() or not (good & ~acc).any():
+                break
+            alpha = np.where(acc | ~good, alpha, 0.5 * alpha)
+        q = np.where(acc[..., None], qt, q)
+        R = np.where(acc[..., None], Rt, R)
+        J = np.where(acc[..., None, None], Jt, J)
+        res = np.where(acc, rt, res)
+        if not acc.any():
+            break
+    return q, res <= _WARM_TOL
+
+
+
 class _DynamicModel:
     """Steady-state map of ``robot`` with some parameters free, for batches of parameter
-    vectors (a fleet of robots solved at once)."""
+    vectors (a fleet of robots solved at once).
+
+    Speed (issue 19 item 5): each solve starts Newton from the last converged steady state
+    of each window (the parameters move little between the optimiser's evaluations, so a
+    few iterations suffice and the solver's slow fallbacks are rarely needed; a point that
+    fails from there is tried from the solver's own starts), the last solve is remembered
+    (the optimiser asks for the residuals and the Jacobian at the same parameters), and
+    :meth:`jac` differentiates the steady state implicitly instead of solving it again at
+    perturbed parameters.
+    """
 
     PENALTY = 10.0   # residual, in robust sigmas, of a window whose steady state failed
 
@@ -136,12 +197,12 @@ class _DynamicModel:
         self.failed_evaluations = 0
         self.failed_points = 0
         self.max_iter = 60          # Newton iterations per start of the steady solver
+        self.guess = None           # (3, N) last converged steady state of each window
+        self._last = None           # (theta bytes, pred, ok, robots) of the last solve
+        self._tangent = None        # (theta, dq/dtheta (3, N, p)) of the last Jacobian
+        self._theta_guess = None    # parameters at which every window of guess converged
 
-    def solve(self, theta):
-        from ..model.chassis import Chassis
-        from ..solve.steady import solve_steady_state
-
-        nat = self.from_theta(theta)
+    def _robots(self, nat):
         robots, feasible = [], []
         for row in nat:
             try:
@@ -152,13 +213,87 @@ class _DynamicModel:
                 # trial is infeasible (penalised like a failed point), not bad input
                 robots.append(self.robot)
                 feasible.append(False)
+        return robots, feasible
+
+    def solve(self, theta):
+        from ..model.chassis import Chassis
+        from ..solve.steady import initial_guess, solve_steady_state
+
+        theta = np.atleast_2d(np.asarray(theta, dtype=float))
+        key = theta.tobytes()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1], self._last[2]
+        robots, feasible = self._robots(self.from_theta(theta))
+        k, n = theta.shape[0], len(self.w)
         fleet = Chassis.stack([r.chassis() for r in robots])
-        st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None],
-                                max_iter=self.max_iter)
-        ok = np.asarray(st.converged)
-        pred = np.stack([st.V_F.T, st.V_S.T, st.yaw_rate.T], axis=1)    # (k, 3, N)
-        ok = np.asarray(st.converged).T & np.asarray(feasible)[:, None]
+        vl = np.broadcast_to(self.w.v_left[:, None], (n, k))
+        vr = np.broadcast_to(self.w.v_right[:, None], (n, k))
+        pred = np.full((k, 3, n), np.nan)
+        ok = np.zeros((k, n), dtype=bool)
+        if self.guess is not None:
+            starts = [self.guess]
+            if self._tangent is not None and k == 1:
+                # first-order prediction of the steady state at the new parameters
+                th, dq = self._tangent
+                step = dq @ (theta[0] - th)
+                starts.insert(0, np.where(np.isfinite(step), self.guess + step, self.guess))
+            for g in starts:
+                q, conv = _warm_newton(fleet, np.broadcast_to(g.T[:, None, :], (n, k, 3)),
+                                       vl, vr)
+                new = conv.T & ~ok
+                pred = np.where(new[:, None, :], np.moveaxis(q, (0, 1, 2), (2, 0, 1)), pred)
+                ok |= new
+                if ok.all():
+                    break
+        if k == 1 and self.guess is not None and self._theta_guess is not None \
+                and not ok.all():
+            # continuation in the parameters for the points missed: from the last converged
+            # states, through the midpoints of the parameter step
+            miss = np.flatnonzero(~ok[0])
+            q_c, ok_c = self._continue(theta[0], miss)
+            pred[0][:, miss] = np.where(ok_c[None], q_c, pred[0][:, miss])
+            ok[0, miss] = ok_c
+        if not ok.all():
+            # the points warm Newton missed (and the first solve): the steady solver with
+            # its own starts and fallbacks
+            warm = self.guess is not None
+            st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None],
+                                    max_iter=self.max_iter,
+                                    guess=tuple(g[:, None] for g in self.guess) if warm
+                                    else None)
+            full = np.stack([st.V_F.T, st.V_S.T, st.yaw_rate.T], axis=1)    # (k, 3, N)
+            pred = np.where(ok[:, None, :], pred, full)
+            ok = ok | np.asarray(st.converged).T
+        ok = ok & np.asarray(feasible)[:, None]
+        if k == 1:
+            if self.guess is None:
+                ig = initial_guess(robots[0].chassis(), self.w.v_left, self.w.v_right)
+                self.guess = np.array(np.moveaxis(ig, -1, 0), dtype=float)
+            self.guess = np.where(ok[0][None], np.nan_to_num(pred[0]), self.guess)
+            if ok[0].all():
+                self._theta_guess = theta[0].copy()
+            self._last = (key, pred, ok, robots)
         return pred, ok                                                  # (k, N)
+
+    def _continue(self, theta, idx, depth: int = 4):
+        """Steady states of windows ``idx`` at ``theta`` by continuation from
+        ``_theta_guess`` (where ``guess`` holds them): ``2**depth`` equal parameter steps,
+        each solved by :func:`_warm_newton` from the last. Returns ``(q (3, n), ok (n,))``."""
+        th0 = self._theta_guess
+        q = self.guess[:, idx].T[:, None, :]                            # (n, 1, 3)
+        vl = self.w.v_left[idx][:, None]
+        vr = self.w.v_right[idx][:, None]
+        ok = np.ones(idx.size, dtype=bool)
+        steps = 2 ** depth
+        for j in range(1, steps + 1):
+            th = th0 + (theta - th0) * j / steps
+            robots, feasible = self._robots(self.from_theta(th[None]))
+            if not feasible[0]:
+                return q[:, 0, :].T, np.zeros(idx.size, dtype=bool)
+            qn, conv = _warm_newton(robots[0].chassis(), q, vl, vr)
+            ok &= conv[:, 0]
+            q = np.where(conv[..., None], qn, q)
+        return q[:, 0, :].T, ok
 
     def resid(self, theta):
         pred, ok = self.solve(theta)
@@ -169,6 +304,38 @@ class _DynamicModel:
         r = self.meas[None] - np.where(bad[:, None, :], 0.0, pred)
         penalty = self.PENALTY * self.scale[None, :, None] * np.ones_like(r)
         return np.where(bad[:, None, :], penalty, r)
+
+    def jac(self, theta, h: float = 1e-6):
+        """Jacobian (3, N, p) of :meth:`resid` at ``theta`` (p,), by the implicit function
+        theorem on eq. 3.1: at a steady state ``q`` (``R(q, theta) = 0``),
+        ``dq/dtheta = -(dR/dq)^-1 dR/dtheta``; ``dR/dq`` is the solver's exact Jacobian
+        (:func:`skidsteer.solve.equations.steady_jacobian`) and ``dR/dtheta`` a central
+        difference of the residuals at the fixed ``q`` (no steady solve). A window whose
+        steady state failed carries a constant penalty (derivative 0)."""
+        from ..model.chassis import Chassis
+        from ..solve.equations import steady_jacobian
+
+        theta = np.asarray(theta, dtype=float)
+        p = theta.size
+        pred, ok = self.solve(theta[None])
+        ok = ok[0]
+        q = np.where(ok[None], pred[0], 0.0)                    # (3, N)
+        vl, vr = self.w.v_left, self.w.v_right
+        robot = self._last[3][0] if self._last is not None and \
+            self._last[0] == theta[None].tobytes() else self._robots(self.from_theta(theta))[0][0]
+        _, J = steady_jacobian(robot.chassis(), q[0], q[1], q[2], vl, vr)     # (N, 3, 3)
+        X = np.concatenate([theta + np.diag(np.full(p, h)), theta - np.diag(np.full(p, h))])
+        robots, feasible = self._robots(self.from_theta(X))
+        fleet = Chassis.stack([r.chassis() for r in robots])
+        R, _ = steady_jacobian(fleet, q[0][:, None], q[1][:, None], q[2][:, None],
+                               vl[:, None], vr[:, None])                      # (N, 2p, 3)
+        dR = (R[:, :p] - R[:, p:]) / (2 * h)                                  # (N, p, 3)
+        good = ok & np.all(feasible) & np.all(np.isfinite(dR), axis=(1, 2))
+        Jg = np.where(good[:, None, None], J, np.eye(3))
+        dq = -np.linalg.solve(Jg, np.moveaxis(dR, 1, 2))                     # (N, 3, p)
+        dq = np.where(good[:, None, None] & np.isfinite(dq), dq, 0.0)
+        self._tangent = (theta.copy(), np.moveaxis(dq, 0, 1))
+        return -np.moveaxis(dq, 0, 1)                                          # (3, N, p)
 
 
 def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True,
@@ -247,14 +414,13 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
         if len(w) < 6:
             raise InputError("windows", "have too few windows where the steady state of the "
                              "starting robot converges", len(w))
+        guess = None if start.guess is None else start.guess[:, ok0[0]]
         start = _DynamicModel(rob, w, names)
+        start.guess = guess
     # sensitivities of the candidates at the start, in log coordinates and robust sigmas
     r0 = start.resid(theta0[None])[0]
     sig0 = _mad_sigma(r0, np.full(3, 1e-9))
-    h = 1e-4
-    steps = np.diag(np.full(len(names), h))
-    jac0 = (start.resid(theta0 + steps) - start.resid(theta0 - steps)) / (2 * h)
-    J0 = (np.moveaxis(jac0, 0, -1) / sig0[:, None, None]).reshape(-1, len(names))
+    J0 = (start.jac(theta0) / sig0[:, None, None]).reshape(-1, len(names))
     _, sv, vt = np.linalg.svd(J0, full_matrices=False)
     weakest = {k: float(v) for k, v in zip(names, vt[-1])}
     first_rel: dict[str, float] = {}
@@ -263,17 +429,12 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     base = rob
     while True:
         model = _DynamicModel(base, w, names)
+        model.guess = start.guess       # the steady states solved so far: Newton's starts
         th0 = model.to_theta([getattr(rob, k) for k in names])
         lo, hi = _dyn_bounds(rob, names)
 
-        def jac(th, model=model):
-            hh = 1e-5
-            X = np.concatenate([th + np.diag(np.full(th.size, hh)),
-                                th - np.diag(np.full(th.size, hh))])
-            rr = model.resid(X)
-            return np.moveaxis((rr[:th.size] - rr[th.size:]) / (2 * hh), 0, -1)
-
-        fit = robust_least_squares(model.resid, th0, bounds=(lo, hi), robust=robust, jac=jac)
+        fit = robust_least_squares(model.resid, th0, bounds=(lo, hi), robust=robust,
+                                   jac=model.jac)
         vals = model.from_theta(fit.x)[0]
         se_theta = np.sqrt(np.maximum(np.diag(fit.cov), 0.0))
         rel = se_theta * model.dnat(vals) / np.abs(vals)
