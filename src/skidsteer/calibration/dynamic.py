@@ -338,6 +338,72 @@ class _DynamicModel:
         return -np.moveaxis(dq, 0, 1)                                          # (3, N, p)
 
 
+def _block_spread(z, J, wt, g_nat, groups) -> np.ndarray:
+    """DerSimonian-Laird inflation (natural units, one per parameter) between the one-step
+    estimates of the window ``groups`` (see :func:`_drift_parts`)."""
+    from .adequacy import _model_form
+
+    p = J.shape[-1]
+    est: list[list[dict]] = [[] for _ in range(p)]
+    for idx in groups:
+        Jg = J[:, idx].reshape(-1, p)
+        wg, zg = wt[:, idx].ravel(), z[:, idx].ravel()
+        A = Jg.T @ (wg[:, None] * Jg)
+        w_, v_ = np.linalg.eigh(0.5 * (A + A.T))
+        if w_.size == 0 or len(zg) <= p or w_.min() <= 1e-9 * max(w_.max(), 1e-300):
+            continue                    # a group that does not determine every parameter
+        Ainv = (v_ / w_) @ v_.T
+        step = -Ainv @ (Jg.T @ (wg * zg))
+        infl = Jg * (wg * zg)[:, None]
+        cov = Ainv @ (infl.T @ infl) @ Ainv * len(zg) / (len(zg) - p)
+        for i in range(p):
+            est[i].append({"b_eq": float(g_nat[i] * step[i]),
+                           "b_eq_sigma": float(abs(g_nat[i]) * math.sqrt(max(cov[i, i], 0)))})
+    return np.array([_model_form(e)[1] if len(e) >= 2 else 0.0 for e in est])
+
+
+def _drift_parts(fit: RobustFit, g_nat: np.ndarray, names, w: SteadyWindows) -> dict:
+    """The terms the dynamic fit adds to each fitted parameter's sampling error, as for
+    b_eq (:func:`skidsteer.calibration.calibrate.calibrate`): ``sigma = sqrt(sampling^2 +
+    max(drift, model_form / 2)^2)`` (:data:`~skidsteer.calibration.calibrate.
+    MODEL_FORM_SHARE`). ``drift`` is the DerSimonian-Laird random-effects inflation
+    between :data:`~skidsteer.calibration.adequacy.DRIFT_BLOCKS` contiguous time blocks of
+    the windows (:func:`~skidsteer.calibration.adequacy.drift_sigma`), ``model_form`` the
+    same between the curvature-ratio bins :data:`~skidsteer.calibration.adequacy.K_EDGES`
+    (what the estimate owes to the mix of manoeuvres). A group's estimate is the one
+    Gauss-Newton step of the robust (Cauchy-weighted) fit from the whole fit's estimate on
+    that group's residuals alone, ``theta_g = theta - (J_g' W_g J_g)^-1 J_g' W_g z_g``
+    (``z`` standardised residuals, ``J`` their Jacobian, ``W`` the Cauchy weights), with
+    its sandwich standard error: the group's influence, so no steady state is solved
+    again. Without these terms half-vs-half differences of the shipped DRIVE sets fell
+    within one sigma in 39 % of the cases (median |z| 1.47).
+
+    Returns name -> ``{"sampling", "drift", "model_form", "added"}`` (natural units)."""
+    from .adequacy import DRIFT_BLOCKS, K_EDGES, MIN_BIN, curvature_ratio
+
+    z = np.asarray(fit.z)
+    n_ch, n = z.shape
+    p = len(names)
+    if np.asarray(fit.jac).size != n_ch * n * p:
+        return {}
+    J = np.asarray(fit.jac).reshape(n_ch, n, p)
+    wt = 1 / (1 + (z / CAUCHY_SCALE) ** 2)
+    se = np.sqrt(np.maximum(np.diag(fit.cov), 0.0)) * np.abs(g_nat)
+    g = min(DRIFT_BLOCKS, n // MIN_BIN)
+    drift = _block_spread(z, J, wt, g_nat, np.array_split(np.arange(n), g)) if g >= 2 \
+        else np.zeros(p)
+    k = curvature_ratio(w)
+    bins = [np.flatnonzero((k >= lo) & (k < hi)) for lo, hi in zip(K_EDGES[:-1], K_EDGES[1:])]
+    bins = [b for b in bins if b.size >= MIN_BIN]
+    mf = _block_spread(z, J, wt, g_nat, bins) if len(bins) >= 2 else np.zeros(p)
+    from .calibrate import MODEL_FORM_SHARE
+
+    add = np.maximum(drift, MODEL_FORM_SHARE * mf)
+    return {nm: {"sampling": float(se[i]), "drift": float(drift[i]),
+                 "model_form": float(mf[i]), "added": float(add[i])}
+            for i, nm in enumerate(names)}
+
+
 def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True,
                 rel_se_limit: float = REL_SE_LIMIT) -> FitResult:
     """Fit the identifiable parameters of the dynamic model to the steady-state map.
@@ -498,8 +564,15 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
             "failed_evaluations": model.failed_evaluations,
             "failed_points": model.failed_points,
             "not_converged_at_start": n_start_failed}
+    if names and fit.success:
+        info["uncertainty_parts"] = _drift_parts(fit, model.dnat(vals), names, w)
     res = _result("dynamic", fixed_fit, names, units, w_all, fixed=fixed, robust=robust,
                   info=info, robot=base)
+    parts = info.get("uncertainty_parts", {})
+    if parts:
+        unc = {k: (math.hypot(se, parts[k]["added"]) if k in parts else se)
+               for k, se in res.uncertainty.items()}
+        res = dataclasses.replace(res, uncertainty=unc)
     if not fixed_fit.success:
         return dataclasses.replace(res, success=False,
                                    message="the least-squares search did not converge: "
