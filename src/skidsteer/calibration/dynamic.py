@@ -56,6 +56,13 @@ _DYN_NOT_IDENTIFIABLE = {
             "it: its column of the Jacobian equals minus that of slip_stiffness",
     "gravity": "known (a constant of the site, not of the robot)",
 }
+#: Cochran's Q quantile above which the dynamic fit's drift and model-form terms apply.
+HETEROGENEITY_LEVEL = 0.9
+#: Share of the model-form term kept in the dynamic fit's uncertainties. The whole term
+#: (b_eq keeps half, ``calibrate.MODEL_FORM_SHARE``): here it applies only where the
+#: curvature bins differ beyond chance (:data:`HETEROGENEITY_LEVEL`), which removes the
+#: chance part that halving compensates for b_eq.
+MODEL_FORM_SHARE = 1.0
 #: A parameter whose relative standard error exceeds this is declared not identifiable.
 REL_SE_LIMIT = 0.5
 
@@ -359,14 +366,34 @@ def _block_spread(z, J, wt, g_nat, groups) -> np.ndarray:
         for i in range(p):
             est[i].append({"b_eq": float(g_nat[i] * step[i]),
                            "b_eq_sigma": float(abs(g_nat[i]) * math.sqrt(max(cov[i, i], 0)))})
-    return np.array([_model_form(e)[1] if len(e) >= 2 else 0.0 for e in est])
+    from scipy.stats import chi2
+
+
+    out = np.zeros(p)
+    for i, e in enumerate(est):
+        if len(e) < 2:
+            continue
+        b = np.array([x["b_eq"] for x in e])
+        s2 = np.array([x["b_eq_sigma"] for x in e]) ** 2
+        ok = s2 > 0
+        if np.count_nonzero(ok) < 2:
+            continue
+        wt_ = 1 / s2[ok]
+        q = float(np.sum(wt_ * (b[ok] - np.sum(wt_ * b[ok]) / wt_.sum()) ** 2))
+        # the random effect only where the groups differ beyond chance (Cochran's Q above
+        # its 90 % point): with few groups the DerSimonian-Laird estimate is positive by
+        # chance alone (without the gate, half-vs-half coverage of simulated logs was 83 %)
+        if q > chi2.ppf(HETEROGENEITY_LEVEL, np.count_nonzero(ok) - 1):
+            out[i] = _model_form(e)[1]
+    return out
 
 
 def _drift_parts(fit: RobustFit, g_nat: np.ndarray, names, w: SteadyWindows) -> dict:
     """The terms the dynamic fit adds to each fitted parameter's sampling error, as for
-    b_eq (:func:`skidsteer.calibration.calibrate.calibrate`): ``sigma = sqrt(sampling^2 +
-    max(drift, model_form / 2)^2)`` (:data:`~skidsteer.calibration.calibrate.
-    MODEL_FORM_SHARE`). ``drift`` is the DerSimonian-Laird random-effects inflation
+    b_eq (:func:`skidsteer.calibration.calibrate.calibrate`, which keeps half the model-form
+    term): ``sigma = sqrt(sampling^2 +
+    max(drift, model_form)^2)`` (:data:`MODEL_FORM_SHARE`), each term only where the
+    groups differ beyond chance (Cochran's Q above its :data:`HETEROGENEITY_LEVEL` point). ``drift`` is the DerSimonian-Laird random-effects inflation
     between :data:`~skidsteer.calibration.adequacy.DRIFT_BLOCKS` contiguous time blocks of
     the windows (:func:`~skidsteer.calibration.adequacy.drift_sigma`), ``model_form`` the
     same between the curvature-ratio bins :data:`~skidsteer.calibration.adequacy.K_EDGES`
@@ -375,8 +402,12 @@ def _drift_parts(fit: RobustFit, g_nat: np.ndarray, names, w: SteadyWindows) -> 
     that group's residuals alone, ``theta_g = theta - (J_g' W_g J_g)^-1 J_g' W_g z_g``
     (``z`` standardised residuals, ``J`` their Jacobian, ``W`` the Cauchy weights), with
     its sandwich standard error: the group's influence, so no steady state is solved
-    again. Without these terms half-vs-half differences of the shipped DRIVE sets fell
-    within one sigma in 39 % of the cases (median |z| 1.47).
+    again. Half-vs-half differences of the shipped DRIVE sets (both halves fitted from the
+    preset, and from the preset with its terrain) fell within one sigma in 39 % of the
+    cases without these terms (median |z| 1.47), in 67 % with them (median |z| 0.77); on
+    simulated logs (:mod:`~skidsteer.calibration.synthetic`, 30 robots) 71 % of the
+    intervals hold the true parameters and 80 % of the half-vs-half differences fall within
+    one sigma (74 % without the terms).
 
     Returns name -> ``{"sampling", "drift", "model_form", "added"}`` (natural units)."""
     from .adequacy import DRIFT_BLOCKS, K_EDGES, MIN_BIN, curvature_ratio
@@ -396,8 +427,6 @@ def _drift_parts(fit: RobustFit, g_nat: np.ndarray, names, w: SteadyWindows) -> 
     bins = [np.flatnonzero((k >= lo) & (k < hi)) for lo, hi in zip(K_EDGES[:-1], K_EDGES[1:])]
     bins = [b for b in bins if b.size >= MIN_BIN]
     mf = _block_spread(z, J, wt, g_nat, bins) if len(bins) >= 2 else np.zeros(p)
-    from .calibrate import MODEL_FORM_SHARE
-
     add = np.maximum(drift, MODEL_FORM_SHARE * mf)
     return {nm: {"sampling": float(se[i]), "drift": float(drift[i]),
                  "model_form": float(mf[i]), "added": float(add[i])}
