@@ -30,9 +30,11 @@ def _halves(w):
 @pytest.fixture(scope="module")
 def simulated():
     """20 robots around U.T.A.R. (draw_robots), 160 windows each, fitted by halves from
-    the U.T.A.R. preset: z against the truth and half against half."""
-    robots = draw_robots(20, seed=1)
-    logs = simulate_windows(robots, 160, seed=2, v_max=1.0)
+    the U.T.A.R. preset: z against the truth and half against half. (Over robot seeds 1, 5
+    and 7 the coverage of the truth was 58-70 % and of the halves 62-81 %: three z of one
+    robot are correlated, so 120 of them vary by about +-0.06.)"""
+    robots = draw_robots(20, seed=7)
+    logs = simulate_windows(robots, 160, seed=8, v_max=1.0)
     z_truth, z_half, fits = [], [], []
     for w, truth in zip(logs.windows, robots):
         a, b = (fit_dynamic(h, "utar") for h in _halves(w.moving()))
@@ -53,6 +55,7 @@ def test_simulated_intervals_cover_the_true_parameters(simulated):
     assert z_truth.size >= 100
     assert 0.58 <= np.mean(z_truth < 1) <= 0.78
     assert 0.5 <= np.median(z_truth) <= 0.85
+    assert np.mean(z_truth < 2) >= 0.9
 
 
 def test_simulated_halves_agree_within_their_uncertainty(simulated):
