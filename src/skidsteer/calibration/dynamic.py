@@ -204,10 +204,16 @@ class _DynamicModel:
         self.failed_evaluations = 0
         self.failed_points = 0
         self.max_iter = 60          # Newton iterations per start of the steady solver
-        self.guess = None           # (3, N) last converged steady state of each window
-        self._last = None           # (theta bytes, pred, ok, robots) of the last solve
-        self._tangent = None        # (theta, dq/dtheta (3, N, p)) of the last Jacobian
-        self._theta_guess = None    # parameters at which every window of guess converged
+        # (3, N) last converged steady state of each window
+        self.guess: np.ndarray | None = None
+        # (theta bytes, pred, ok, robots) of the last solve
+        self._last: tuple | None = None
+        # (theta, dq/dtheta (3, N, p)) of the last Jacobian
+        self._tangent: tuple[np.ndarray, np.ndarray] | None = None
+        # parameters at which every window of guess converged
+        self._theta_guess: np.ndarray | None = None
+        # windows the full steady solver failed during this search
+        self._hopeless = np.zeros(len(w), dtype=bool)
 
     def _robots(self, nat):
         robots, feasible = [], []
@@ -260,14 +266,27 @@ class _DynamicModel:
             q_c, ok_c = self._continue(theta[0], miss)
             pred[0][:, miss] = np.where(ok_c[None], q_c, pred[0][:, miss])
             ok[0, miss] = ok_c
-        if not ok.all():
-            # the points warm Newton missed (and the first solve): the steady solver with
-            # its own starts and fallbacks
-            warm = self.guess is not None
+        if k == 1 and self.guess is not None:
+            # the windows warm Newton missed: the steady solver with its own starts and
+            # fallbacks, except those it already failed once in this search (their trial
+            # is penalised unless warm Newton solves them; the fit's final prediction
+            # uses the full solver for every window)
+            todo = np.flatnonzero(~ok[0] & ~self._hopeless)
+            if todo.size:
+                st = solve_steady_state(fleet, self.w.v_left[todo][:, None],
+                                        self.w.v_right[todo][:, None],
+                                        max_iter=self.max_iter,
+                                        guess=tuple(g[todo][:, None] for g in self.guess))
+                conv = np.asarray(st.converged)[:, 0]
+                q_f = np.stack([st.V_F[:, 0], st.V_S[:, 0], st.yaw_rate[:, 0]])
+                pred[0][:, todo] = np.where(conv[None], q_f, pred[0][:, todo])
+                ok[0, todo] = conv
+                self._hopeless[todo[~conv]] = True
+        elif not ok.all():
+            # the first solve (or a fleet): the steady solver with its own starts and
+            # fallbacks
             st = solve_steady_state(fleet, self.w.v_left[:, None], self.w.v_right[:, None],
-                                    max_iter=self.max_iter,
-                                    guess=tuple(g[:, None] for g in self.guess) if warm
-                                    else None)
+                                    max_iter=self.max_iter)
             full = np.stack([st.V_F.T, st.V_S.T, st.yaw_rate.T], axis=1)    # (k, 3, N)
             pred = np.where(ok[:, None, :], pred, full)
             ok = ok | np.asarray(st.converged).T
@@ -286,8 +305,10 @@ class _DynamicModel:
         """Steady states of windows ``idx`` at ``theta`` by continuation from
         ``_theta_guess`` (where ``guess`` holds them): ``2**depth`` equal parameter steps,
         each solved by :func:`_warm_newton` from the last. Returns ``(q (3, n), ok (n,))``."""
-        th0 = self._theta_guess
-        q = self.guess[:, idx].T[:, None, :]                            # (n, 1, 3)
+        th0, guess = self._theta_guess, self.guess
+        if th0 is None or guess is None:            # nothing solved yet to continue from
+            return np.full((3, idx.size), np.nan), np.zeros(idx.size, dtype=bool)
+        q = guess[:, idx].T[:, None, :]                                 # (n, 1, 3)
         vl = self.w.v_left[idx][:, None]
         vr = self.w.v_right[idx][:, None]
         ok = np.ones(idx.size, dtype=bool)
