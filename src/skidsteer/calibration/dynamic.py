@@ -491,7 +491,9 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     FitResult with the free parameters (units ``_DYN_UNITS``) and, in ``info``:
     ``identifiable`` (name -> bool), ``reasons`` (name -> why not), ``singular_values``
     (of the standardised Jacobian in log coordinates, all candidates, at the start),
-    ``relative_se`` (at the first fit), ``failed_evaluations``.
+    ``relative_se`` (at the first fit), ``failed_evaluations``, ``uncertainty_parts``
+    (name -> ``sampling``, ``drift``, ``model_form``, ``added``: each uncertainty is
+    ``sqrt(sampling^2 + added^2)``, :func:`_drift_parts`).
     """
     rob = Robot.load(robot)
     w = _check_windows(windows, 6)
