@@ -117,9 +117,10 @@ def _evaluate(model: "_DynamicModel", robust: bool) -> RobustFit:
         np.maximum(np.sqrt(np.mean(r ** 2, axis=-1)), 1e-9)
     z = r / sigma[:, None]
     weight = (1 / (1 + (z / CAUCHY_SCALE) ** 2)).min(axis=0)
-    return RobustFit(np.zeros(0), np.zeros(0), np.zeros((0, 0)), sigma, z, weight,
-                     np.any(np.abs(z) > OUTLIER_Z, axis=0), np.zeros((r.size, 0)), True,
-                     "nothing left free: every candidate held", 0)
+    return RobustFit(x=np.zeros(0), x_ls=np.zeros(0), cov=np.zeros((0, 0)), sigma=sigma, z=z,
+                     weight=weight, outlier=np.any(np.abs(z) > OUTLIER_Z, axis=0),
+                     jac=np.zeros((r.size, 0)), success=True,
+                     message="nothing left free: every candidate held", nfev=0)
 
 
 class _DynamicModel:
@@ -313,9 +314,10 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     if names:
         g = model.dnat(vals)
         cov_nat = fit.cov * np.outer(g, g)
-        fixed_fit = RobustFit(vals, model.from_theta(fit.x_ls)[0], cov_nat, fit.sigma, fit.z,
-                              fit.weight, fit.outlier, fit.jac, fit.success, fit.message,
-                              fit.nfev)
+        fixed_fit = RobustFit(x=vals, x_ls=model.from_theta(fit.x_ls)[0], cov=cov_nat,
+                              sigma=fit.sigma, z=fit.z, weight=fit.weight, outlier=fit.outlier,
+                              jac=fit.jac, success=fit.success, message=fit.message,
+                              nfev=fit.nfev)
     else:
         fixed_fit = fit
     identifiable = {k: k in names for k in list(_DYN_FREE) + list(_DYN_NOT_IDENTIFIABLE)}

@@ -52,9 +52,9 @@ CAUCHY_SCALE = 2.385    # Cauchy constant for 95 % Gaussian efficiency
 OUTLIER_Z = 3.0         # standardised residual beyond which a window is an outlier
 MAD_TO_SIGMA = 1.4826   # sigma of a Gaussian from its median absolute deviation
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class RobustFit:
-    """Outcome of :func:`robust_least_squares`.
+    """Outcome of :func:`robust_least_squares`. Built by keyword only (13 fields).
 
     Attributes
     ----------
@@ -155,9 +155,10 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
         J = (raw_jac(x_ls) / sigma[:, None, None]).reshape(n_ch * n, p)
         info = _pinv(J.T @ J)
         cov = _sandwich(info, J, z.ravel(), 1.0, labels, n_ch)
-        return RobustFit(x_ls, x_ls, cov, sigma, z, np.ones(n), np.any(np.abs(z) > OUTLIER_Z,
-                         axis=0), J, bool(ls.success), f"least squares: {ls.message}", nfev,
-                         info, _at_bound(x_ls, cov, lo, hi))
+        return RobustFit(x=x_ls, x_ls=x_ls, cov=cov, sigma=sigma, z=z, weight=np.ones(n),
+                         outlier=np.any(np.abs(z) > OUTLIER_Z, axis=0), jac=J,
+                         success=bool(ls.success), message=f"least squares: {ls.message}",
+                         nfev=nfev, cov_iid=info, at_bound=_at_bound(x_ls, cov, lo, hi))
     sigma = _mad_sigma(r_ls, floor)
     hub = run(x_ls, sigma, "huber", HUBER_SCALE)
     sigma = _mad_sigma(resid(hub.x[None])[0], floor)
@@ -187,8 +188,10 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
         ok = False
         message = ("robust fit: mean psi' <= 0 (the residuals are dominated by outliers); "
                    "uncertainty unknown")
-    return RobustFit(x, x_ls, cov, sigma, z, weight, np.any(np.abs(z) > OUTLIER_Z, axis=0), J,
-                     ok, message, nfev, cov_iid, _at_bound(x, cov, lo, hi))
+    return RobustFit(x=x, x_ls=x_ls, cov=cov, sigma=sigma, z=z, weight=weight,
+                     outlier=np.any(np.abs(z) > OUTLIER_Z, axis=0), jac=J, success=ok,
+                     message=message, nfev=nfev, cov_iid=cov_iid,
+                     at_bound=_at_bound(x, cov, lo, hi))
 
 
 def default_block(n: int) -> int:
