@@ -26,7 +26,7 @@ __version__ = "0.1.0"
 _EXPORTS = {
     # base
     "InputError": "base.errors", "SkidsteerError": "base.errors",
-    "SolverError": "base.errors",
+    "SolverError": "base.errors", "ModelKind": "base.kinds", "SimModel": "base.kinds",
     # model
     "Chassis": "model.chassis", "Robot": "model.robot",
     "Schedule": "model.inputs", "as_inputs": "model.inputs",

@@ -1,4 +1,5 @@
-"""The kinds of fitted model, as one vocabulary for calibration, fit files and export.
+"""The kinds of model, as one vocabulary: fitted models (calibration, fit files, export) and
+the models :func:`skidsteer.kinematic.models.simulate_model` runs.
 
 :class:`ModelKind` is a ``str`` enum: each member equals its text (``ModelKind.ICR ==
 "icr"``), prints as it (``f"{ModelKind.ICR}"`` is ``icr``) and is written to JSON as it, so
@@ -9,7 +10,7 @@ from __future__ import annotations
 
 from enum import Enum
 
-__all__ = ["ModelKind", "FIT_KINDS"]
+__all__ = ["ModelKind", "FIT_KINDS", "SimModel"]
 
 
 class ModelKind(str, Enum):
@@ -24,9 +25,29 @@ class ModelKind(str, Enum):
     def __str__(self) -> str:     # "icr", not "ModelKind.ICR", on every Python version
         return str(self.value)
 
+    def __repr__(self) -> str:    # ModelKind.ICR, as written in code (signatures, help)
+        return f"{type(self).__name__}.{self.name}"
+
     def __format__(self, spec: str) -> str:
         return format(str(self.value), spec)
 
 
 #: The single-fit kinds, in the order calibrate fits them.
 FIT_KINDS = (ModelKind.EQUIVALENT, ModelKind.ICR, ModelKind.LINEAR, ModelKind.DYNAMIC)
+
+
+class SimModel(str, Enum):
+    """A model of the robot that :func:`skidsteer.kinematic.models.simulate_model` runs."""
+
+    DYNAMIC = "dynamic"           # MODEL.md section 2, adaptive integration
+    QUASI = "quasi"               # the quasi-kinematic map, section 3
+    DIFF = "diff"                 # the ideal differential drive, section 1
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}.{self.name}"
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)

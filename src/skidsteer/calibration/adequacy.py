@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from .fits import fit_equivalent
 from .windows import SteadyWindows
 
@@ -325,7 +326,7 @@ def _regressor_rmse(w, fit, track, k, speed, fits) -> dict:
                 pred[g] = dd * (dd @ y[g]) / (dd @ dd)
         out[label] = rmse(pred)
     for m, f in (fits or {}).items():
-        if m != "equivalent" and np.isfinite(f.rmse.get("yaw_rate", math.nan)):
+        if m != ModelKind.EQUIVALENT and np.isfinite(f.rmse.get("yaw_rate", math.nan)):
             out[m] = float(f.rmse["yaw_rate"])
     out["best"] = min(v for kk, v in out.items())
     return out
@@ -335,7 +336,7 @@ def _better_model(eq, fits, cv) -> str | None:
     """Which fitted model predicts the yaw rate better than the equivalent one, in words."""
     if cv is not None:
         rec = cv.recommended
-        if rec and rec != "equivalent":
+        if rec and rec != ModelKind.EQUIVALENT:
             return (f"out of sample the {rec} model does better (cross-validated yaw-rate "
                     f"RMSE {cv.rmse[rec]['yaw_rate']:.3g} against "
                     f"{cv.rmse['equivalent']['yaw_rate']:.3g} rad/s)")
@@ -343,7 +344,7 @@ def _better_model(eq, fits, cv) -> str | None:
     if not fits:
         return None
     base = eq.rmse["yaw_rate"]
-    best = min((f.rmse["yaw_rate"], m) for m, f in fits.items() if m != "equivalent"
+    best = min((f.rmse["yaw_rate"], m) for m, f in fits.items() if m != ModelKind.EQUIVALENT
                and np.isfinite(f.rmse["yaw_rate"])) if len(fits) > 1 else None
     if best is None or best[0] > 0.95 * base:
         return None

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .dynamic import fit_dynamic
@@ -222,10 +223,10 @@ class CalibrationReport:
                                  f" {unit}")
                 else:
                     lines.append(f"  {name:<16} {val:>12.5g}    (held)     {unit}")
-            if k == "dynamic":
+            if k == ModelKind.DYNAMIC:
                 for name, why in f.info.get("reasons", {}).items():
                     lines.append(f"  not fitted: {name}: {why}")
-            if k == "equivalent" and "b_eq" in f.parameters:
+            if k == ModelKind.EQUIVALENT and "b_eq" in f.parameters:
                 from ..kinematic.equivalent import B_EQ_DEFINITIONS
 
                 lines.append(f"  b_eq {f.parameters['b_eq']:.4f} m: "
@@ -296,7 +297,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     if no_twist:
         # without a pose there is no v_x, v_y to fit: the icr, linear and dynamic models
         # would fit the placeholders (v_x = gain * mean side speed, v_y = 0)
-        models = tuple(m for m in models if m == "equivalent")
+        models = tuple(m for m in models if m == ModelKind.EQUIVALENT)
         if not models:
             raise InputError("model", "must be 'equivalent' for a gyro log without a pose "
                              "(the other models need v_x and v_y)")
@@ -324,11 +325,11 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
 
     fits = {}
     for m in todo:
-        if m == "equivalent":
+        if m == ModelKind.EQUIVALENT:
             fits[m] = fit_equivalent(w, b, robust=robust)
-        elif m == "icr":
+        elif m == ModelKind.ICR:
             fits[m] = fit_icr(w, b, robust=robust)
-        elif m == "linear":
+        elif m == ModelKind.LINEAR:
             fits[m] = fit_linear(w, robust=robust)
         else:
             fits[m] = fit_dynamic(w, rob, robust=robust, free=free)
@@ -370,7 +371,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
         if parts:
             info = {**eq.info, "uncertainty_parts": parts}
             fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc, info=info)
-    for m in ("icr", "linear"):
+    for m in (ModelKind.ICR, ModelKind.LINEAR):
         if m in fits:
             fits[m] = _with_drift(fits[m], w, b, robust)
     tick("adequacy")
@@ -409,7 +410,7 @@ def _with_drift(fit, w: SteadyWindows, track, robust: bool):
     for idx in np.array_split(np.arange(n), g):
         sub = w.subset(idx)
         try:
-            blocks.append(fit_icr(sub, track, robust=robust) if fit.model == "icr"
+            blocks.append(fit_icr(sub, track, robust=robust) if fit.model == ModelKind.ICR
                           else fit_linear(sub, robust=robust))
         except InputError:
             continue
@@ -441,7 +442,7 @@ def read_fit(path) -> dict:
     d = read_json(p, "fit JSON file")
     if not isinstance(d, dict) or "model" not in d:
         raise InputError(str(p), "is not a skidsteer fit (no 'model' key)")
-    need = ("fits", "rmse", "robot", "data") if d["model"] == "all" else \
+    need = ("fits", "rmse", "robot", "data") if d["model"] == ModelKind.ALL else \
         ("parameters", "uncertainty", "rmse", "robot", "data")
     missing = [k for k in need if k not in d]
     if missing:

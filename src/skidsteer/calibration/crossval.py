@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError
 from .prediction import CHANNELS, ideal_drive, predict
 from .windows import SteadyWindows
@@ -136,11 +137,11 @@ def cross_validate(windows: SteadyWindows, robot=None, *, models, k: int = 5,
         wt, wv = w.subset(train), w.subset(test)
         for m in rows:
             try:
-                if m == "equivalent":
+                if m == ModelKind.EQUIVALENT:
                     f = fit_equivalent(wt, track, robust=robust)
-                elif m == "icr":
+                elif m == ModelKind.ICR:
                     f = fit_icr(wt, track, robust=robust)
-                elif m == "linear":
+                elif m == ModelKind.LINEAR:
                     f = fit_linear(wt, robust=robust)
                 else:
                     f = fit_dynamic(wt, robot, robust=robust, free=free)

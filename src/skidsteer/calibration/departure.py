@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from .covariance import TwistCovariance, coverage
 from .fits import fit_equivalent, model_twist
 from .windows import SteadyWindows
@@ -106,7 +107,7 @@ def judge_departure(fit: dict, head: dict, windows: SteadyWindows) -> Departure:
     has_vx = not new_gyro or new_gyro.get("forward_gain") == "pose"
     old_gyro = head.get("gyro") or {}
     old_vx = not old_gyro or old_gyro.get("forward_gain") == "pose"
-    if fit.get("model") == "equivalent" and len(w) >= 2 and \
+    if fit.get("model") == ModelKind.EQUIVALENT and len(w) >= 2 and \
             np.max(np.abs(w.v_right - w.v_left)) >= 1e-3:
         new = fit_equivalent(w)
         what = {"b_eq": "yaw rate (b_eq, chi)", "forward_gain": "v_x (forward gain)"}
@@ -132,7 +133,7 @@ def judge_departure(fit: dict, head: dict, windows: SteadyWindows) -> Departure:
     if has_vx and cov is not None and np.isfinite(cov.overall[1]) and cov.overall[1] > 0 \
             and len(w):
         pred = model_twist(fit["model"], params, w.v_left, w.v_right, None) \
-            if fit.get("model") != "dynamic" else None
+            if fit.get("model") != ModelKind.DYNAMIC else None
         if pred is not None:
             # robust (1.4826 MAD), like the covariance it is compared with
             rms = float(1.4826 * np.median(np.abs(w.v_y - pred.v_y)))
@@ -143,7 +144,7 @@ def judge_departure(fit: dict, head: dict, windows: SteadyWindows) -> Departure:
                                 f"moved (side slip 1-sigma {rms:.3g} m/s against the fit's "
                                 f"1-sigma {cov.overall[1]:.3g} m/s)")
     cvg = None
-    if cov is not None and fit.get("model") != "dynamic" and len(w):
+    if cov is not None and fit.get("model") != ModelKind.DYNAMIC and len(w):
         cvg = coverage(w, lambda vl, vr: model_twist(fit["model"], params, vl, vr, None), cov)
         if not has_vx:
             cvg["v_x"] = cvg["v_y"] = math.nan

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError
 from .fits import MODELS, model_twist
 from .prediction import CHANNELS
@@ -35,7 +36,7 @@ __all__ = ["evaluate_fit", "FitEvaluation", "fit_document"]
 def fit_document(doc: dict, model: str | None = None) -> tuple[dict, dict]:
     """``(fit, head)`` of a fit JSON document: the one fit (``model``, default the
     equivalent one of an ``all`` document) and the document's shared keys."""
-    if doc.get("model") == "all":
+    if doc.get("model") == ModelKind.ALL:
         fits = doc.get("fits") or {}
         name = model or ("equivalent" if "equivalent" in fits else next(iter(fits), None))
         if name not in fits:

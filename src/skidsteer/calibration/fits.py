@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from ..base.kinds import FIT_KINDS, ModelKind
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .prediction import CHANNELS, Prediction, predict
@@ -48,8 +49,9 @@ from .windows import SteadyWindows
 __all__ = ["FitResult", "model_twist", "fit_equivalent", "fit_icr", "fit_linear", "MODELS",
            "DYN_FREE"]
 
-#: Fitted models, in report order.
-MODELS = ("equivalent", "icr", "linear", "dynamic")
+#: Fitted models, in report order (:class:`~skidsteer.base.kinds.ModelKind` members, each
+#: equal to its name: ``"equivalent"``, ``"icr"``, ``"linear"``, ``"dynamic"``).
+MODELS = FIT_KINDS
 #: Dynamic-model parameters a steady-state fit may free (:mod:`skidsteer.calibration.dynamic`).
 DYN_FREE = ("track", "wheelbase", "cog_position", "friction", "slip_stiffness",
             "friction_lateral", "slip_stiffness_lateral", "rolling_resistance")
@@ -132,17 +134,17 @@ def model_twist(model: str, params: dict, vl: np.ndarray, vr: np.ndarray,
                 robot: Robot | None = None) -> Prediction:
     """Twist of a fitted model at side speeds (m/s, arrays (N,)); see the module docstring."""
     ok = np.ones(vl.shape, dtype=bool)
-    if model == "equivalent":
+    if model == ModelKind.EQUIVALENT:
         return Prediction(model, params["forward_gain"] * (vl + vr) / 2, np.zeros_like(vl),
                           (vr - vl) / params["b_eq"], ok)
-    if model == "icr":
+    if model == ModelKind.ICR:
         yl, yr, x = params["y_icr_left"], params["y_icr_right"], params["x_icr"]
         return Prediction(model, (yl * vr - yr * vl) / (yl - yr), -x * (vr - vl) / (yl - yr),
                           (vr - vl) / (yl - yr), ok)
-    if model == "linear":
+    if model == ModelKind.LINEAR:
         out = [params[f"{c}_left"] * vl + params[f"{c}_right"] * vr for c in ("vx", "vy", "yaw")]
         return Prediction(model, *out, ok)
-    if model == "dynamic":
+    if model == ModelKind.DYNAMIC:
         if robot is None:
             raise InputError("robot", "is needed to evaluate the dynamic model")
         fitted = robot.replace(**{k: params[k] for k in DYN_FREE if k in params})

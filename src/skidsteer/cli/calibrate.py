@@ -6,9 +6,10 @@ import json
 
 import click
 
+from ..base.kinds import ModelKind
 from .core import PRESET_LIST, terrain_option, with_terrain
 
-MODEL_CHOICES = ["equivalent", "icr", "linear", "dynamic", "all"]
+MODEL_CHOICES = [str(k) for k in ModelKind]     # the fits, then "all"
 
 
 def log_options(f):
@@ -211,12 +212,12 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, rl_p
     else:
         rob = None
     gyro = (windows.info or {}).get("gyro")
-    if model == "all" and gyro and gyro.get("forward_gain") != "pose":
-        models = ("equivalent",)
+    if model == ModelKind.ALL and gyro and gyro.get("forward_gain") != "pose":
+        models = (ModelKind.EQUIVALENT,)
         warn("gyro log without a pose: only the equivalent drive is fitted (b_eq, chi); "
              "the other models need v_x and v_y")
-    elif model == "all":
-        models = MODELS if rob is not None else tuple(m for m in MODELS if m != "dynamic")
+    elif model == ModelKind.ALL:
+        models = MODELS if rob is not None else tuple(m for m in MODELS if m != ModelKind.DYNAMIC)
         if rob is None:
             warn("no --robot: no prediction from dimensions and no dynamic fit")
     else:
@@ -225,7 +226,7 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, rl_p
     with progress_bar() as progress:
         report = run(windows, rob, models=models, track=track, robust=not plain, free=names,
                      check=not no_check, cv=cv, wheel_radius=wheel_radius, progress=progress)
-    one = None if model == "all" else model
+    one = None if model == ModelKind.ALL else model
     if fmt == "json":
         click.echo(json.dumps(report.to_dict(one), indent=2))
     else:

@@ -6,6 +6,7 @@ import json
 
 import click
 
+from ..base.kinds import SimModel
 from .progress import progress
 
 #: Every preset (tests/test_cli_help.py checks the list against preset_names()).
@@ -246,7 +247,7 @@ def map_cmd(robot, v1_spec, v2_spec, method, quantity, fmt, fit_path, output):
 @click.option("--v1", type=float, required=True, help="Left side speed, m/s.")
 @click.option("--v2", type=float, required=True, help="Right side speed, m/s.")
 @click.option("--duration", type=float, default=5.0, show_default=True, help="Seconds.")
-@click.option("--model", type=click.Choice(["dynamic", "quasi", "diff"]), default="dynamic",
+@click.option("--model", type=click.Choice([str(k) for k in SimModel]), default="dynamic",
               show_default=True, help="Dynamic model, quasi-kinematic model, or ideal "
               "differential drive.")
 @click.option("--dt", type=float, default=0.01, show_default=True,
@@ -275,7 +276,7 @@ def simulate_cmd(robot, v1, v2, duration, model, dt, output, plot):
         raise InputError("--plot", "must be a .png file name", plot)
     rob = load_robot(robot)
     with progress("simulate", description=f"{model} model, {duration:g} s",
-                  enabled=model == "dynamic"):
+                  enabled=model == SimModel.DYNAMIC):
         try:
             tr = simulate_model(rob, (v1, v2), duration, model=model, sample_dt=dt)
         except InputError as exc:
@@ -297,8 +298,9 @@ def simulate_cmd(robot, v1, v2, duration, model, dt, output, plot):
     return 0
 
 
-_MODEL_NAMES = {"dynamic": "dynamic model (sec. 2)", "quasi": "quasi-kinematic model (sec. 3)",
-                "diff": "ideal differential drive (sec. 1)"}
+_MODEL_NAMES = {SimModel.DYNAMIC: "dynamic model (sec. 2)",
+                SimModel.QUASI: "quasi-kinematic model (sec. 3)",
+                SimModel.DIFF: "ideal differential drive (sec. 1)"}
 
 
 def _simulation_summary(rob, model, v1, v2, tr) -> str:

@@ -9,6 +9,7 @@ import math
 
 import click
 
+from ..base.kinds import ModelKind
 from .core import PRESET_LIST, warn
 
 #: Grid steps (m/s) tried, finest first, for a map sized to a fit's data.
@@ -55,7 +56,7 @@ def _outside(axis, lo_hi) -> bool:
 @click.option("--fit", "fit_path", type=click.Path(dir_okay=False), default=None,
               metavar="FIT.json", help="A fit from `skidsteer calibrate -o`: an equivalent "
               "fit gives b_eq and forward_gain, a dynamic fit the fitted robot's map.")
-@click.option("--model", "fit_model", type=click.Choice(["equivalent", "dynamic"]),
+@click.option("--model", "fit_model", type=click.Choice([ModelKind.EQUIVALENT.value, ModelKind.DYNAMIC.value]),
               default=None, help="Which fit of a multi-fit --fit [default: equivalent, as "
               "`export ros2-control` and `calibrate --cv` recommend; else dynamic].")
 @click.option("--v1", "v1_spec", default=None, metavar="START:STOP:STEP",
@@ -116,8 +117,9 @@ def export_c(robot, map_path, fit_path, fit_model, v1_spec, v2_spec, real, name,
         source, where = read_json(fit_path, "fit JSON file"), fit_path
         checked = read_fit_document(fit_path)       # errors name the file
         chosen = select_fit(checked, fit_model, "ros2-control")
-        if chosen.get("model", "equivalent") == "dynamic":
-            fit_model = fit_model or (None if checked.get("model") != "all" else "dynamic")
+        if chosen.get("model", ModelKind.EQUIVALENT) == ModelKind.DYNAMIC:
+            fit_model = fit_model or (None if checked.get("model") != ModelKind.ALL
+                                      else ModelKind.DYNAMIC)
             rng = _speed_range(chosen)
             if rng is None:
                 if v1 is None or v2 is None:

@@ -6,6 +6,7 @@ import json
 
 import click
 
+from ..base.kinds import FIT_KINDS
 from .calibrate import check_data_name, log_options, read_log
 from .core import terrain_option
 
@@ -20,7 +21,7 @@ from .core import terrain_option
                    "beside the ideal drive and the vendor's multiplier.")
 @terrain_option
 @click.option("--model", "model", default=None,
-              type=click.Choice(["equivalent", "icr", "linear", "dynamic"]),
+              type=click.Choice([str(k) for k in FIT_KINDS]),
               help="Which fit of a --model all file (default: equivalent).")
 @click.option("--wheel-radius", type=float, default=None, metavar="R",
               help="Wheel radius, m. Default: the one recorded in the fit.")

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..base.errors import InputError
+from ..base.kinds import SimModel
 from ..model.inputs import Schedule, as_inputs
 from ..model.robot import Robot
 from ..solve.simulate import simulate
@@ -27,8 +28,8 @@ def simulate_model(robot, inputs, duration: float, *, model: str = "dynamic",
     robot : Robot, preset or TOML path
     inputs : pair (v1, v2), Schedule or callable; m/s
     duration, sample_dt : float, s
-    model : ``"dynamic"`` (section 2, adaptive), ``"quasi"`` (section 3) or ``"diff"``
-        (section 1, ideal differential drive)
+    model : :class:`~skidsteer.base.kinds.SimModel` or its text: ``"dynamic"`` (section 2,
+        adaptive), ``"quasi"`` (section 3) or ``"diff"`` (section 1, ideal differential drive)
     steady_map : SteadyStateMap, optional
         Map for ``"quasi"``. Default: for constant inputs, a one-point map at exactly
         ``(v1, v2)`` (no interpolation); otherwise the map on the paper's grid widened to
@@ -38,11 +39,11 @@ def simulate_model(robot, inputs, duration: float, *, model: str = "dynamic",
     from ..kinematic.qkmap import SteadyStateMap
 
     rob = Robot.load(robot)
-    if model == "dynamic":
+    if model == SimModel.DYNAMIC:
         return simulate(rob, inputs, duration, sample_dt=sample_dt)
-    if model == "diff":
+    if model == SimModel.DIFF:
         return kinematic_simulate(DiffDrive(rob.track), inputs, duration, dt=sample_dt)
-    if model != "quasi":
+    if model != SimModel.QUASI:
         raise InputError("model", "must be 'dynamic', 'quasi' or 'diff'", model)
     inp = as_inputs(inputs)
     if steady_map is None:
