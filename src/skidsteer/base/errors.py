@@ -178,7 +178,7 @@ def check_range(field: str, value: object, lo: float, hi: float, unit: str = "",
     return x
 
 
-def _real_array(field: str, value: object, what: str) -> np.ndarray:
+def real_array(field: str, value: object, what: str) -> np.ndarray:
     """``value`` as a float array, refusing what is not a real number: booleans, complex
     numbers, strings (even ``'0.1'``), None and other objects."""
     import numbers
@@ -233,7 +233,7 @@ def check_speeds(field: str, value: object) -> np.ndarray:
         if np.maximum.reduce(arr, axis=None) <= MAX_SPEED \
                 and np.minimum.reduce(arr, axis=None) >= -MAX_SPEED:
             return arr
-    arr = _real_array(field, value, "numbers (m/s)")
+    arr = real_array(field, value, "numbers (m/s)")
     if not np.all(np.isfinite(arr)):
         raise InputError(field, "must be finite (no NaN or inf)", _brief(arr))
     if arr.size and float(np.max(np.abs(arr))) > MAX_SPEED:
@@ -266,7 +266,7 @@ def check_body_state(field: str, value: object, rows: int = 6) -> np.ndarray:
     integrators that they could not handle (1e300 m/s would overflow, or take forever)."""
     import numpy as np
 
-    s = _real_array(field, value, "numbers [x, y, yaw, V_F, V_S, yaw_rate]")
+    s = real_array(field, value, "numbers [x, y, yaw, V_F, V_S, yaw_rate]")
     if s.shape[:1] != (rows,):
         raise InputError(field, f"must have {rows} rows [x, y, yaw, V_F, V_S, yaw_rate]",
                          s.shape)

@@ -198,8 +198,10 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
     ``progress``, optional, is called as ``progress(k, K)`` after control step ``k`` of
     ``K`` (about a hundred times over the run, and at the end).
     """
-    from ..kinematic.odometry import Odometer, _twist_of
-    from ..solve.simulate import _initial_state, default_step, rk4_step
+    from ..kinematic.internal import twist_of
+    from ..kinematic.odometry import Odometer
+    from ..solve.internal import initial_state
+    from ..solve.simulate import default_step, rk4_step
     from ..model.robot import as_chassis
 
     chassis = as_chassis(robot)
@@ -224,7 +226,7 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
     tau = (0.0 if motor_time_constant is None else
            check_finite("motor_time_constant", motor_time_constant, nonnegative=True))
     h_max = default_step(chassis) if dt is None else check_finite("dt", dt, positive=True)
-    s1 = _initial_state(state0, ())
+    s1 = initial_state(state0, ())
     s = np.repeat(s1[:, None], B, axis=1)                       # (6, B)
     v_act = np.repeat(np.array(_pair("wheel_speeds0", wheel_speeds0))[:, None], B, axis=1)
     period = 1.0 / control_rate
@@ -267,7 +269,7 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
             if odos[b] is None:
                 m = Measurement(tk, *(float(v) for v in s[:, b]), m1, m2, "true")
             else:
-                tw = _twist_of(models[b], m1, m2, "clip")
+                tw = twist_of(models[b], m1, m2, "clip")
                 m = Measurement(tk, *odos[b].pose, *(float(v) for v in tw), m1, m2,
                                 "odometry")
             c1, c2 = _pair("controller", controllers[b](tk, m))

@@ -31,7 +31,8 @@ import numpy as np
 from ..model.dynamics import contact_state
 from ..base.errors import InputError, check_finite
 from ..solve._arith import bilinear_cell3, bilinear_slopes
-from ..solve.equations import _scaled, _scales, _solve3, contact_partials, steady_jacobian
+from ..solve.equations import contact_partials, steady_jacobian
+from ..solve.internal import broadcast_flat, scaled, scales, solve3, take_robots
 from ..solve.steady import solve_steady_state
 
 __all__ = ["InverseResult", "inverse_steady_state", "map_inverse", "spin_multiplier"]
@@ -93,10 +94,10 @@ class InverseResult:
 
 def _requests(V_F, yaw_rate):
     """The requests, checked as every input is (real numbers, finite, the speed limits)."""
-    from ..base.errors import MAX_YAW_RATE, _real_array, check_speeds
+    from ..base.errors import MAX_YAW_RATE, check_speeds, real_array
 
     a = check_speeds("V_F", V_F)
-    r = _real_array("yaw_rate", yaw_rate, "numbers (rad/s)")
+    r = real_array("yaw_rate", yaw_rate, "numbers (rad/s)")
     if not np.all(np.isfinite(r)):
         raise InputError("yaw_rate", "must be finite (no NaN or inf)")
     if r.size and float(np.max(np.abs(r))) > MAX_YAW_RATE:
@@ -198,7 +199,6 @@ def inverse_steady_state(robot, V_F, yaw_rate, *, v_max: float | None = None,
     (True, 0.219, 0.381)
     """
     from ..model.robot import as_chassis
-    from ..solve.stability import _broadcast_flat
 
     chassis = as_chassis(robot)
     v_max = _check_vmax(v_max)
@@ -219,9 +219,9 @@ def inverse_steady_state(robot, V_F, yaw_rate, *, v_max: float | None = None,
         if not np.all(np.isfinite(user)):
             raise InputError("guess", "must be finite")
     size = int(np.prod(shape, dtype=np.int64))
-    flat = _broadcast_flat(chassis, shape)
+    flat = broadcast_flat(chassis, shape)
     fa, fr = a.reshape(size), r.reshape(size)
-    fscale, mscale = (np.broadcast_to(s_, shape).reshape(size) for s_ in _scales(chassis))
+    fscale, mscale = (np.broadcast_to(s_, shape).reshape(size) for s_ in scales(chassis))
     # proof of infeasibility: M |r V_F| > sum mu0 W_i (eq. 3.1 with eq. 2.4's bound)
     muw = np.broadcast_to((chassis.friction * chassis.load).sum(-1), shape).reshape(size)
     mass = np.broadcast_to(chassis.mass, shape).reshape(size)
@@ -324,9 +324,8 @@ def _starts(chassis, flat, a, r, user, size, shape, neighbours):
 
 
 def _take(chassis, idx):
-    from ..solve.stability import _flat
 
-    return _flat(chassis, idx)
+    return take_robots(chassis, idx)
 
 
 def _damped_newton(system, solve, q, tol, max_iter, halvings, project=None):
@@ -377,10 +376,10 @@ def _newton_inverse(chassis, a, r, q, fscale, mscale, tol, max_iter):
     with a backtracking line search on the scaled residual. Returns ``(q, res, its, ok)``."""
     def system(qq):
         R, J = _inverse_system(chassis, a, r, qq)
-        return R, J, _scaled(R, fscale, mscale)
+        return R, J, scaled(R, fscale, mscale)
 
     def solve(J, R):
-        return _solve3(J, -R)
+        return solve3(J, -R)
 
     return _damped_newton(system, solve, q, tol, max_iter, 30)
 

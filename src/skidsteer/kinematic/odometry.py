@@ -26,6 +26,7 @@ import numpy as np
 
 from ..base.errors import InputError, check_finite, check_seed, check_time_samples
 from .diffdrive import DiffDrive, integrate_twist
+from .internal import twist_of
 
 __all__ = ["OdometryResult", "odometry", "Odometer", "DeadReckoningResult",
            "dead_reckoning", "odometry_models", "random_commands", "wrap_angle"]
@@ -34,17 +35,6 @@ __all__ = ["OdometryResult", "odometry", "Odometer", "DeadReckoningResult",
 def wrap_angle(a):
     """Angle(s) wrapped to [-pi, pi), rad."""
     return (np.asarray(a, dtype=float) + np.pi) % (2 * np.pi) - np.pi
-
-
-def _twist_of(model, v1, v2, bounds):
-    from .qkmap import SteadyStateMap
-
-    if isinstance(model, SteadyStateMap):
-        return model.twist(v1, v2, bounds=bounds)
-    if not hasattr(model, "twist"):
-        raise InputError("model", "must have a twist(v1, v2) method (DiffDrive or "
-                         "SteadyStateMap)", type(model).__name__)
-    return model.twist(v1, v2)
 
 
 def _pose0(pose0):
@@ -129,12 +119,12 @@ def odometry(model, t, v_left, v_right, pose0=(0.0, 0.0, 0.0), *,
             raise InputError(name, "must be finite (no NaN or inf)")
     x0, y0, yaw0 = _pose0(pose0)
     if tt.size == 1:
-        vf, vs, r = (np.asarray(a, float).reshape(1) for a in _twist_of(model, vl, vr, bounds))
+        vf, vs, r = (np.asarray(a, float).reshape(1) for a in twist_of(model, vl, vr, bounds))
         return OdometryResult(tt, np.array([x0]), np.array([y0]), np.array([yaw0]), vf, vs, r,
                               type(model).__name__)
     dt = np.diff(tt)
     vf, vs, r = (np.asarray(a, dtype=float) for a in
-                 _twist_of(model, vl[:-1], vr[:-1], bounds))
+                 twist_of(model, vl[:-1], vr[:-1], bounds))
     # displacement of each interval in the body frame at its start: exact arc (eq. 1.2)
     dx_b, dy_b, dyaw = integrate_twist((0.0, 0.0, 0.0), (vf, vs, r), dt)
     yaw = yaw0 + np.concatenate([[0.0], np.cumsum(dyaw)])
@@ -180,7 +170,7 @@ class Odometer:
             lo1, hi1, lo2, hi2 = self._box
             if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):
                 self.n_outside += 1
-        tw = _twist_of(self.model, v1, v2, self.bounds)
+        tw = twist_of(self.model, v1, v2, self.bounds)
         self.pose = tuple(float(p) for p in integrate_twist(self.pose, tw, dt))
         return self.pose
 

@@ -43,6 +43,7 @@ import sys
 import numpy as np
 
 from ..base.errors import InputError
+from .internal import held_inputs as _held_inputs
 
 __all__ = ["BACKENDS", "AUTO_MIN", "PARALLEL_MIN", "numba_available", "resolve_backend",
            "choose_backend", "engine", "pack", "rk4_numba", "rosenbrock_numba",
@@ -161,7 +162,7 @@ def pack(chassis, shape=()):
     if hit is not None and hit[0] is chassis:
         return hit[1]
     one = chassis.batch_shape == ()
-    from .equations import _scales
+    from .internal import scales as _scales
 
     n = chassis.n_points
     fscale, mscale = _scales(chassis)
@@ -258,21 +259,6 @@ def rk4_numba(chassis, inp, s, t_out, h_max, batch):
     return out.reshape((T, 6) + batch), vin, int(nsub.sum())
 
 
-def _held_inputs(inp, t_out, hsub, batch):
-    """Side speeds (m/s) held over each sample interval, arrays (T-1, *batch)."""
-    T = t_out.size
-    a = t_out[:-1]
-    if _is_schedule(inp):
-        # one value per interval: shape (T-1, *row); rows align with the batch's last axes
-        v1, v2 = (np.asarray(v, dtype=float) for v in inp(a + 0.5 * hsub))
-        pad = (1,) * (len(batch) - (v1.ndim - 1))
-        v1 = v1.reshape((T - 1,) + pad + v1.shape[1:])
-        v2 = v2.reshape((T - 1,) + pad + v2.shape[1:])
-    else:
-        v1, v2 = (np.asarray(v, dtype=float) for v in inp(0.0))
-    return np.broadcast_to(v1, (T - 1,) + batch), np.broadcast_to(v2, (T - 1,) + batch)
-
-
 def rosenbrock_numba(chassis, inp, s, t_out, method, rtol, atol, h0, batch):
     """The stiff integrator :func:`skidsteer.solve._kernels_implicit.rosenbrock_flat`
     (Rosenbrock ``method``, ``"rodas3"`` or ``"rodas4"``) over the sample times ``t_out`` (s).
@@ -302,9 +288,3 @@ def rosenbrock_numba(chassis, inp, s, t_out, method, rtol, atol, h0, batch):
     vin[0, :-1], vin[1, :-1] = V1, V2
     vin[:, -1] = vin[:, -2] if T > 1 else 0.0
     return out.reshape((T, 6) + batch), vin, (int(stats[0].sum()), int(stats[1].sum()))
-
-
-def _is_schedule(inp) -> bool:
-    from ..model.inputs import Schedule
-
-    return isinstance(inp, Schedule)

@@ -11,7 +11,8 @@ import numpy as np
 
 from ..base.errors import InputError, check_finite, check_speed_pair
 from ..model.dynamics import body_accelerations
-from .equations import _scaled, _scales, steady_residual
+from .equations import steady_residual
+from .internal import body_rhs, scaled, scales
 from .steady import SteadyState
 
 __all__ = ["steady_state_by_simulation"]
@@ -62,9 +63,9 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
             raise InputError("method", "'solve_ivp' takes one robot, not a fleet",
                              chassis.batch_shape)
         q, ok, steps, t_settle = _settle_solve_ivp(chassis, a1, a2, tol, t_max, settle_band)
-    fscale, mscale = _scales(chassis)
+    fscale, mscale = scales(chassis)
     R = np.stack(steady_residual(chassis, q[..., 0], q[..., 1], q[..., 2], a1, a2), axis=-1)
-    res = _scaled(R, np.broadcast_to(fscale, shape), np.broadcast_to(mscale, shape))
+    res = scaled(R, np.broadcast_to(fscale, shape), np.broadcast_to(mscale, shape))
     out = np.where(ok[..., None], q, np.nan)
     n_bad = int(np.count_nonzero(~ok))
     msg = (f"settled at all {ok.size} points" if n_bad == 0 else
@@ -89,7 +90,7 @@ def _band(q):
 
 
 def _settle_batch(chassis, v1, v2, tol, t_max, band, dt):
-    from .simulate import _rhs, default_step
+    from .simulate import default_step
 
     h = default_step(chassis) if dt is None else check_finite("dt", dt, positive=True)
     n_max = int(np.ceil(t_max / h))
@@ -101,10 +102,10 @@ def _settle_batch(chassis, v1, v2, tol, t_max, band, dt):
         settled = np.zeros(shape, dtype=bool)
         last_out = np.zeros(shape)
         for k in range(1, n_max + 1):
-            k1 = _rhs(chassis, s, v1, v2)
-            k2 = _rhs(chassis, s + 0.5 * h * k1, v1, v2)
-            k3 = _rhs(chassis, s + 0.5 * h * k2, v1, v2)
-            k4 = _rhs(chassis, s + h * k3, v1, v2)
+            k1 = body_rhs(chassis, s, v1, v2)
+            k2 = body_rhs(chassis, s + 0.5 * h * k1, v1, v2)
+            k3 = body_rhs(chassis, s + 0.5 * h * k2, v1, v2)
+            k4 = body_rhs(chassis, s + h * k3, v1, v2)
             s = s + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
             if final is not None:
                 dev = np.abs(s[3:] - final) > band * _band(final)

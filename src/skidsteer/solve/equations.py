@@ -16,13 +16,6 @@ from ..model.dynamics import contact_state
 __all__ = ["steady_residual", "steady_jacobian", "dynamic_jacobian", "contact_partials"]
 
 
-def _scales(chassis: Chassis):
-    """Force scale ``M g`` (N, from the loads) and moment scale ``M g L`` (N m)."""
-    weight = chassis.load.sum(axis=-1)
-    radius = np.sqrt(np.mean(chassis.x ** 2 + chassis.y ** 2, axis=-1))
-    return weight, weight * radius
-
-
 def steady_residual(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     """Residuals of eq. 3.1, in N, N, N m: ``(sum F + M r V_S, sum S - M r V_F, moment)``."""
     c = contact_state(chassis, V_F, V_S, yaw_rate, v1, v2)
@@ -119,30 +112,3 @@ def dynamic_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
 
     R, J, _ok = dynamic_jacobian_tyres(chassis, V_F, V_S, yaw_rate, v1, v2)
     return R, J
-
-
-def _solve3(A, b):
-    """Solve batched 3x3 systems by Cramer's rule; returns (x, ok) with ok = nonsingular."""
-    a = A
-    c00 = a[..., 1, 1] * a[..., 2, 2] - a[..., 1, 2] * a[..., 2, 1]
-    c01 = a[..., 1, 2] * a[..., 2, 0] - a[..., 1, 0] * a[..., 2, 2]
-    c02 = a[..., 1, 0] * a[..., 2, 1] - a[..., 1, 1] * a[..., 2, 0]
-    det = a[..., 0, 0] * c00 + a[..., 0, 1] * c01 + a[..., 0, 2] * c02
-    scale = np.abs(A).max(axis=(-1, -2)) ** 3
-    ok = np.abs(det) > 1e-14 * scale
-    inv = np.empty_like(A)
-    inv[..., 0, 0], inv[..., 1, 0], inv[..., 2, 0] = c00, c01, c02
-    inv[..., 0, 1] = a[..., 0, 2] * a[..., 2, 1] - a[..., 0, 1] * a[..., 2, 2]
-    inv[..., 1, 1] = a[..., 0, 0] * a[..., 2, 2] - a[..., 0, 2] * a[..., 2, 0]
-    inv[..., 2, 1] = a[..., 0, 1] * a[..., 2, 0] - a[..., 0, 0] * a[..., 2, 1]
-    inv[..., 0, 2] = a[..., 0, 1] * a[..., 1, 2] - a[..., 0, 2] * a[..., 1, 1]
-    inv[..., 1, 2] = a[..., 0, 2] * a[..., 1, 0] - a[..., 0, 0] * a[..., 1, 2]
-    inv[..., 2, 2] = a[..., 0, 0] * a[..., 1, 1] - a[..., 0, 1] * a[..., 1, 0]
-    safe = np.where(ok, det, 1.0)
-    xsol = np.einsum("...ij,...j->...i", inv, b) / safe[..., None]
-    return np.where(ok[..., None], xsol, 0.0), ok
-
-
-def _scaled(R, fscale, mscale):
-    return np.maximum(np.maximum(np.abs(R[..., 0]), np.abs(R[..., 1])) / fscale,
-                      np.abs(R[..., 2]) / mscale)

@@ -17,8 +17,9 @@ import math
 
 import numpy as np
 
-from ..model.dynamics import body_accelerations, body_velocity, derivative, world_velocity
-from ..base.errors import InputError, check_body_state, check_finite
+from ..model.dynamics import body_velocity, derivative, world_velocity
+from ..base.errors import InputError, check_finite
+from .internal import body_rhs, held_inputs, initial_state
 from ..model.inputs import Schedule, as_inputs, lagged_inputs, robot_lag
 from ..model.chassis import Chassis
 from ..model.robot import as_chassis
@@ -95,7 +96,7 @@ def simulate(robot, inputs, duration: float, *, state0=None, sample_dt: float = 
                          hint=suggest(str(method), _IVP_METHODS))
     rtol = check_finite("rtol", rtol, positive=True)
     atol = check_finite("atol", atol, positive=True)
-    s0 = _initial_state(state0, ())
+    s0 = initial_state(state0, ())
     # world-frame state of eq. 2.6: [x, y, phi, x', y', phi']
     xd, yd = world_velocity(s0[2], s0[3], s0[4])
     y0 = np.array([s0[0], s0[1], s0[2], xd, yd, s0[5]], dtype=float)
@@ -147,28 +148,13 @@ def _sampled_inputs(inp, t):
             np.array([np.asarray(v[1], dtype=float) for v in vals]))
 
 
-def _initial_state(state0, batch_shape):
-    if state0 is None:
-        return np.zeros((6,) + tuple(batch_shape))
-    s = check_body_state("state0", state0)     # the speed limits of the robot file
-    return np.broadcast_to(s.reshape(s.shape + (1,) * (1 + len(batch_shape) - s.ndim)),
-                           (6,) + tuple(batch_shape)).copy()
-
-
-def _rhs(chassis, s, v1, v2):
-    """Body-frame state derivative: pose rates (section 1) and eq. 2.7."""
-    xd, yd = world_velocity(s[2], s[3], s[4])
-    a_f, a_s, a_r = body_accelerations(chassis, s[3], s[4], s[5], v1, v2)
-    return np.stack([xd, yd, s[5], a_f, a_s, a_r])
-
-
 def rk4_step(chassis: Chassis, s: np.ndarray, v1, v2, h: float) -> np.ndarray:
     """One classical RK4 step of the body-frame state ``s`` (shape (6, ...)) over ``h`` s,
     with the side speeds ``v1, v2`` (m/s) held constant over the step."""
-    k1 = _rhs(chassis, s, v1, v2)
-    k2 = _rhs(chassis, s + 0.5 * h * k1, v1, v2)
-    k3 = _rhs(chassis, s + 0.5 * h * k2, v1, v2)
-    k4 = _rhs(chassis, s + h * k3, v1, v2)
+    k1 = body_rhs(chassis, s, v1, v2)
+    k2 = body_rhs(chassis, s + 0.5 * h * k1, v1, v2)
+    k3 = body_rhs(chassis, s + 0.5 * h * k2, v1, v2)
+    k4 = body_rhs(chassis, s + h * k3, v1, v2)
     return s + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
@@ -256,7 +242,7 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     v1_0, v2_0 = inp(0.5 * min(h_max, duration))
     batch = np.broadcast_shapes(np.shape(v1_0), np.shape(v2_0), chassis.batch_shape,
                                 np.shape(state0)[1:] if state0 is not None else ())
-    s = _initial_state(state0, batch)
+    s = initial_state(state0, batch)
     t_out = time_grid(duration, sample_dt, inp.breakpoints)
     _check_memory(t_out.size * s.size * 8 * 8)
     from .backend import choose_backend
@@ -310,7 +296,7 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
                          rtol, atol) -> Trajectory:
     """:func:`simulate_batch` with a Rosenbrock method: the compiled kernel, or its numpy
     reference (:mod:`skidsteer.solve.rosenbrock`)."""
-    from .backend import _held_inputs, choose_backend, rosenbrock_numba
+    from .backend import choose_backend, rosenbrock_numba
     from ..model.inputs import FunctionInput
 
     rtol = check_finite("rtol", rtol, positive=True)
@@ -321,7 +307,7 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
     v1_0, v2_0 = inp(0.0)
     batch = np.broadcast_shapes(np.shape(v1_0), np.shape(v2_0), chassis.batch_shape,
                                 np.shape(state0)[1:] if state0 is not None else ())
-    s = _initial_state(state0, batch)
+    s = initial_state(state0, batch)
     t_out = time_grid(duration, sample_dt, inp.breakpoints)
     _check_memory(t_out.size * s.size * 8 * 8)
     # "auto": numba from the size at which RK4 would use it (a short run of a few robots
@@ -336,12 +322,12 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
                                                 h0, batch)
     else:
         from .rosenbrock import rosenbrock_numpy
-        from .steady import _flat_chassis
+        from .internal import broadcast_flat
 
         T = t_out.size
-        V1, V2 = _held_inputs(inp, t_out, 0.5 * np.diff(t_out), batch)
+        V1, V2 = held_inputs(inp, t_out, 0.5 * np.diff(t_out), batch)
         n_rob = math.prod(batch)
-        flat = _flat_chassis(chassis, batch)
+        flat = broadcast_flat(chassis, batch)
         out, (acc, rej) = rosenbrock_numpy(flat, s.reshape(6, n_rob),
                                            np.reshape(V1, (T - 1, n_rob)),
                                            np.reshape(V2, (T - 1, n_rob)), t_out, method,

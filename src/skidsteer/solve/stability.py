@@ -33,20 +33,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..model.chassis import POINT_FIELDS, Chassis
+from ..model.chassis import Chassis
 from ._arith import STABILITY_MARGIN, hurwitz_stable
-from .equations import _scaled, _scales, _solve3, dynamic_jacobian
+from .equations import dynamic_jacobian
+from .internal import broadcast_flat as _broadcast_flat, scaled as _scaled, scales as _scales
+from .internal import solve3 as _solve3, take_robots as _flat
 
 __all__ = ["velocity_jacobian", "stability", "is_stable", "settle_from_rest",
            "attach_stability", "STABILITY_MARGIN"]
-
-
-def _flat(chassis: Chassis, idx):
-    """Robots ``idx`` of a flat fleet (one robot is returned as it is)."""
-    if chassis.batch_shape == ():
-        return chassis
-    return chassis.with_arrays(mass=chassis.mass[idx], yaw_inertia=chassis.yaw_inertia[idx],
-                               **{k: getattr(chassis, k)[idx] for k in POINT_FIELDS})
 
 
 def velocity_jacobian(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2) -> np.ndarray:
@@ -233,15 +227,3 @@ def attach_stability(chassis: Chassis, st, *, repair: bool = True, stable=None,
         info["growth_rate"] = stability(chassis, vf, vs, r, st.v1, st.v2)[1]
     return dataclasses.replace(st, V_F=vf, V_S=vs, yaw_rate=r, residual=res, iterations=its,
                                stable=stable, message=msg, info=info)
-
-
-def _broadcast_flat(chassis: Chassis, shape) -> Chassis:
-    """One robot as it is; a fleet broadcast to the points' shape, as a flat fleet."""
-    if chassis.batch_shape == ():
-        return chassis
-    n = chassis.n_points
-    kw = {k: np.broadcast_to(getattr(chassis, k), tuple(shape) + (n,)).reshape(-1, n)
-          for k in POINT_FIELDS}
-    kw.update({k: np.broadcast_to(getattr(chassis, k), tuple(shape)).reshape(-1)
-               for k in ("mass", "yaw_inertia")})
-    return chassis.with_arrays(**kw)

@@ -21,7 +21,9 @@ from ..base.errors import InputError, SolverError, check_finite, check_int, chec
 from ..model.chassis import POINT_FIELDS, Chassis
 from ..model.robot import as_chassis
 from .backend import choose_backend
-from .equations import _scaled, _scales, _solve3, steady_jacobian
+from .equations import steady_jacobian
+from .internal import broadcast_flat as _flat_chassis, scaled as _scaled, scales as _scales
+from .internal import solve3 as _solve3
 from .stability import attach_stability
 
 __all__ = ["SteadyState", "SolverError", "solve_steady_state", "initial_guess"]
@@ -289,18 +291,6 @@ def _residual_floor(chassis, v1, v2, fscale):
 
 
 _FIELDS = POINT_FIELDS
-
-
-def _flat_chassis(chassis: Chassis, shape) -> Chassis:
-    """One robot as it is; a fleet broadcast to the points, as a flat fleet (size,)."""
-    if chassis.batch_shape == ():
-        return chassis
-    n = chassis.n_points
-    kw = {k: np.broadcast_to(getattr(chassis, k), shape + (n,)).reshape(-1, n)
-          for k in _FIELDS}
-    kw.update({k: np.broadcast_to(getattr(chassis, k), shape).reshape(-1)
-               for k in ("mass", "yaw_inertia")})
-    return chassis.with_arrays(**kw)
 
 
 def _take(chassis: Chassis, idx) -> Chassis:
