@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from skidsteer.base.errors import InputError
-from skidsteer.calibration.fits import (_clean, fit_equivalent, fit_icr, fit_linear,
-                                        model_twist)
+from skidsteer.calibration.fits import fit_equivalent, fit_icr, fit_linear, model_twist
+from skidsteer.calibration.internal import clean_json
 from skidsteer.calibration.windows import SteadyWindows
 from test_calibrate import XI, YL, YR, icr_windows
 
@@ -94,7 +94,7 @@ def test_json_form_of_a_fit():
 
 
 def test_clean_makes_json_safe_data():
-    got = _clean({"a": np.float32(0.5), 1: [np.int64(2), float("inf"), np.bool_(True)],
+    got = clean_json({"a": np.float32(0.5), 1: [np.int64(2), float("inf"), np.bool_(True)],
                   "t": (np.nan,), "arr": np.array([1.0, np.nan]), "s": "x", "n": None})
     assert got == {"a": 0.5, "1": [2, None, True], "t": [None], "arr": [1.0, None], "s": "x",
                    "n": None}

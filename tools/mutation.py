@@ -224,7 +224,7 @@ def _diff(work: Path, name: str) -> str:
 
 _START = ("only the start of the iteration changes: the fit converges to the same optimum "
           "from it (an interior minimum of a smooth least-squares problem)")
-_UNUSED = "a RobustFit field that _result, which builds the FitResult, never reads"
+_UNUSED = "a RobustFit field that fit_result, which builds the FitResult, never reads"
 
 #: Lines every mutant of which is equivalent, keyed by (module, the line removed).
 EQUIVALENT_LINES: dict[tuple[str, str], str] = {

@@ -37,6 +37,7 @@ import numpy as np
 
 from ..base.kinds import ModelKind
 from .fits import fit_equivalent
+from .internal import model_form
 from .windows import SteadyWindows
 
 __all__ = ["Adequacy", "adequacy", "curvature_ratio", "K_EDGES", "CHI_SPREAD", "MIN_GAIN",
@@ -119,9 +120,9 @@ class Adequacy:
         return "adequacy: " + "; ".join(self.warnings)
 
     def to_dict(self) -> dict:
-        from .fits import _clean
+        from .internal import clean_json
 
-        return _clean({"adequate": self.adequate, "warnings": list(self.warnings),
+        return clean_json({"adequate": self.adequate, "warnings": list(self.warnings),
                        "quantity": self.quantity, "overall": self.overall,
                        "curvature_bins": self.curvature_bins, "speed_bins": self.speed_bins,
                        "spread": self.spread, "model_form_sigma_b_eq": self.model_form_sigma,
@@ -176,27 +177,6 @@ def _fit_bin(w: SteadyWindows, idx: np.ndarray, track, values: np.ndarray) -> di
             "b_eq": f.parameters["b_eq"], "b_eq_sigma": f.uncertainty.get("b_eq", math.inf),
             "forward_gain": f.parameters["forward_gain"],
             "forward_gain_sigma": f.uncertainty.get("forward_gain", math.inf)}
-
-
-def _model_form(bins: list[dict]) -> tuple[float, float]:
-    """``(tau, sigma_mf)``, m: the DerSimonian-Laird between-bin standard deviation of b_eq,
-    and the model-form term it adds to the pooled b_eq's standard error,
-    ``sigma_mf^2 = 1 / sum 1/(s_j^2 + tau^2) - 1 / sum 1/s_j^2`` (random- minus fixed-effect
-    variance of the pooled value)."""
-    b = np.array([x["b_eq"] for x in bins])
-    s = np.array([x["b_eq_sigma"] for x in bins])
-    ok = np.isfinite(s) & (s > 0)
-    if np.count_nonzero(ok) < 2:
-        return 0.0, 0.0
-    b, s = b[ok], s[ok]
-    wt = 1 / s ** 2
-    mu = float(np.sum(wt * b) / wt.sum())
-    q = float(np.sum(wt * (b - mu) ** 2))
-    denom = float(wt.sum() - np.sum(wt ** 2) / wt.sum())
-    tau2 = max(0.0, (q - (b.size - 1)) / denom) if denom > 0 else 0.0
-    var_re = 1 / float(np.sum(1 / (s ** 2 + tau2)))
-    var_fe = 1 / float(wt.sum())
-    return math.sqrt(tau2), math.sqrt(max(var_re - var_fe, 0.0))
 
 
 def _largest_difference(bins: list[dict]) -> dict:
@@ -272,7 +252,7 @@ def adequacy(windows: SteadyWindows, fit, track: float | None = None, *, fits=No
         warnings[-1] += f"; {better}" if better else \
             "; no fitted model here does much better (fit the dynamic model: --model all " \
             "with a robot)"
-    tau, sigma_mf = _model_form(cbins)
+    tau, sigma_mf = model_form(cbins)
     return Adequacy(not warnings, warnings, key, overall, cbins, sbins, spread,
                     sigma_mf, better, {"tau_b_eq": tau, "yaw_rmse": rm,
                                        "within_noise": bool(noise_ok)})
@@ -302,7 +282,7 @@ def drift_sigma(windows: SteadyWindows, key: str = "b_eq",
             continue
         f = fit_equivalent(sub)
         bins.append({"b_eq": f.parameters[key], "b_eq_sigma": f.uncertainty.get(key, math.inf)})
-    return _model_form(bins)[1] if len(bins) >= 2 else 0.0
+    return model_form(bins)[1] if len(bins) >= 2 else 0.0
 
 
 def _regressor_rmse(w, fit, track, k, speed, fits) -> dict:

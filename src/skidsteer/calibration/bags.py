@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from ..base.errors import InputError, check_finite
+from .internal import import_rosbags
 from .windows import STEADY_DEFAULTS, TimeSeries, body_twist_from_poses
 
 __all__ = ["read_bag", "read_bag_gyro", "bag_has", "guess_wheel_joints", "parse_joint_list",
@@ -101,16 +102,8 @@ def parse_joint_list(spec, field: str) -> list[tuple[str, float]] | None:
     return out
 
 
-def _import_rosbags():
-    from ..base.deps import require
-
-    highlevel = require("rosbags.highlevel", "to read ROS bags")
-    typesys = require("rosbags.typesys", "to read ROS bags")
-    return highlevel.AnyReader, typesys.get_typestore(typesys.Stores.ROS2_HUMBLE)
-
-
 def _open(path, fmt: str | None):
-    AnyReader, typestore = _import_rosbags()
+    AnyReader, typestore = import_rosbags()
     p = Path(path)
     if not p.exists():
         raise InputError(str(p), "file not found")

@@ -21,7 +21,8 @@ from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .dynamic import fit_dynamic
-from .fits import MODELS, _check_windows, _clean, fit_equivalent, fit_icr, fit_linear
+from .fits import MODELS, fit_equivalent, fit_icr, fit_linear
+from .internal import check_windows, clean_json
 from .prediction import Prediction, ideal_drive, predict
 from .windows import SteadyWindows
 
@@ -135,10 +136,10 @@ class CalibrationReport:
             head["cross_validation"] = self.cv.to_dict()
         gy = self.windows.info.get("gyro") if self.windows.info else None
         if gy:
-            head["gyro"] = _clean(gy)
+            head["gyro"] = clean_json(gy)
         cov = self.covariance()
         if cov is not None:
-            head["twist_covariance"] = _clean(cov.to_dict())
+            head["twist_covariance"] = clean_json(cov.to_dict())
         return head
 
     def covariance(self):
@@ -153,7 +154,7 @@ class CalibrationReport:
 
     def to_dict(self, model: str | None = None) -> dict:
         """The JSON document of one fit (``model``), or of all fits (``model=None``)."""
-        rm = _clean(self.rmse())
+        rm = clean_json(self.rmse())
         base = {k: v for k, v in rm.items() if k in ("ideal_diff_drive", "prediction")}
         if model is not None:
             if model not in self.fits:
@@ -312,7 +313,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     b = track if track is not None else (rob.track if rob is not None else None)
     if b is not None:
         b = check_finite("track", b, positive=True)
-    w = _check_windows(windows, 6 if "dynamic" in models else 3)
+    w = check_windows(windows, 6 if "dynamic" in models else 3)
     sanity = check_windows_sane(w, b) if check else {}
     todo = [m for m in MODELS if m in models]
     total = len(todo) + (len(todo) * cv if cv else 0) + 1
@@ -400,7 +401,8 @@ def _with_drift(fit, w: SteadyWindows, track, robust: bool):
 
     import numpy as np
 
-    from .adequacy import DRIFT_BLOCKS, MIN_BIN, _model_form
+    from .adequacy import DRIFT_BLOCKS, MIN_BIN
+    from .internal import model_form
 
     n = len(w)
     g = min(DRIFT_BLOCKS, n // MIN_BIN)
@@ -421,7 +423,7 @@ def _with_drift(fit, w: SteadyWindows, track, robust: bool):
     for k, se in fit.uncertainty.items():
         pts = [{"b_eq": f.parameters[k], "b_eq_sigma": f.uncertainty.get(k, math.inf)}
                for f in blocks if k in f.parameters and math.isfinite(f.parameters[k])]
-        d = _model_form(pts)[1] if len(pts) >= 2 else 0.0
+        d = model_form(pts)[1] if len(pts) >= 2 else 0.0
         drift[k] = d
         unc[k] = math.hypot(se, d)
     info = {**fit.info, "uncertainty_parts": {k: {"sampling": fit.uncertainty[k],

@@ -81,9 +81,9 @@ class CrossValidation:
     failed: dict
 
     def to_dict(self) -> dict:
-        from .fits import _clean
+        from .internal import clean_json
 
-        return _clean({"k": self.k, "gap": self.gap, "rmse": self.rmse, "se_yaw_rate": self.se,
+        return clean_json({"k": self.k, "gap": self.gap, "rmse": self.rmse, "se_yaw_rate": self.se,
                        "fold_mse_yaw_rate": self.fold_mse, "recommended": self.recommended,
                        "failed_folds": self.failed,
                        "rule": "simplest model within one standard error of the best "

@@ -55,9 +55,9 @@ class Departure:
     warnings: list
 
     def to_dict(self) -> dict:
-        from .fits import _clean
+        from .internal import clean_json
 
-        return _clean({"changes": self.changes, "coverage": self.coverage,
+        return clean_json({"changes": self.changes, "coverage": self.coverage,
                        "warnings": self.warnings})
 
     def text(self) -> str:

@@ -14,8 +14,11 @@ import numpy as np
 from ..base.errors import InputError, SupportError
 from ..model.robot import Robot
 from .fits import DYN_FREE as _DYN_FREE
-from .fits import FitResult, _check_windows, _measured, _result
-from .robust import CAUCHY_SCALE, OUTLIER_Z, RobustFit, _mad_sigma, robust_least_squares
+from .fits import FitResult
+from .fits import fit_result as _result
+from .internal import check_windows as _check_windows, mad_sigma as _mad_sigma
+from .internal import measured as _measured
+from .robust import CAUCHY_SCALE, OUTLIER_Z, RobustFit, robust_least_squares
 from .windows import SteadyWindows
 
 __all__ = ["fit_dynamic", "REL_SE_LIMIT"]

@@ -74,9 +74,9 @@ class FitEvaluation:
     warnings: list
 
     def to_dict(self) -> dict:
-        from .fits import _clean
+        from .internal import clean_json
 
-        return _clean({"model": self.model, "n_windows": self.n, "rmse": self.rmse,
+        return clean_json({"model": self.model, "n_windows": self.n, "rmse": self.rmse,
                        "differences": self.differences, "verdicts": self.verdicts,
                        "references": self.references, "warnings": self.warnings,
                        "interval": "90 % moving-block bootstrap over windows"})

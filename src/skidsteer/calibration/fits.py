@@ -44,6 +44,7 @@ from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .prediction import CHANNELS, Prediction, predict
 from .robust import RobustFit, robust_least_squares
+from .internal import check_windows, clean_json, measured
 from .windows import SteadyWindows
 
 __all__ = ["FitResult", "model_twist", "fit_equivalent", "fit_icr", "fit_linear", "MODELS",
@@ -100,34 +101,16 @@ class FitResult:
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data of this fit (see doc/calibration.md for the JSON format)."""
-        d = {"model": self.model, "parameters": _clean(self.parameters),
-             "uncertainty": _clean(self.uncertainty), "units": dict(self.units),
-             "fixed": _clean(self.fixed),
+        d = {"model": self.model, "parameters": clean_json(self.parameters),
+             "uncertainty": clean_json(self.uncertainty), "units": dict(self.units),
+             "fixed": clean_json(self.fixed),
              "robust": {"robust": self.robust, "n_windows": self.n_windows,
                         "n_downweighted": self.n_downweighted, "n_outliers": self.n_outliers,
                         "success": self.success, "message": self.message}}
         extra = {k: v for k, v in self.info.items() if k != "robot"}
         if extra:
-            d["info"] = _clean(extra)
+            d["info"] = clean_json(extra)
         return d
-
-
-def _clean(obj):
-    """JSON-safe plain data: numpy scalars to floats, non-finite floats to None."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    return obj
 
 
 def model_twist(model: str, params: dict, vl: np.ndarray, vr: np.ndarray,
@@ -153,20 +136,7 @@ def model_twist(model: str, params: dict, vl: np.ndarray, vr: np.ndarray,
                      hint="models: " + ", ".join(MODELS))
 
 
-def _check_windows(windows: SteadyWindows, need: int) -> SteadyWindows:
-    if not isinstance(windows, SteadyWindows):
-        raise InputError("windows", "must be a SteadyWindows table", type(windows).__name__)
-    mov = windows.moving()
-    if len(mov) < need:
-        raise InputError("windows", f"needs at least {need} moving windows to fit", len(mov))
-    return mov
-
-
-def _measured(w: SteadyWindows, channels=CHANNELS) -> np.ndarray:
-    return np.stack([getattr(w, c) for c in channels])
-
-
-def _result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=None,
+def fit_result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=None,
             fixed=None, robust=True, info=None, robot=None, success=None,
             message=None) -> FitResult:
     params = {k: float(v) for k, v in zip(names, fit.x)}
@@ -219,7 +189,7 @@ def fit_equivalent(windows: SteadyWindows, track: float | None = None, *,
     FitResult with ``parameters`` ``b_eq`` (m), ``forward_gain`` (-), and with a track also
     ``track`` (m, given) and ``chi`` (-).
     """
-    w = _check_windows(windows, 2)
+    w = check_windows(windows, 2)
     b = None if track is None else check_finite("track", track, positive=True)
     d, s = w.v_right - w.v_left, (w.v_left + w.v_right) / 2
     if np.max(np.abs(d)) < 1e-3:
@@ -246,7 +216,7 @@ def fit_equivalent(windows: SteadyWindows, track: float | None = None, *,
         derived["chi"] = (yaw.x[0] / b, se_b / b)
         fixed["track"] = b
         units.update(chi="1", track="m")
-    return _result("equivalent", both, ["b_eq", "forward_gain"], units, w, derived=derived,
+    return fit_result("equivalent", both, ["b_eq", "forward_gain"], units, w, derived=derived,
                    fixed=fixed, robust=robust)
 
 
@@ -260,9 +230,9 @@ def fit_icr(windows: SteadyWindows, track: float | None = None, *,
     and ``alpha_right = (b/2)/|y_icr_right|`` (Pentzer et al. 2014's parametrisation).
     Equations in the module docstring.
     """
-    w = _check_windows(windows, 3)
+    w = check_windows(windows, 3)
     b = None if track is None else check_finite("track", track, positive=True)
-    meas = _measured(w)
+    meas = measured(w)
     vl, vr = w.v_left, w.v_right
 
     def resid(X):
@@ -285,7 +255,7 @@ def fit_icr(windows: SteadyWindows, track: float | None = None, *,
         derived["alpha_right"] = (b / 2 / -yr, b / 2 / yr ** 2 * math.sqrt(c[1, 1]))
         fixed["track"] = b
         units.update(alpha_left="1", alpha_right="1", track="m")
-    return _result("icr", fit, ["y_icr_left", "y_icr_right", "x_icr"], units, w,
+    return fit_result("icr", fit, ["y_icr_left", "y_icr_right", "x_icr"], units, w,
                    derived=derived, fixed=fixed, robust=robust)
 
 
@@ -299,7 +269,7 @@ def fit_linear(windows: SteadyWindows, *, robust: bool = True) -> FitResult:
     Parameters ``vx_left, vx_right, vy_left, vy_right`` (dimensionless) and
     ``yaw_left, yaw_right`` (1/m); ``info["matrix"]`` holds ``A`` as nested lists.
     """
-    w = _check_windows(windows, 3)
+    w = check_windows(windows, 3)
     X = np.stack([w.v_left, w.v_right], axis=-1)              # (N, 2)
     fits = []
     for c in CHANNELS:
@@ -320,5 +290,5 @@ def fit_linear(windows: SteadyWindows, *, robust: bool = True) -> FitResult:
                      nfev=sum(f.nfev for f in fits),
                      at_bound=np.concatenate([f.at_bound for f in fits]))
     units = {k: ("1/m" if k.startswith("yaw") else "1") for k in _LINEAR_NAMES}
-    return _result("linear", both, _LINEAR_NAMES, units, w, robust=robust,
+    return fit_result("linear", both, _LINEAR_NAMES, units, w, robust=robust,
                    info={"matrix": both.x.reshape(3, 2).tolist()})

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from ..base.errors import InputError, check_finite
-from .windows import _OPTIONAL, STEADY_DEFAULTS, SteadyWindows, TimeSeries, body_twist_from_poses
+from .windows import OPTIONAL_COLUMNS, STEADY_DEFAULTS, SteadyWindows, TimeSeries, body_twist_from_poses
 
 __all__ = ["load_steady_csv", "dataset_path", "DATASETS", "DATASET_CONTEXT",
            "load_timeseries_csv", "load_timeseries", "load_log", "load_gyro_csv", "LOG_FORMATS",
@@ -197,7 +197,7 @@ def load_steady_csv(path, *, wheel_radius: float | None = None,
     elif not tab.rows:
         raise InputError(str(tab.path), "has no data rows")
     vl, vr = tab.wheels(wheel_radius)
-    opt = {k: tab.column(k) for k in _OPTIONAL if tab.has(k)}
+    opt = {k: tab.column(k) for k in OPTIONAL_COLUMNS if tab.has(k)}
     info = {"format": "steady-csv", "wheel_radius": wheel_radius,
             "columns": list(twist) if src == "pose" else [gcol], "yaw_source": src}
     if src == "pose":

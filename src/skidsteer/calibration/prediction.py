@@ -16,13 +16,13 @@ import numpy as np
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .logs import DATASET_CONTEXT, DATASETS
+from .internal import CHANNELS
 from .windows import SteadyWindows
 
 __all__ = ["Prediction", "ideal_drive", "predict", "dataset_robot", "CHANNELS",
            "CHANNEL_UNITS", "PhysicsScore", "score_physics"]
 
 #: The measured channels, their units.
-CHANNELS = ("v_x", "v_y", "yaw_rate")
 CHANNEL_UNITS = {"v_x": "m/s", "v_y": "m/s", "yaw_rate": "rad/s"}
 
 

@@ -123,9 +123,9 @@ class Protocol:
         import tempfile
         from pathlib import Path
 
-        from .bags import _import_rosbags
+        from .internal import import_rosbags
 
-        _import_rosbags()
+        import_rosbags()
         from rosbags.rosbag2 import Writer
         from rosbags.typesys import Stores, get_typestore
 

@@ -33,7 +33,7 @@ Bounds
 A parameter counts as *at a bound* when its estimate lies within a tenth of its standard
 error (or 1e-6) of a bound of the search: the data then bound it from one side only.
 ``RobustFit.at_bound`` flags it; every fit then reports it held at the bound, without an
-uncertainty (:func:`skidsteer.calibration.fits._result`; the dynamic fit also refits the
+uncertainty (:func:`skidsteer.calibration.fits.fit_result`; the dynamic fit also refits the
 other parameters with it held).
 """
 
@@ -44,13 +44,14 @@ from typing import Callable
 
 import numpy as np
 
+from .internal import MAD_TO_SIGMA, mad_sigma
+
 __all__ = ["RobustFit", "robust_least_squares", "default_block", "HUBER_SCALE", "CAUCHY_SCALE", "OUTLIER_Z",
            "MAD_TO_SIGMA"]
 
 HUBER_SCALE = 1.345     # Huber's constant for 95 % Gaussian efficiency
 CAUCHY_SCALE = 2.385    # Cauchy constant for 95 % Gaussian efficiency
 OUTLIER_Z = 3.0         # standardised residual beyond which a window is an outlier
-MAD_TO_SIGMA = 1.4826   # sigma of a Gaussian from its median absolute deviation
 
 @dataclass(frozen=True, kw_only=True)
 class RobustFit:
@@ -84,11 +85,6 @@ class RobustFit:
     nfev: int
     cov_iid: np.ndarray | None = None
     at_bound: np.ndarray | None = None
-
-
-def _mad_sigma(r: np.ndarray, floor: np.ndarray) -> np.ndarray:
-    med = np.median(np.abs(r - np.median(r, axis=-1, keepdims=True)), axis=-1)
-    return np.maximum(MAD_TO_SIGMA * med, floor)
 
 
 def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bounds=None,
@@ -159,9 +155,9 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
                          outlier=np.any(np.abs(z) > OUTLIER_Z, axis=0), jac=J,
                          success=bool(ls.success), message=f"least squares: {ls.message}",
                          nfev=nfev, cov_iid=info, at_bound=_at_bound(x_ls, cov, lo, hi))
-    sigma = _mad_sigma(r_ls, floor)
+    sigma = mad_sigma(r_ls, floor)
     hub = run(x_ls, sigma, "huber", HUBER_SCALE)
-    sigma = _mad_sigma(resid(hub.x[None])[0], floor)
+    sigma = mad_sigma(resid(hub.x[None])[0], floor)
     cau = run(hub.x, sigma, "cauchy", CAUCHY_SCALE)
     nfev += hub.nfev + cau.nfev
     x = cau.x

@@ -23,8 +23,9 @@ __all__ = ["SteadyWindows", "TimeSeries", "body_twist_from_poses", "detect_stead
 _CHANNELS = ("v_left", "v_right", "v_x", "v_y", "yaw_rate")
 
 
-_OPTIONAL = ("v_left_std", "v_right_std", "v_x_std", "v_y_std", "yaw_rate_std", "n_samples",
-             "t_start", "t_end")
+#: Columns a SteadyWindows table may carry besides the five channels (units in its docstring).
+OPTIONAL_COLUMNS = ("v_left_std", "v_right_std", "v_x_std", "v_y_std", "yaw_rate_std",
+                    "n_samples", "t_start", "t_end")
 
 
 #: Plausibility limits of recorded values (the same as for every other input).
@@ -99,7 +100,7 @@ class SteadyWindows:
     info: dict = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
-        _check_columns(self, _CHANNELS + _OPTIONAL, nonnegative=_OPTIONAL[:6])
+        _check_columns(self, _CHANNELS + OPTIONAL_COLUMNS, nonnegative=OPTIONAL_COLUMNS[:6])
 
     def __len__(self) -> int:
         return int(self.v_left.size)
@@ -112,7 +113,7 @@ class SteadyWindows:
     def subset(self, mask) -> "SteadyWindows":
         """The windows selected by a boolean mask or index array."""
         opt = {k: (None if getattr(self, k) is None else getattr(self, k)[mask])
-               for k in _OPTIONAL}
+               for k in OPTIONAL_COLUMNS}
         return SteadyWindows(self.v_left[mask], self.v_right[mask], self.v_x[mask],
                              self.v_y[mask], self.yaw_rate[mask], self.source, **opt,
                              info=self.info)
@@ -120,7 +121,7 @@ class SteadyWindows:
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns: the five means, then the optional columns that are known."""
         cols = {k: getattr(self, k) for k in _CHANNELS}
-        cols.update({k: getattr(self, k) for k in _OPTIONAL if getattr(self, k) is not None})
+        cols.update({k: getattr(self, k) for k in OPTIONAL_COLUMNS if getattr(self, k) is not None})
         return cols
 
     def to_csv(self, path) -> None:

@@ -385,7 +385,7 @@ class Robot:
 def robot_template(kind: str = "four-wheel") -> str:
     """A commented robot file of ``kind`` (one of :data:`TEMPLATE_KINDS`)."""
     from .presets import PRESETS
-    from .robotfile import _HEADER, _KEY_COMMENTS, _OPTIONAL, robot_toml
+    from .robotfile import FILE_HEADER, KEY_COMMENTS, OPTIONAL_BLOCK, robot_toml
 
     if kind not in TEMPLATE_KINDS:
         raise InputError("--kind", "must be one of " + ", ".join(TEMPLATE_KINDS), kind,
@@ -396,7 +396,7 @@ def robot_template(kind: str = "four-wheel") -> str:
 
     def optional_left(text):    # the optional keys not already set above
         given = {key_of(ln) for ln in text.splitlines() if not ln.startswith("#")} - {None}
-        return "".join(ln + "\n" for ln in _OPTIONAL.split("\n")[:-1]
+        return "".join(ln + "\n" for ln in OPTIONAL_BLOCK.split("\n")[:-1]
                        if not (ln.startswith("# ") and key_of(ln) in given))
 
     if kind == "four-wheel":
@@ -415,12 +415,12 @@ def robot_template(kind: str = "four-wheel") -> str:
     lines = []
     for ln in robot_toml(rob).splitlines():
         k = key_of(ln)
-        comment = _KEY_COMMENTS.get(k) if k and not ln.startswith("[") else None
+        comment = KEY_COMMENTS.get(k) if k and not ln.startswith("[") else None
         lines.append(f"{ln:<24} # {comment}" if comment and len(ln) < 60 else
                      (f"# {k}: {comment}\n{ln}" if comment else ln))
     text = "\n".join(lines) + "\n"
     cut = text.index("\n[[")
-    return _HEADER + note + text[:cut + 1] + optional_left(text) + text[cut:]
+    return FILE_HEADER + note + text[:cut + 1] + optional_left(text) + text[cut:]
 
 
 def get_preset(name: str) -> Robot:

@@ -345,13 +345,14 @@ def robot_toml(rob) -> str:
 #: Kinds of ``skidsteer robot template --kind``.
 TEMPLATE_KINDS = ("four-wheel", "six-wheel", "tracked")
 
-_HEADER = '''# skidsteer robot file, version 2 (doc/robots.md). SI units. Frames as ROS REP 103
+#: The head, key comments and optional-key block of a written robot file (Robot.to_toml).
+FILE_HEADER = '''# skidsteer robot file, version 2 (doc/robots.md). SI units. Frames as ROS REP 103
 # (x forward, y left, z up); positions from the centre of gravity (COG).
 '''
 
 #: The comment (symbol, unit, meaning) beside each key of a generated template
 #: (``robot template --kind six-wheel`` / ``tracked``).
-_KEY_COMMENTS = {
+KEY_COMMENTS = {
     "mass": "M, kg",
     "yaw_inertia": "J, kg m^2, about the centre of gravity",
     "friction": "mu0, wheel-ground friction coefficient",
@@ -370,7 +371,7 @@ _KEY_COMMENTS = {
     "loads": "N, one per point, rear to front (optional)",
 }
 
-_OPTIONAL = '''
+OPTIONAL_BLOCK = '''
 # Optional keys (uncomment to use):
 # gravity = 9.81               # g, m/s^2
 # tyre_law = "coulomb"         # "coulomb" (the paper's), "anisotropic", "janosi-hanamoto",
