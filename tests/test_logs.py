@@ -7,7 +7,7 @@ import pytest
 
 from skidsteer.base.errors import InputError
 from skidsteer.calibration.logs import (DATASETS, dataset_path, detect_format, load_log, load_steady_csv, load_timeseries_csv)
-from skidsteer.calibration.windows import (SteadyWindows, TimeSeries, body_twist_from_poses, detect_steady_windows)
+from skidsteer.calibration.windows import (SteadyWindows, TimeSeries, WindowOptions, body_twist_from_poses, detect_steady_windows)
 
 
 def _file_rows(name):
@@ -182,6 +182,47 @@ def test_detection_rejects_bad_options_and_data():
     bad[7] = np.nan
     with pytest.raises(InputError, match="sample 7"):
         detect_steady_windows(t, vl, vr, bad, vy, r)
+
+
+def test_window_options_are_the_keywords_in_one_object():
+    t, vl, vr, vx, vy, r, _ = _piecewise()
+    keep = (t < 2.0) | (t > 3.0)                            # a 1 s hole in the first level
+    cols = [a[keep] for a in (t, vl, vr, vx, vy, r)]
+    opts = WindowOptions(max_gap=2.0, settle=1.5)
+    by_opts = detect_steady_windows(*cols, options=opts)
+    by_kw = detect_steady_windows(*cols, max_gap=2.0, settle=1.5)
+    # the 1 s hole is bridged (max_gap 2 s): the four levels, each 1.5 s late (settle)
+    assert len(by_opts) == 4
+    np.testing.assert_array_equal(by_opts.t_start, by_kw.t_start)
+    np.testing.assert_allclose(by_opts.t_start, [t0 + 1.5 for t0, *_ in LEVELS], atol=0.03)
+    # a keyword replaces that field of the options: max_gap 0.5 s splits the first level
+    assert len(detect_steady_windows(*cols, options=opts, max_gap=0.5)) == 5
+    assert WindowOptions.of(opts, window=2.0) == WindowOptions(window=2.0, max_gap=2.0,
+                                                               settle=1.5)
+    assert WindowOptions(max_std=0.03).wheel_threshold == 0.03     # max_std_wheel unset
+    assert WindowOptions(max_std=0.03, max_std_wheel=0.1).wheel_threshold == 0.1
+
+
+@pytest.mark.parametrize("field, value, rule", [
+    ("window", 0.0, "window: must be > 0"), ("max_std", -1.0, "max_std: must be > 0"),
+    ("max_std_wheel", 0.0, "max_std_wheel: must be > 0"),
+    ("settle", -0.1, "settle: must be >= 0"), ("smooth", float("nan"), "smooth: must be"),
+    ("min_samples", 1, "min_samples: must be a whole number >= 2"),
+])
+def test_window_options_refuse_bad_values(field, value, rule):
+    with pytest.raises(InputError) as exc:
+        WindowOptions(**{field: value})
+    assert exc.value.field == field and str(exc.value).startswith(rule)
+
+
+def test_load_log_takes_window_options(tmp_path):
+    t, vl, vr, vx, vy, r, _ = _piecewise()
+    path = tmp_path / "run.csv"
+    TimeSeries(t, vl, vr, vx, vy, r).to_csv(path)
+    w = load_log(path, options=WindowOptions(settle=1.5))
+    np.testing.assert_allclose(w.t_start, [t0 + 1.5 for t0, *_ in LEVELS], atol=0.03)
+    with pytest.raises(InputError, match="options: must be a WindowOptions"):
+        load_log(path, options={"settle": 1.5})
 
 
 # ----- poses and time-series CSVs -------------------------------------------------------

@@ -58,6 +58,7 @@ _EXPORTS = {
     "simulate_model": "kinematic.models",
     # calibration
     "load_log": "calibration.logs", "load_steady_csv": "calibration.logs",
+    "WindowOptions": "calibration.windows",
     "SteadyWindows": "calibration.windows",
     "calibrate": "calibration.calibrate", "CalibrationReport": "calibration.calibrate",
     "read_fit": "calibration.calibrate",

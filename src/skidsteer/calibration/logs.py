@@ -34,7 +34,8 @@ from pathlib import Path
 import numpy as np
 
 from ..base.errors import InputError, check_finite
-from .windows import OPTIONAL_COLUMNS, STEADY_DEFAULTS, SteadyWindows, TimeSeries, body_twist_from_poses
+from .windows import (OPTIONAL_COLUMNS, STEADY_DEFAULTS, SteadyWindows, TimeSeries,
+                      WindowOptions, body_twist_from_poses)
 
 __all__ = ["load_steady_csv", "dataset_path", "DATASETS", "DATASET_CONTEXT",
            "load_timeseries_csv", "load_timeseries", "load_log", "load_gyro_csv", "LOG_FORMATS",
@@ -409,14 +410,12 @@ def load_timeseries(path, *, format: str = "auto", wheel_radius: float | None = 
 def load_log(path, *, format: str = "auto", wheel_radius: float | None = None,
              left_joints=None, right_joints=None, wheel_topic: str | None = None,
              odom_topic: str | None = None, odom_source: str = "auto", stamps: str = "header",
-             window: float = STEADY_DEFAULTS["window"],
-             max_std: float = STEADY_DEFAULTS["max_std"],
-             max_std_wheel: float | None = None,
-             max_std_yaw: float = STEADY_DEFAULTS["max_std_yaw"],
-             min_samples: int = STEADY_DEFAULTS["min_samples"],
-             max_gap: float = STEADY_DEFAULTS["max_gap"],
-             settle: float = STEADY_DEFAULTS["settle"],
-             smooth: float = STEADY_DEFAULTS["smooth"], yaw_source: str = "auto",
+             options: WindowOptions | None = None,
+             window: float | None = None, max_std: float | None = None,
+             max_std_wheel: float | None = None, max_std_yaw: float | None = None,
+             min_samples: int | None = None, max_gap: float | None = None,
+             settle: float | None = None, smooth: float | None = None,
+             yaw_source: str = "auto",
              imu=None, imu_topic: str | None = None, distance: float | None = None,
              track: float | None = None) -> SteadyWindows:
     """Steady windows from any recorded log: the one loader behind ``skidsteer calibrate``.
@@ -455,11 +454,15 @@ def load_log(path, *, format: str = "auto", wheel_radius: float | None = None,
     Steady-window options (ignored for steady-window CSVs; see
     :func:`detect_steady_windows`)
 
-    window : float, s (1.0);  max_std : float, m/s, for ``v_x``, ``v_y`` (0.05);
+    options : WindowOptions, optional: the thresholds, in one object (default
+        ``WindowOptions()``: window 1.0 s, max_std 0.05 m/s, max_std_yaw 0.05 rad/s,
+        min_samples 10, max_gap 0.5 s, settle 0 s, smooth 0 s)
+    window : float, s;  max_std : float, m/s, for ``v_x``, ``v_y``;
     max_std_wheel : float, m/s, for the side speeds (default ``max_std``);
-    max_std_yaw : float, rad/s (0.05);  min_samples : int (10);
-    max_gap : float, s (0.5), also the largest gap of a stream that is interpolated over;
-    settle : float, s (0);  smooth : float, s (0)
+    max_std_yaw : float, rad/s;  min_samples : int;
+    max_gap : float, s, also the largest gap of a stream that is interpolated over;
+    settle : float, s;  smooth : float, s: each, when given, replaces that field of
+        ``options`` (:class:`~skidsteer.calibration.windows.WindowOptions`)
 
     Gyro options (see :mod:`skidsteer.calibration.gyro`)
 
@@ -485,27 +488,30 @@ def load_log(path, *, format: str = "auto", wheel_radius: float | None = None,
     found (listing the names seen), too few samples, or no steady window (naming the
     threshold to relax).
     """
+    opts = WindowOptions.of(options, window=window, max_std=max_std,
+                            max_std_wheel=max_std_wheel, max_std_yaw=max_std_yaw,
+                            min_samples=min_samples, max_gap=max_gap, settle=settle,
+                            smooth=smooth)
     fmt = _format(path, format)
     if fmt == "steady-csv":
         return load_steady_csv(path, wheel_radius=wheel_radius, yaw_source=yaw_source)
     glog = _gyro_log(path, fmt, yaw_source, imu=imu, imu_topic=imu_topic,
                      wheel_radius=wheel_radius, left_joints=left_joints,
                      right_joints=right_joints, wheel_topic=wheel_topic, odom_topic=odom_topic,
-                     odom_source=odom_source, stamps=stamps, max_gap=max_gap)
+                     odom_source=odom_source, stamps=stamps, max_gap=opts.max_gap)
     if glog is not None:
         from .gyro import gyro_windows
 
-        if smooth:
-            raise InputError("smooth", "is not used with the gyro (leave it at 0)", smooth)
-        return gyro_windows(glog, track=track, distance=distance, window=window,
-                            max_std=max_std, max_std_yaw=max_std_yaw, settle=settle)
+        if opts.smooth:
+            raise InputError("smooth", "is not used with the gyro (leave it at 0)", opts.smooth)
+        return gyro_windows(glog, track=track, distance=distance, window=opts.window,
+                            max_std=opts.max_std, max_std_yaw=opts.max_std_yaw,
+                            settle=opts.settle)
     if distance is not None:
         raise InputError("distance", "is used only with the gyro (yaw_source 'imu'): this log "
                          "has a pose, which gives the forward gain")
     series = load_timeseries(path, format=fmt, wheel_radius=wheel_radius,
                              left_joints=left_joints, right_joints=right_joints,
                              wheel_topic=wheel_topic, odom_topic=odom_topic,
-                             odom_source=odom_source, stamps=stamps, max_gap=max_gap)
-    return series.steady_windows(window=window, max_std=max_std, max_std_wheel=max_std_wheel,
-                                 max_std_yaw=max_std_yaw, min_samples=min_samples,
-                                 max_gap=max_gap, settle=settle, smooth=smooth)
+                             odom_source=odom_source, stamps=stamps, max_gap=opts.max_gap)
+    return series.steady_windows(options=opts)

@@ -17,7 +17,7 @@ import numpy as np
 from ..base.errors import MAX_SPEED, MAX_YAW_RATE, InputError, check_finite
 
 __all__ = ["SteadyWindows", "TimeSeries", "body_twist_from_poses", "detect_steady_windows",
-           "STEADY_DEFAULTS"]
+           "STEADY_DEFAULTS", "WindowOptions"]
 
 
 _CHANNELS = ("v_left", "v_right", "v_x", "v_y", "yaw_rate")
@@ -259,15 +259,73 @@ def _check_int(name: str, value, minimum: int) -> int:
     return int(value)
 
 
+@dataclass(frozen=True)
+class WindowOptions:
+    """The thresholds of steady-window detection (:func:`detect_steady_windows`), shared by
+    :func:`skidsteer.calibration.logs.load_log` and the ``calibrate`` command. Frozen and
+    checked when built: a bad value raises InputError naming the field.
+
+    Attributes
+    ----------
+    window : float, s, shortest steady window (default 1.0; > 0)
+    max_std : float, m/s, threshold of ``v_x``, ``v_y`` (default 0.05; > 0)
+    max_std_wheel : float, m/s, threshold of the side speeds; None (default): ``max_std``
+    max_std_yaw : float, rad/s, threshold of the yaw rate (default 0.05; > 0)
+    min_samples : int, fewest samples in a window (default 10; >= 2)
+    max_gap : float, s, a larger gap between samples ends a window (default 0.5; > 0); for
+        logs also the largest gap of a stream that is interpolated over
+    settle : float, s, dropped at the start of each window (default 0; >= 0)
+    smooth : float, s, width of the centred moving average of the steadiness test
+        (default 0, off; >= 0)
+
+    Example: ``load_log(path, options=WindowOptions(window=2.0, max_std=0.03))``.
+    """
+
+    window: float = STEADY_DEFAULTS["window"]
+    max_std: float = STEADY_DEFAULTS["max_std"]
+    max_std_wheel: float | None = None
+    max_std_yaw: float = STEADY_DEFAULTS["max_std_yaw"]
+    min_samples: int = STEADY_DEFAULTS["min_samples"]
+    max_gap: float = STEADY_DEFAULTS["max_gap"]
+    settle: float = STEADY_DEFAULTS["settle"]
+    smooth: float = STEADY_DEFAULTS["smooth"]
+
+    def __post_init__(self) -> None:
+        put = object.__setattr__            # frozen: store the checked (float) values
+        for name in ("window", "max_std", "max_std_yaw", "max_gap"):
+            put(self, name, check_finite(name, getattr(self, name), positive=True))
+        for name in ("settle", "smooth"):
+            put(self, name, check_finite(name, getattr(self, name), nonnegative=True))
+        if self.max_std_wheel is not None:
+            put(self, "max_std_wheel",
+                check_finite("max_std_wheel", self.max_std_wheel, positive=True))
+        put(self, "min_samples", _check_int("min_samples", self.min_samples, 2))
+
+    @property
+    def wheel_threshold(self) -> float:
+        """m/s, the side-speed threshold in use: ``max_std_wheel``, else ``max_std``."""
+        return self.max_std if self.max_std_wheel is None else self.max_std_wheel
+
+    @classmethod
+    def of(cls, options: "WindowOptions | None" = None, **given) -> "WindowOptions":
+        """``options`` (default: the defaults) with each keyword in ``given`` that is not None
+        replacing its field: how the functions that take both resolve them."""
+        import dataclasses
+
+        base = cls() if options is None else options
+        if not isinstance(base, cls):
+            raise InputError("options", "must be a WindowOptions", type(base).__name__)
+        given = {k: v for k, v in given.items() if v is not None}
+        return dataclasses.replace(base, **given) if given else base
+
+
 def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
-                          window: float = STEADY_DEFAULTS["window"],
-                          max_std: float = STEADY_DEFAULTS["max_std"],
+                          options: WindowOptions | None = None,
+                          window: float | None = None, max_std: float | None = None,
                           max_std_wheel: float | None = None,
-                          max_std_yaw: float = STEADY_DEFAULTS["max_std_yaw"],
-                          min_samples: int = STEADY_DEFAULTS["min_samples"],
-                          max_gap: float = STEADY_DEFAULTS["max_gap"],
-                          settle: float = STEADY_DEFAULTS["settle"],
-                          smooth: float = STEADY_DEFAULTS["smooth"],
+                          max_std_yaw: float | None = None, min_samples: int | None = None,
+                          max_gap: float | None = None, settle: float | None = None,
+                          smooth: float | None = None,
                           source: str = "") -> SteadyWindows:
     """Find the windows of a time series in which side speeds and body twist are constant.
 
@@ -287,17 +345,17 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
     t : array (T,), s, strictly increasing
     v_left, v_right : arrays (T,), m/s
     v_x, v_y : arrays (T,), m/s;  yaw_rate : array (T,), rad/s
-    window : float, s, shortest steady window (default 1.0)
-    max_std : float, m/s, threshold of ``v_x``, ``v_y`` (default 0.05)
-    max_std_wheel : float, m/s, threshold of the side speeds (default: ``max_std``)
-    max_std_yaw : float, rad/s, threshold of the yaw rate (default 0.05)
-    min_samples : int, fewest samples in a window (default 10)
-    max_gap : float, s, a larger gap between samples ends a window (default 0.5)
-    settle : float, s, dropped at the start of each window (default 0); what is left must
-        still hold ``min_samples``
-    smooth : float, s, optional centred moving average applied to the signals for the
-        steadiness test only (means and deviations use the raw samples); helps with
-        noisy velocities differentiated from poses (default 0, off)
+    options : WindowOptions, optional, the thresholds (default ``WindowOptions()``)
+    window, max_std, max_std_wheel, max_std_yaw, min_samples, max_gap, settle, smooth :
+        optional, each replaces that field of ``options`` (units and defaults in
+        :class:`WindowOptions`). ``window`` s, shortest steady window; ``max_std`` m/s,
+        threshold of ``v_x``, ``v_y``; ``max_std_wheel`` m/s, of the side speeds
+        (default ``max_std``); ``max_std_yaw`` rad/s; ``min_samples``, fewest samples in
+        a window; ``max_gap`` s, a larger gap between samples ends a window; ``settle``
+        s, dropped at the start of each window (what is left must still hold
+        ``min_samples``); ``smooth`` s, a centred moving average applied to the signals
+        for the steadiness test only (means and deviations use the raw samples; helps
+        with noisy velocities differentiated from poses)
     source : str, stored in the result
 
     Returns
@@ -305,15 +363,13 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
     SteadyWindows, in time order. Raises InputError when there are too few samples or no
     steady window, naming the threshold to relax.
     """
-    window = check_finite("window", window, positive=True)
-    max_std = check_finite("max_std", max_std, positive=True)
-    max_std_wheel = max_std if max_std_wheel is None else \
-        check_finite("max_std_wheel", max_std_wheel, positive=True)
-    max_std_yaw = check_finite("max_std_yaw", max_std_yaw, positive=True)
-    min_samples = _check_int("min_samples", min_samples, 2)
-    max_gap = check_finite("max_gap", max_gap, positive=True)
-    settle = check_finite("settle", settle, nonnegative=True)
-    smooth = check_finite("smooth", smooth, nonnegative=True)
+    opts = WindowOptions.of(options, window=window, max_std=max_std,
+                            max_std_wheel=max_std_wheel, max_std_yaw=max_std_yaw,
+                            min_samples=min_samples, max_gap=max_gap, settle=settle,
+                            smooth=smooth)
+    window, max_std, max_std_wheel = opts.window, opts.max_std, opts.wheel_threshold
+    max_std_yaw, min_samples, max_gap = opts.max_std_yaw, opts.min_samples, opts.max_gap
+    settle, smooth = opts.settle, opts.smooth
     series = TimeSeries(t, v_left, v_right, v_x, v_y, yaw_rate, source=source)
     t = series.t
     raw = np.stack([getattr(series, k) for k in _CHANNELS])

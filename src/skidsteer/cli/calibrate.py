@@ -84,25 +84,40 @@ def read_log(data, wheel_radius, log: dict, track=None):
     try:
         return load_log(data, wheel_radius=wheel_radius, track=track, **_log_kwargs(**log))
     except InputError as exc:
-        raise as_flags(exc, {"wheel_radius": "--wheel-radius", "max_std_yaw": "--max-std-yaw",
-                             "max_std": "--max-std", "left_joints": "--left-joints",
+        raise as_flags(exc, {"wheel_radius": "--wheel-radius", "left_joints": "--left-joints",
                              "right_joints": "--right-joints", "wheel_topic": "--wheel-topic",
-                             "odom_topic": "--odom-topic"}) from None
+                             "odom_topic": "--odom-topic", **_WINDOW_FLAGS}) from None
+
+
+#: WindowOptions field -> the flag that sets it
+_WINDOW_FLAGS = {"max_std_yaw": "--max-std-yaw", "max_std": "--max-std", "window": "--window",
+                 "settle": "--settle"}
+
+
+def window_options(window=None, max_std=None, max_std_yaw=None, settle=None):
+    """The :class:`~skidsteer.calibration.windows.WindowOptions` of ``--window`` (s),
+    ``--max-std`` (m/s), ``--max-std-yaw`` (rad/s) and ``--settle`` (s); unset flags keep
+    the defaults. Its errors name the flags."""
+    from ..base.errors import InputError
+    from ..calibration.windows import WindowOptions
+    from .core import as_flags
+
+    try:
+        return WindowOptions.of(None, window=window, max_std=max_std, max_std_yaw=max_std_yaw,
+                                settle=settle)
+    except InputError as exc:
+        raise as_flags(exc, _WINDOW_FLAGS) from None
 
 
 def _log_kwargs(log_format, left_joints, right_joints, wheel_topic, odom_topic, odom_source,
                 window, max_std, max_std_yaw, settle, yaw_source="auto", imu=None,
                 imu_topic=None, distance=None) -> dict:
-    """Keyword arguments of ``load_log`` from the CLI options (unset thresholds keep the
-    loader's defaults)."""
-    kw = dict(format=log_format, left_joints=left_joints, right_joints=right_joints,
-              wheel_topic=wheel_topic, odom_topic=odom_topic, odom_source=odom_source,
-              yaw_source=yaw_source, imu=imu, imu_topic=imu_topic, distance=distance)
-    for name, value in (("window", window), ("max_std", max_std),
-                        ("max_std_yaw", max_std_yaw), ("settle", settle)):
-        if value is not None:
-            kw[name] = value
-    return kw
+    """Keyword arguments of ``load_log`` from the CLI options (the thresholds as one
+    WindowOptions)."""
+    return dict(format=log_format, left_joints=left_joints, right_joints=right_joints,
+                wheel_topic=wheel_topic, odom_topic=odom_topic, odom_source=odom_source,
+                yaw_source=yaw_source, imu=imu, imu_topic=imu_topic, distance=distance,
+                options=window_options(window, max_std, max_std_yaw, settle))
 
 
 @click.command("calibrate")
@@ -161,67 +176,17 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, rl_p
     cause is named), 1 if a fit or the steady-state solver failed somewhere (reported, not
     hidden).
     """
-    from ..calibration.calibrate import MODELS, calibrate as run
+    from ..calibration.calibrate import calibrate as run
     from ..calibration.figure import plot_calibration
-    from ..calibration.prediction import dataset_robot
-    from ..base.errors import check_finite
-    from ..calibration.logs import DATASETS
-    from ..model.presets import preset_wheel_radius
-    from ..model.robot import Robot
-    from .core import check_output, warn
+    from .core import warn
 
-    if wheel_radius is not None:
-        check_finite("--wheel-radius", wheel_radius, positive=True)
-    if cv is not None and cv < 2:
-        from ..base.errors import InputError
-
-        raise InputError("--cv", "must be an integer >= 2 (number of folds)", cv)
-    if track is not None:
-        check_finite("--track", track, positive=True)
-    check_output(output)
-    check_output(plot)
-    check_output(rl_path)
-    for name in ("window", "max_std", "max_std_yaw"):
-        if log[name] is not None:
-            check_finite("--" + name.replace("_", "-"), log[name], positive=True)
-    if log["settle"] is not None:
-        check_finite("--settle", log["settle"], nonnegative=True)
-    if log.get("distance") is not None:
-        check_finite("--distance", log["distance"], positive=True)
-    from ..base.io import shipped_name
-
+    _check_flags(wheel_radius, cv, track, (output, plot, rl_path), log)
     check_data_name(data)
-    shipped = shipped_name(data, DATASETS)       # a local file of that name wins
-    if wheel_radius is None and shipped:
-        wheel_radius = DATASETS[shipped][1]
-    rob_file = with_terrain(Robot.load(robot)) if robot is not None else None
-    if wheel_radius is None and rob_file is not None:     # the robot file's, else a preset's
-        wheel_radius = rob_file.wheel_radius or preset_wheel_radius(robot)
-    if rob_file is not None:                               # its joints, unless given here
-        if log.get("left_joints") is None and rob_file.left_joints:
-            log["left_joints"] = ",".join(rob_file.left_joints)
-        if log.get("right_joints") is None and rob_file.right_joints:
-            log["right_joints"] = ",".join(rob_file.right_joints)
+    wheel_radius, rob_file, rob, _ = _robot_and_radius(data, robot, wheel_radius, log)
     b_check = track if track is not None else (rob_file.track if rob_file is not None else
                                                None)
     windows = read_log(data, wheel_radius, log, track=b_check)
-    if robot is not None:
-        rob = rob_file
-    elif shipped:
-        rob = dataset_robot(shipped)
-    else:
-        rob = None
-    gyro = (windows.info or {}).get("gyro")
-    if model == ModelKind.ALL and gyro and gyro.get("forward_gain") != "pose":
-        models = (ModelKind.EQUIVALENT,)
-        warn("gyro log without a pose: only the equivalent drive is fitted (b_eq, chi); "
-             "the other models need v_x and v_y")
-    elif model == ModelKind.ALL:
-        models = MODELS if rob is not None else tuple(m for m in MODELS if m != ModelKind.DYNAMIC)
-        if rob is None:
-            warn("no --robot: no prediction from dimensions and no dynamic fit")
-    else:
-        models = (model,)
+    models = _models_to_fit(model, windows, rob, warn)
     names = None if free is None else [k.strip() for k in free.split(",") if k.strip()]
     with progress_bar() as progress:
         report = run(windows, rob, models=models, track=track, robust=not plain, free=names,
@@ -249,6 +214,74 @@ def calibrate(data, robot, wheel_radius, track, model, free, plain, output, rl_p
         warn(report.message)
         return 1
     return 0
+
+
+def _check_flags(wheel_radius, cv, track, outputs, log: dict) -> None:
+    """Refuse bad flags before any work: ``--wheel-radius``, ``--track`` (m, > 0), ``--cv``
+    (folds >= 2), the output paths, the window thresholds, ``--distance`` (m, > 0)."""
+    from ..base.errors import InputError, check_finite
+    from .core import check_output
+
+    if wheel_radius is not None:
+        check_finite("--wheel-radius", wheel_radius, positive=True)
+    if cv is not None and cv < 2:
+        raise InputError("--cv", "must be an integer >= 2 (number of folds)", cv)
+    if track is not None:
+        check_finite("--track", track, positive=True)
+    for path in outputs:
+        check_output(path)
+    window_options(log["window"], log["max_std"], log["max_std_yaw"], log["settle"])
+    if log.get("distance") is not None:
+        check_finite("--distance", log["distance"], positive=True)
+
+
+def _robot_and_radius(data, robot, wheel_radius, log: dict):
+    """``(wheel_radius m, robot file or None, robot of the prediction or None, shipped data
+    set name or None)``: the radius from the flag, else the data set's, the robot file's or
+    the preset's; the robot file's wheel joints fill unset ``--left/right-joints`` (in
+    ``log``)."""
+    from ..base.io import shipped_name
+    from ..calibration.logs import DATASETS
+    from ..calibration.prediction import dataset_robot
+    from ..model.presets import preset_wheel_radius
+    from ..model.robot import Robot
+
+    shipped = shipped_name(data, DATASETS)       # a local file of that name wins
+    if wheel_radius is None and shipped:
+        wheel_radius = DATASETS[shipped][1]
+    rob_file = with_terrain(Robot.load(robot)) if robot is not None else None
+    if wheel_radius is None and rob_file is not None:     # the robot file's, else a preset's
+        wheel_radius = rob_file.wheel_radius or preset_wheel_radius(robot)
+    if rob_file is not None:                               # its joints, unless given here
+        if log.get("left_joints") is None and rob_file.left_joints:
+            log["left_joints"] = ",".join(rob_file.left_joints)
+        if log.get("right_joints") is None and rob_file.right_joints:
+            log["right_joints"] = ",".join(rob_file.right_joints)
+    if robot is not None:
+        rob = rob_file
+    elif shipped:
+        rob = dataset_robot(shipped)
+    else:
+        rob = None
+    return wheel_radius, rob_file, rob, shipped
+
+
+def _models_to_fit(model, windows, rob, warn) -> tuple:
+    """The models ``--model`` asks for that the log allows: a gyro log without a pose fits
+    only the equivalent drive; no robot, no dynamic fit (each said by ``warn``)."""
+    from ..calibration.calibrate import MODELS
+
+    gyro = (windows.info or {}).get("gyro")
+    if model != ModelKind.ALL:
+        return (model,)
+    if gyro and gyro.get("forward_gain") != "pose":
+        warn("gyro log without a pose: only the equivalent drive is fitted (b_eq, chi); "
+             "the other models need v_x and v_y")
+        return (ModelKind.EQUIVALENT,)
+    if rob is None:
+        warn("no --robot: no prediction from dimensions and no dynamic fit")
+        return tuple(m for m in MODELS if m != ModelKind.DYNAMIC)
+    return MODELS
 
 
 class progress_bar:
