@@ -198,27 +198,16 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
     ``progress``, optional, is called as ``progress(k, K)`` after control step ``k`` of
     ``K`` (about a hundred times over the run, and at the end).
     """
-    from ..kinematic.internal import twist_of
     from ..kinematic.odometry import Odometer
     from ..solve.internal import initial_state
-    from ..solve.simulate import default_step, rk4_step
+    from ..solve.simulate import default_step
     from ..model.robot import as_chassis
 
     chassis = as_chassis(robot)
     if chassis.batch_shape != ():
         raise InputError("robot", "closed loops take one robot", chassis.batch_shape)
-    controllers = list(controllers)
+    controllers, models = _check_loops(controllers, odometry_models)
     B = len(controllers)
-    if B == 0:
-        raise InputError("controllers", "must hold at least one controller", controllers)
-    for c in controllers:
-        if not callable(c):
-            raise InputError("controller", "must be callable as controller(t, measurement)",
-                             type(c).__name__)
-    models = [None] * B if odometry_models is None else list(odometry_models)
-    if len(models) != B:
-        raise InputError("odometry_models", f"must have one entry per controller ({B})",
-                         len(models))
     duration = check_finite("duration", duration, positive=True)
     control_rate = check_finite("control_rate", control_rate, positive=True)
     limit = (None if wheel_speed_limit is None else
@@ -253,8 +242,7 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
     alive = np.ones(B, dtype=bool)
     k_done = np.full(B, K)
     u = np.zeros((2, B))
-    from ..model.inputs import Schedule
-    from ..solve.backend import choose_backend, rk4_numba
+    from ..solve.backend import choose_backend
 
     # the plant in the compiled RK4 kernel when numba is there (same steps, to 1e-12)
     compiled = (choose_backend("auto", B * duration / h_max, "rk4_steps") == "numba"
@@ -265,51 +253,15 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
         for b in range(B):
             if not alive[b]:
                 continue
-            m1, m2 = float(measured[0, b]), float(measured[1, b])
-            if odos[b] is None:
-                m = Measurement(tk, *(float(v) for v in s[:, b]), m1, m2, "true")
-            else:
-                tw = twist_of(models[b], m1, m2, "clip")
-                m = Measurement(tk, *odos[b].pose, *(float(v) for v in tw), m1, m2,
-                                "odometry")
+            m = _measurement(tk, s[:, b], measured[:, b], odos[b], models[b])
             c1, c2 = _pair("controller", controllers[b](tk, m))
             cmd[k, :, b] = c1, c2
-            if limit is not None:
-                a1, a2 = min(max(c1, -limit), limit), min(max(c2, -limit), limit)
-                sat[k, b] = (a1 != c1) or (a2 != c2)
-            else:
-                a1, a2 = c1, c2
+            a1, a2 = _limited(c1, c2, limit)
+            sat[k, b] = (a1 != c1) or (a2 != c2)
             app[k, :, b] = a1, a2
             u[:, b] = a1, a2
         T = float(t[k + 1] - t[k])
-        n = max(1, int(math.ceil(T / h_max - 1e-9)))
-        h = T / n
-        if tau > 0:
-            e = math.exp(-h / tau)
-            g = (tau / h) * (1.0 - e)
-        if compiled:
-            # the same RK4 steps in the compiled kernel, one call per control period: the
-            # motor's exact first-order response (below) gives the mean side speeds over
-            # each step, held constant over it as in the loop of the numpy path
-            decay = e ** np.arange(n) if tau > 0 else np.zeros(n)
-            vbar = u[:, None, :] + (v_act - u)[:, None, :] * (decay * (g if tau > 0 else
-                                                                       0.0))[None, :, None]
-            v_act = u + (v_act - u) * (e ** n) if tau > 0 else u.copy()
-            enc = vbar.sum(axis=1) * h
-            steps = h * np.arange(n + 1)
-            out, _, _ = rk4_numba(chassis, Schedule(steps[:-1], vbar[0], vbar[1]), s, steps,
-                                  h * (1.0 + 1e-9), (B,))
-            s = out[-1]
-        else:
-            enc = np.zeros((2, B))
-            for _ in range(n):
-                if tau > 0:     # exact first-order response and its mean over the step
-                    vbar = u + (v_act - u) * g
-                    v_act = u + (v_act - u) * e
-                else:
-                    vbar = v_act = u.copy()
-                enc += vbar * h
-                s = rk4_step(chassis, s, vbar[0], vbar[1], h)
+        s, v_act, enc = _plant_period(chassis, s, u, v_act, T, h_max, tau, compiled)
         measured = enc / T
         meas[k] = measured
         states[k + 1] = s
@@ -324,25 +276,103 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
             progress(k + 1, K)
         if not alive.any():
             break
-    out = []
-    for b in range(B):
-        kd = int(k_done[b])
-        ok = kd == K and bool(np.all(np.isfinite(states[K, :, b])))
-        msg = "ok" if ok else (f"state became non-finite at t={t[kd]:.6g} s "
-                               "(step dt too large?)")
-        S = states[:kd + 1, :, b]
-        E = est[:kd + 1, :, b] if odos[b] is not None else None
-        out.append(ClosedLoopResult(
-            t=t[:kd + 1].copy(), x=S[:, 0], y=S[:, 1], yaw=S[:, 2], V_F=S[:, 3], V_S=S[:, 4],
-            yaw_rate=S[:, 5],
-            est_x=None if E is None else E[:, 0], est_y=None if E is None else E[:, 1],
-            est_yaw=None if E is None else E[:, 2],
-            v1_cmd=cmd[:kd, 0, b], v2_cmd=cmd[:kd, 1, b], v1_applied=app[:kd, 0, b],
-            v2_applied=app[:kd, 1, b], v1=act[:kd + 1, 0, b], v2=act[:kd + 1, 1, b],
-            v1_measured=meas[:kd, 0, b], v2_measured=meas[:kd, 1, b], saturated=sat[:kd, b],
-            feedback="true" if odos[b] is None else "odometry", success=ok, message=msg,
-            info={"control_rate": control_rate, "dt_max": h_max, "motor_time_constant": tau,
-                  "wheel_speed_limit": limit,
-                  "odometry_model": None if models[b] is None else type(models[b]).__name__,
-                  "odometry_outside_map": 0 if odos[b] is None else odos[b].n_outside}))
-    return out
+    info = {"control_rate": control_rate, "dt_max": h_max, "motor_time_constant": tau,
+            "wheel_speed_limit": limit}
+    return [_result(b, int(k_done[b]), K, t, states, est, cmd, app, act, meas, sat, odos[b],
+                    models[b], info) for b in range(B)]
+
+
+def _check_loops(controllers, odometry_models) -> tuple[list, list]:
+    """The controllers (at least one, each callable) and one odometry model (or None) each."""
+    controllers = list(controllers)
+    B = len(controllers)
+    if B == 0:
+        raise InputError("controllers", "must hold at least one controller", controllers)
+    for c in controllers:
+        if not callable(c):
+            raise InputError("controller", "must be callable as controller(t, measurement)",
+                             type(c).__name__)
+    models = [None] * B if odometry_models is None else list(odometry_models)
+    if len(models) != B:
+        raise InputError("odometry_models", f"must have one entry per controller ({B})",
+                         len(models))
+    return controllers, models
+
+
+def _measurement(tk: float, state, measured, odo, model) -> "Measurement":
+    """What a controller sees at ``tk`` (s): the true state (6,), or the odometer's pose and
+    ``model``'s twist at the measured side speeds ``measured`` (2,), m/s."""
+    from ..kinematic.internal import twist_of
+
+    m1, m2 = float(measured[0]), float(measured[1])
+    if odo is None:
+        return Measurement(tk, *(float(v) for v in state), m1, m2, "true")
+    tw = twist_of(model, m1, m2, "clip")
+    return Measurement(tk, *odo.pose, *(float(v) for v in tw), m1, m2, "odometry")
+
+
+def _limited(c1: float, c2: float, limit: float | None) -> tuple[float, float]:
+    """Commanded side speeds (m/s) clipped to ``+-limit`` (m/s; None: not clipped)."""
+    if limit is None:
+        return c1, c2
+    return min(max(c1, -limit), limit), min(max(c2, -limit), limit)
+
+
+def _plant_period(chassis, s, u, v_act, T: float, h_max: float, tau: float, compiled: bool):
+    """One control period of ``T`` s: RK4 steps of at most ``h_max`` s of the states ``s``
+    (6, B), the motors (time constant ``tau`` s, 0: none) driving the side speeds ``v_act``
+    (2, B) towards the applied ``u`` (2, B), m/s. Returns ``(s, v_act, enc)``: the new states
+    and side speeds and the encoder distances ``enc`` (2, B), m, over the period."""
+    from ..model.inputs import Schedule
+    from ..solve.backend import rk4_numba
+    from ..solve.simulate import rk4_step
+
+    n = max(1, int(math.ceil(T / h_max - 1e-9)))
+    h = T / n
+    if tau > 0:
+        e = math.exp(-h / tau)
+        g = (tau / h) * (1.0 - e)
+    if compiled:
+        # the same RK4 steps in the compiled kernel, one call per control period: the
+        # motor's exact first-order response (below) gives the mean side speeds over
+        # each step, held constant over it as in the loop of the numpy path
+        decay = e ** np.arange(n) if tau > 0 else np.zeros(n)
+        vbar = u[:, None, :] + (v_act - u)[:, None, :] * (decay * (g if tau > 0 else
+                                                                   0.0))[None, :, None]
+        v_act = u + (v_act - u) * (e ** n) if tau > 0 else u.copy()
+        enc = vbar.sum(axis=1) * h
+        steps = h * np.arange(n + 1)
+        out, _, _ = rk4_numba(chassis, Schedule(steps[:-1], vbar[0], vbar[1]), s, steps,
+                              h * (1.0 + 1e-9), (s.shape[1],))
+        return out[-1], v_act, enc
+    enc = np.zeros((2, s.shape[1]))
+    for _ in range(n):
+        if tau > 0:     # exact first-order response and its mean over the step
+            vbar = u + (v_act - u) * g
+            v_act = u + (v_act - u) * e
+        else:
+            vbar = v_act = u.copy()
+        enc += vbar * h
+        s = rk4_step(chassis, s, vbar[0], vbar[1], h)
+    return s, v_act, enc
+
+
+def _result(b, kd, K, t, states, est, cmd, app, act, meas, sat, odo, model,
+            info) -> "ClosedLoopResult":
+    """Loop ``b``'s result from the batch's arrays, up to its last finite step ``kd``."""
+    ok = kd == K and bool(np.all(np.isfinite(states[K, :, b])))
+    msg = "ok" if ok else (f"state became non-finite at t={t[kd]:.6g} s "
+                           "(step dt too large?)")
+    S = states[:kd + 1, :, b]
+    E = est[:kd + 1, :, b] if odo is not None else None
+    return ClosedLoopResult(
+        t=t[:kd + 1].copy(), x=S[:, 0], y=S[:, 1], yaw=S[:, 2], V_F=S[:, 3], V_S=S[:, 4],
+        yaw_rate=S[:, 5],
+        est_x=None if E is None else E[:, 0], est_y=None if E is None else E[:, 1],
+        est_yaw=None if E is None else E[:, 2],
+        v1_cmd=cmd[:kd, 0, b], v2_cmd=cmd[:kd, 1, b], v1_applied=app[:kd, 0, b],
+        v2_applied=app[:kd, 1, b], v1=act[:kd + 1, 0, b], v2=act[:kd + 1, 1, b],
+        v1_measured=meas[:kd, 0, b], v2_measured=meas[:kd, 1, b], saturated=sat[:kd, b],
+        feedback="true" if odo is None else "odometry", success=ok, message=msg,
+        info={**info, "odometry_model": None if model is None else type(model).__name__,
+              "odometry_outside_map": 0 if odo is None else odo.n_outside})
