@@ -144,12 +144,12 @@ def test_dynamic_fit_recovers_truth(dyn_windows, utar):
     for k in ("wheelbase", "cog_position", "friction"):
         assert abs(rob.parameters[k] - getattr(truth, k)) < 3 * rob.uncertainty[k], k
     # slip stiffness is held by default (it barely changes the steady state; doc/calibration.md)
-    assert "slip_stiffness" not in rob.uncertainty and "slip_stiffness" in rob.info["reasons"]
+    assert "slip_stiffness" not in rob.uncertainty and "slip_stiffness" in rob.reasons
     # freed explicitly, it is fitted too (truth: U.T.A.R.'s 5000 N s/m)
     both = fit_dynamic(w, utar, free=("wheelbase", "cog_position", "friction", "slip_stiffness"))
     assert abs(both.parameters["slip_stiffness"] - 5000.0) < 3 * both.uncertainty["slip_stiffness"]
     assert abs(ls.parameters["wheelbase"] - 0.5) > 3 * rob.uncertainty["wheelbase"]
-    ident = rob.info["identifiable"]
+    ident = rob.identifiable
     assert not ident["yaw_inertia"] and not ident["mass"] and not ident["track"]
     assert ident["wheelbase"] and ident["friction"]
     assert rob.fixed["track"] == utar.track and rob.fixed["mass"] == utar.mass
@@ -171,8 +171,8 @@ def test_dynamic_fit_declares_friction_not_identifiable_from_slow_spins(utar):
     w = SteadyWindows(-s, s, st.V_F + rng.normal(0, 0.01, 40),
                       st.V_S + rng.normal(0, 0.01, 40), st.yaw_rate + rng.normal(0, 0.01, 40))
     f = fit_dynamic(w, utar.replace(friction=0.9), free=("cog_position", "friction"))
-    assert f.info["identifiable"]["friction"] is False
-    assert "relative standard error" in f.info["reasons"]["friction"]
+    assert f.identifiable["friction"] is False
+    assert "relative standard error" in f.reasons["friction"]
     assert f.parameters["friction"] == 0.9 and "friction" not in f.uncertainty
     # the COG position is determined: truth 0.54 (MODEL.md, U.T.A.R.)
     assert abs(f.parameters["cog_position"] - 0.54) < 3 * f.uncertainty["cog_position"]

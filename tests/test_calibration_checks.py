@@ -128,6 +128,6 @@ def test_parameter_at_a_bound_is_held_there_without_uncertainty(utar):
         assert "friction" not in f.uncertainty, free
         assert f.fixed["friction"] == pytest.approx(2.0) and f.parameters["friction"] == \
             pytest.approx(2.0)
-        assert f.info["at_bound"]["friction"]["bound"] == "upper"
-        assert "upper bound" in f.info["reasons"]["friction"]
+        assert f.at_bound["friction"]["bound"] == "upper"
+        assert "upper bound" in f.reasons["friction"]
     assert abs(f.parameters["cog_position"] - 0.54) < 3 * f.uncertainty["cog_position"]

@@ -38,7 +38,7 @@ def test_lateral_parameters_need_the_anisotropic_law():
     assert e.value.field == "free" and "anisotropic" in str(e.value)
     fit = ss.fit_dynamic(_windows(utar), utar)            # the paper's law: not candidates
     assert "friction_lateral" not in fit.parameters
-    assert "tyre law" in fit.info["reasons"]["friction_lateral"]
+    assert "tyre law" in fit.reasons["friction_lateral"]
 
 
 def test_calibrate_takes_the_wheel_radius_from_the_robot_file(tmp_path, run_cli):

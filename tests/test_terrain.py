@@ -186,9 +186,9 @@ def test_extended_dynamic_fit_on_real_data():
     w = load_steady_csv("husky_deflated_tile").moving()
     f = fit_dynamic(w, apply_terrain(Robot.preset("husky"), "tile"))
     assert f.success, f.message
-    assert f.info["at_bound"] == {}
+    assert f.at_bound == {}
     for k in ("friction", "friction_lateral", "rolling_resistance"):
-        assert f.info["identifiable"][k], (k, f.info["reasons"].get(k))
+        assert f.identifiable[k], (k, f.reasons.get(k))
     # it fits at least as well as the terrain it started from (in-terrain table of
     # doc/fidelity.md: yaw RMSE 0.0136 rad/s)
     assert f.rmse["yaw_rate"] <= 0.0137

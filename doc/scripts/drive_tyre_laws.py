@@ -51,7 +51,7 @@ def run(dataset: str) -> None:
         row.append("held-out %.3f/%.3f/%.3f (n=%d)" % (h["v_x"], h["v_y"], h["yaw_rate"],
                                                        h["n"]))
         params = {k: round(v, 4) for k, v in fit.parameters.items()
-                  if k in fit.info["identifiable"]}
+                  if k in fit.identifiable}
         row.append(str(params))
         print(" | ".join(row), flush=True)
 

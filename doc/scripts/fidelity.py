@@ -204,7 +204,7 @@ def main(argv):
         par = f.parameters
         print(f"| {n} | {f.rmse['yaw_rate']:.4f} | {par['friction']:.3f} | "
               f"{par['friction_lateral']:.3f} | {par['rolling_resistance']:.4f} | "
-              f"{', '.join(f.info['at_bound']) or 'none'} | {f.success} | {cpu:.1f} |")
+              f"{', '.join(f.at_bound) or 'none'} | {f.success} | {cpu:.1f} |")
     print()
     print("| set | v_y RMSE map (in-terrain) | map (LOO) | predicting v_y = 0 | forward gain data "
           "| map (in-terrain) | map (LOO) | ratio map/const (in) | ratio map/const (LOO) |")

@@ -225,7 +225,7 @@ class CalibrationReport:
                 else:
                     lines.append(f"  {name:<16} {val:>12.5g}    (held)     {unit}")
             if k == ModelKind.DYNAMIC:
-                for name, why in f.info.get("reasons", {}).items():
+                for name, why in f.reasons.items():
                     lines.append(f"  not fitted: {name}: {why}")
             if k == ModelKind.EQUIVALENT and "b_eq" in f.parameters:
                 from ..kinematic.equivalent import B_EQ_DEFINITIONS
@@ -236,7 +236,7 @@ class CalibrationReport:
                     g = f.parameters["forward_gain"]
                     lines.append(f"  S = {g * f.parameters['b_eq']:.4f} m: "
                                  f"{B_EQ_DEFINITIONS['effective_separation']}")
-            parts = f.info.get("uncertainty_parts", {}).get("b_eq")
+            parts = f.uncertainty_parts.get("b_eq")
             if parts:
                 lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + "
                              f"max(drift {parts['drift']:.3g}, model form "
@@ -283,7 +283,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     blocks (:func:`~skidsteer.calibration.adequacy.drift_sigma`) and half the model-form
     term ``sigma_mf`` (:data:`MODEL_FORM_SHARE`):
     ``sigma = sqrt(sigma_sampling^2 + max(sigma_drift, sigma_mf/2)^2)``; the forward gain's
-    adds its drift term. The parts are in ``info["uncertainty_parts"]``.
+    adds its drift term. The parts are in ``FitResult.uncertainty_parts``.
     """
     import dataclasses
     import math
@@ -370,8 +370,8 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
             unc["forward_gain"] = math.hypot(samp, drift)
             parts["forward_gain"] = {"sampling": samp, "drift": drift, "added": drift}
         if parts:
-            info = {**eq.info, "uncertainty_parts": parts}
-            fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc, info=info)
+            fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc,
+                                                     uncertainty_parts=parts)
     for m in (ModelKind.ICR, ModelKind.LINEAR):
         if m in fits:
             fits[m] = _with_drift(fits[m], w, b, robust)
@@ -426,9 +426,8 @@ def _with_drift(fit, w: SteadyWindows, track, robust: bool):
         d = model_form(pts)[1] if len(pts) >= 2 else 0.0
         drift[k] = d
         unc[k] = math.hypot(se, d)
-    info = {**fit.info, "uncertainty_parts": {k: {"sampling": fit.uncertainty[k],
-                                                   "drift": drift[k]} for k in drift}}
-    return dataclasses.replace(fit, uncertainty=unc, info=info)
+    parts = {k: {"sampling": fit.uncertainty[k], "drift": drift[k]} for k in drift}
+    return dataclasses.replace(fit, uncertainty=unc, uncertainty_parts=parts)
 
 
 def read_fit(path) -> dict:

@@ -76,7 +76,19 @@ class FitResult:
     n_outliers : windows with a standardised residual > 3
     robust : bool, False for plain least squares
     success : bool;  message : str
-    info : extra detail (identifiability of the dynamic model, solver failures, ...)
+    info : further diagnostics, by name (the linear fit's ``matrix``; the dynamic fit's
+        ``singular_values``, ``relative_se``, ``history``, ``failed_evaluations``,
+        ``not_converged_at_start``, ...). Reading a key that became a field below from it
+        still works, with a DeprecationWarning.
+    robot : Robot or None, the robot of a dynamic fit (its fixed values; predictions)
+    at_bound : dict name -> ``{"value": ...}`` (and for the dynamic fit ``"bound"``:
+        ``"lower"``/``"upper"``), parameters held at a bound of the search
+    identifiable : dict name -> bool, which candidate parameters the data determine
+        (dynamic fit; empty for the others)
+    reasons : dict name -> str, why a candidate was not fitted (dynamic fit)
+    uncertainty_parts : dict name -> ``{"sampling", "drift", "added", ...}`` (in the
+        parameter's unit): how :func:`skidsteer.calibration.calibrate.calibrate` built an
+        uncertainty from the fit's sampling error and the terms it added
     """
 
     model: str
@@ -93,11 +105,26 @@ class FitResult:
     success: bool
     message: str
     info: dict = field(default_factory=dict)
+    robot: Robot | None = None
+    at_bound: dict[str, dict] = field(default_factory=dict)
+    identifiable: dict[str, bool] = field(default_factory=dict)
+    reasons: dict[str, str] = field(default_factory=dict)
+    uncertainty_parts: dict[str, dict] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # keys of ``info`` that are fields now (given by an older caller): moved to them
+        info = dict(self.info)
+        for k in INFO_FIELDS:
+            if k in info:
+                value = info.pop(k)
+                if not getattr(self, k):
+                    object.__setattr__(self, k, value)
+        object.__setattr__(self, "info", _Info(info, self))
 
     def predict(self, v_left, v_right) -> Prediction:
         """This model's twist at side speeds ``v_left``, ``v_right`` (m/s, arrays (N,))."""
         vl, vr = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (v_left, v_right))
-        return model_twist(self.model, self.parameters, vl, vr, self.info.get("robot"))
+        return model_twist(self.model, self.parameters, vl, vr, self.robot)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data of this fit (see doc/calibration.md for the JSON format)."""
@@ -107,10 +134,45 @@ class FitResult:
              "robust": {"robust": self.robust, "n_windows": self.n_windows,
                         "n_downweighted": self.n_downweighted, "n_outliers": self.n_outliers,
                         "success": self.success, "message": self.message}}
-        extra = {k: v for k, v in self.info.items() if k != "robot"}
+        # the fit file keeps one "info" object (doc/calibration.md): the fields, then the rest
+        extra = {k: getattr(self, k) for k in INFO_FIELDS if k != "robot" and getattr(self, k)}
+        extra.update(dict(self.info))
         if extra:
             d["info"] = clean_json(extra)
         return d
+
+
+#: FitResult fields that were keys of its ``info`` (read from ``info`` with a warning).
+INFO_FIELDS = ("robot", "at_bound", "identifiable", "reasons", "uncertainty_parts")
+
+
+class _Info(dict):
+    """``FitResult.info``: a plain dict of the further diagnostics, which still answers the
+    keys that became fields (``info["identifiable"]``), with a DeprecationWarning."""
+
+    def __init__(self, data: dict, owner: "FitResult") -> None:
+        super().__init__(data)
+        self._owner = owner
+
+    def _moved(self, key):
+        import warnings
+
+        warnings.warn(f"FitResult.info[{key!r}] is deprecated: read FitResult.{key}",
+                      DeprecationWarning, stacklevel=3)
+        return getattr(self._owner, key)
+
+    def __missing__(self, key):
+        if key in INFO_FIELDS:
+            return self._moved(key)
+        raise KeyError(key)
+
+    def get(self, key, default=None):
+        if key in self:
+            return super().get(key)
+        if key in INFO_FIELDS:
+            value = self._moved(key)
+            return default if value is None else value
+        return default
 
 
 def model_twist(model: str, params: dict, vl: np.ndarray, vr: np.ndarray,
@@ -146,19 +208,18 @@ def fit_result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived
         params[k], unc[k] = float(val), float(se)
     params.update({k: float(v) for k, v in (fixed or {}).items()})
     inf = dict(info or {})
+    held = dict(inf.pop("at_bound", None) or {})
     fixed = dict(fixed or {})
     if fit.at_bound is not None and np.any(fit.at_bound):
         # one rule for every fit (skidsteer.calibration.robust, "Bounds"): a parameter at a
         # bound of the search is reported held there, without an uncertainty
         hit = [k for k, b in zip(names, fit.at_bound) if b]
-        inf.setdefault("at_bound", {}).update({k: {"value": params[k]} for k in hit})
+        held.update({k: {"value": params[k]} for k in hit})
         for k in hit:
             unc.pop(k, None)
             fixed[k] = params[k]
         message = (message or fit.message) + "; at a bound of the search (held): " + \
             ", ".join(hit)
-    if robot is not None:
-        inf["robot"] = robot
     pred = model_twist(model, params, w.v_left, w.v_right, robot)
     ok = fit.success if success is None else success
     return FitResult(model=model, parameters=params, uncertainty=unc, units=units,
@@ -166,7 +227,7 @@ def fit_result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived
                      n_downweighted=int(np.count_nonzero(fit.weight < 0.5)),
                      n_outliers=int(np.count_nonzero(fit.outlier)), robust=robust,
                      success=bool(ok and pred.n_failed == 0),
-                     message=message or fit.message, info=inf)
+                     message=message or fit.message, info=inf, robot=robot, at_bound=held)
 
 
 # ----- the four models ------------------------------------------------------------------
