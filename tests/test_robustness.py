@@ -41,7 +41,7 @@ def test_extreme_robots_converge_or_flag(mass, cog, friction, stiffness):
     rob = box_robot(mass, cog, friction, stiffness)
     V1, V2 = np.meshgrid(AXIS, AXIS, indexing="ij")
     st = solve_steady_state(rob, V1, V2)
-    crit = np.maximum(st.info["tol"], st.info["residual_floor"])
+    crit = np.maximum(st.tol, st.residual_floor)
     ok = st.converged
     # converged points: finite and within the stated residual
     assert np.all(np.isfinite(st.V_F[ok]) & np.isfinite(st.V_S[ok])

@@ -87,3 +87,13 @@ def test_model_kinds_are_their_text():
     assert json.dumps({ModelKind.DYNAMIC: SimModel.QUASI}) == '{"dynamic": "quasi"}'
     assert [str(k) for k in SimModel] == ["dynamic", "quasi", "diff"]
     assert repr(ModelKind.ALL) == "ModelKind.ALL"
+
+
+def test_steady_state_reads_its_record_as_attributes():
+    from skidsteer.solve.steady import solve_steady_state
+
+    st = solve_steady_state("utar", [0.2, 0.5], [0.4, -0.5], backend="numpy")
+    assert st.success and st.backend == "numpy"
+    assert st.tol == 1e-12 and st.residual_floor.shape == (2,)      # default tol (steady.py)
+    # guarantees.md: a converged point has residual <= max(tol, floor)
+    assert np.all(st.residual <= np.maximum(st.tol, st.residual_floor))

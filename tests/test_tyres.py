@@ -173,7 +173,7 @@ def test_solver_converges_over_the_robustness_box(law):
             kw["cog_height"] = 0.3 * base.track
         st = solve_steady_state(base.replace(**kw), V1, V2,
                                 backend="numba" if NUMBA else "numpy")
-        crit = np.maximum(st.info["tol"], st.info["residual_floor"])
+        crit = np.maximum(st.tol, st.residual_floor)
         assert np.all(st.residual[st.converged] <= crit[st.converged])
         failed += st.status
     assert failed == 0

@@ -79,6 +79,27 @@ class SteadyState:
         """COG speed ``sqrt(V_F^2 + V_S^2)``, m/s."""
         return np.hypot(self.V_F, self.V_S)
 
+    # typed views of the solver's record (issue 24), for the keys users read
+    @property
+    def tol(self) -> float | None:
+        """The residual tolerance used (dimensionless, as ``residual``); None if not recorded."""
+        tol = self.info.get("tol")
+        return None if tol is None else float(tol)
+
+    @property
+    def residual_floor(self) -> np.ndarray | None:
+        """Per point (batch shape), the rounding floor of the scaled residual: a converged
+        point has ``residual <= max(tol, residual_floor)``; None if not recorded."""
+        floor = self.info.get("residual_floor")
+        if floor is None:
+            return None
+        return np.broadcast_to(np.asarray(floor, dtype=float), np.shape(self.converged))
+
+    @property
+    def backend(self) -> str:
+        """``"numpy"`` or ``"numba"``: the path that solved the batch."""
+        return str(self.info.get("backend", "numpy"))
+
     def check(self) -> "SteadyState":
         """Return self, or raise :class:`SolverError` naming the first failed points."""
         if not self.success:
