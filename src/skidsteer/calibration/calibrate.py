@@ -21,7 +21,7 @@ from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .dynamic import fit_dynamic
-from .fits import MODELS, fit_equivalent, fit_icr, fit_linear
+from .fits import MODELS, FitResult, fit_equivalent, fit_icr, fit_linear
 from .internal import check_windows, clean_json
 from .prediction import Prediction, ideal_drive, predict
 from .windows import SteadyWindows
@@ -175,27 +175,34 @@ class CalibrationReport:
 
         atomic_write(path, json.dumps(self.to_dict(model), indent=2) + "\n")
 
+    def _robot_lines(self) -> list[str]:
+        """The robot's dimensions and the b_eq its dynamic model predicts (data speeds, spin)."""
+        if self.robot is None:
+            return []
+        lines: list[str] = []
+        r = self.robot
+        lines.append(f"robot: {r.name}: track {r.track:g} m, wheelbase {r.wheelbase:g} m, "
+                     f"mass {r.mass:g} kg")
+        from ..kinematic.equivalent import B_EQ_DEFINITIONS, SPIN_SPEED
+        from ..solve.steady import solve_steady_state
+
+        pb = self.predicted_b_eq()
+        if pb is not None:
+            lines.append(f"b_eq {pb:.4f} m (chi {pb / r.track:.4f} for track {r.track:g}"
+                         f" m): {B_EQ_DEFINITIONS['data_speeds']}, "
+                         f"{int(self.prediction.converged.sum())} windows")
+        spin = solve_steady_state(r, -SPIN_SPEED, SPIN_SPEED)
+        if bool(np.all(spin.converged)) and float(spin.yaw_rate) > 0:
+            bs = 2 * SPIN_SPEED / float(spin.yaw_rate)
+            lines.append(f"b_eq {bs:.4f} m (chi {bs / r.track:.4f}): "
+                         f"{B_EQ_DEFINITIONS['spin']}")
+        return lines
+
     def text(self) -> str:
         """A plain-text report: RMSE table and each fit's parameters +- one sigma."""
         lines = [f"data: {self.windows.source or '(in memory)'}: {self.n_total} windows, "
                  f"{len(self.windows)} moving (fitted)"]
-        if self.robot is not None:
-            r = self.robot
-            lines.append(f"robot: {r.name}: track {r.track:g} m, wheelbase {r.wheelbase:g} m, "
-                         f"mass {r.mass:g} kg")
-            from ..kinematic.equivalent import B_EQ_DEFINITIONS, SPIN_SPEED
-            from ..solve.steady import solve_steady_state
-
-            pb = self.predicted_b_eq()
-            if pb is not None:
-                lines.append(f"b_eq {pb:.4f} m (chi {pb / r.track:.4f} for track {r.track:g}"
-                             f" m): {B_EQ_DEFINITIONS['data_speeds']}, "
-                             f"{int(self.prediction.converged.sum())} windows")
-            spin = solve_steady_state(r, -SPIN_SPEED, SPIN_SPEED)
-            if bool(np.all(spin.converged)) and float(spin.yaw_rate) > 0:
-                bs = 2 * SPIN_SPEED / float(spin.yaw_rate)
-                lines.append(f"b_eq {bs:.4f} m (chi {bs / r.track:.4f}): "
-                             f"{B_EQ_DEFINITIONS['spin']}")
+        lines += self._robot_lines()
         gy = self.windows.info.get("gyro") if self.windows.info else None
         if gy:
             from .gyro import gyro_text
@@ -213,35 +220,7 @@ class CalibrationReport:
             lines.append(f"  {labels.get(k, k + ' fit'):<34} {e['v_x']:>10.4f} {e['v_y']:>10.4f}"
                          f" {e['yaw_rate']:>12.4f} {e['n']:>5d}")
         for k, f in self.fits.items():
-            lines.append("")
-            how = "robust" if f.robust else "least squares"
-            lines.append(f"{k} fit ({how}; {f.n_outliers} outliers, {f.n_downweighted} "
-                         f"windows down-weighted){'' if f.success else ': ' + f.message}")
-            for name, val in f.parameters.items():
-                unit = f.units.get(name, "")
-                if name in f.uncertainty:
-                    lines.append(f"  {name:<16} {val:>12.5g} +- {f.uncertainty[name]:<10.3g}"
-                                 f" {unit}")
-                else:
-                    lines.append(f"  {name:<16} {val:>12.5g}    (held)     {unit}")
-            if k == ModelKind.DYNAMIC:
-                for name, why in f.reasons.items():
-                    lines.append(f"  not fitted: {name}: {why}")
-            if k == ModelKind.EQUIVALENT and "b_eq" in f.parameters:
-                from ..kinematic.equivalent import B_EQ_DEFINITIONS
-
-                lines.append(f"  b_eq {f.parameters['b_eq']:.4f} m: "
-                             f"{B_EQ_DEFINITIONS['fit']}")
-                if "forward_gain" in f.parameters:
-                    g = f.parameters["forward_gain"]
-                    lines.append(f"  S = {g * f.parameters['b_eq']:.4f} m: "
-                                 f"{B_EQ_DEFINITIONS['effective_separation']}")
-            parts = f.uncertainty_parts.get("b_eq")
-            if parts:
-                lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + "
-                             f"max(drift {parts['drift']:.3g}, model form "
-                             f"{parts['model_form']:.3g}/2)^2) m (block sandwich; spread "
-                             "between time blocks; between manoeuvre bins)")
+            lines += [""] + _fit_lines(k, f)
         if self.adequacy is not None:
             lines.append("")
             lines.append(self.adequacy.text())
@@ -253,6 +232,41 @@ class CalibrationReport:
             lines.append("")
             lines.append(self.cv.text())
         return "\n".join(lines)
+
+
+def _fit_lines(k, f: FitResult) -> list[str]:
+    """Report lines of fit ``f`` of model ``k``: its parameters +- one sigma (or held), why
+    a candidate was not fitted, b_eq's definitions and the parts of its uncertainty."""
+    lines = []
+    how = "robust" if f.robust else "least squares"
+    lines.append(f"{k} fit ({how}; {f.n_outliers} outliers, {f.n_downweighted} "
+                 f"windows down-weighted){'' if f.success else ': ' + f.message}")
+    for name, val in f.parameters.items():
+        unit = f.units.get(name, "")
+        if name in f.uncertainty:
+            lines.append(f"  {name:<16} {val:>12.5g} +- {f.uncertainty[name]:<10.3g}"
+                         f" {unit}")
+        else:
+            lines.append(f"  {name:<16} {val:>12.5g}    (held)     {unit}")
+    if k == ModelKind.DYNAMIC:
+        for name, why in f.reasons.items():
+            lines.append(f"  not fitted: {name}: {why}")
+    if k == ModelKind.EQUIVALENT and "b_eq" in f.parameters:
+        from ..kinematic.equivalent import B_EQ_DEFINITIONS
+
+        lines.append(f"  b_eq {f.parameters['b_eq']:.4f} m: "
+                     f"{B_EQ_DEFINITIONS['fit']}")
+        if "forward_gain" in f.parameters:
+            g = f.parameters["forward_gain"]
+            lines.append(f"  S = {g * f.parameters['b_eq']:.4f} m: "
+                         f"{B_EQ_DEFINITIONS['effective_separation']}")
+    parts = f.uncertainty_parts.get("b_eq")
+    if parts:
+        lines.append(f"  b_eq sigma = sqrt(sampling {parts['sampling']:.3g}^2 + "
+                     f"max(drift {parts['drift']:.3g}, model form "
+                     f"{parts['model_form']:.3g}/2)^2) m (block sandwich; spread "
+                     "between time blocks; between manoeuvre bins)")
+    return lines
 
 
 def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float | None = None,
@@ -286,7 +300,6 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     adds its drift term. The parts are in ``FitResult.uncertainty_parts``.
     """
     import dataclasses
-    import math
 
     from .adequacy import adequacy as check_adequacy
     from .checks import check_windows_sane
@@ -295,25 +308,11 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     rob = None if robot is None else Robot.load(robot)
     gyro = (windows.info or {}).get("gyro") if isinstance(windows, SteadyWindows) else None
     no_twist = gyro is not None and gyro.get("forward_gain") != "pose"
-    if no_twist:
-        # without a pose there is no v_x, v_y to fit: the icr, linear and dynamic models
-        # would fit the placeholders (v_x = gain * mean side speed, v_y = 0)
-        models = tuple(m for m in models if m == ModelKind.EQUIVALENT)
-        if not models:
-            raise InputError("model", "must be 'equivalent' for a gyro log without a pose "
-                             "(the other models need v_x and v_y)")
-    for m in models:
-        if m not in MODELS:
-            from ..base.errors import suggest
-
-            raise InputError("model", "is not a calibration model", m,
-                             hint=suggest(m, MODELS) or "models: " + ", ".join(MODELS))
-    if "dynamic" in models and rob is None:
-        raise InputError("robot", "is needed for the dynamic fit (its start and fixed values)")
+    models = _checked_models(models, no_twist, rob)
     b = track if track is not None else (rob.track if rob is not None else None)
     if b is not None:
         b = check_finite("track", b, positive=True)
-    w = check_windows(windows, 6 if "dynamic" in models else 3)
+    w = check_windows(windows, 6 if ModelKind.DYNAMIC in models else 3)
     sanity = check_windows_sane(w, b) if check else {}
     todo = [m for m in MODELS if m in models]
     total = len(todo) + (len(todo) * cv if cv else 0) + 1
@@ -326,14 +325,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
 
     fits = {}
     for m in todo:
-        if m == ModelKind.EQUIVALENT:
-            fits[m] = fit_equivalent(w, b, robust=robust)
-        elif m == ModelKind.ICR:
-            fits[m] = fit_icr(w, b, robust=robust)
-        elif m == ModelKind.LINEAR:
-            fits[m] = fit_linear(w, robust=robust)
-        else:
-            fits[m] = fit_dynamic(w, rob, robust=robust, free=free)
+        fits[m] = _fit(m, w, b, rob, robust, free)
         tick(f"{m} fit")
     cvres = None
     if cv:
@@ -347,47 +339,90 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
         cvres = cross_validate(w, rob, models=todo, k=cv, track=b, robust=robust, free=free,
                                progress=cv_progress)
     ade = None
-    if "equivalent" in fits:
-        eq = fits["equivalent"]
+    if ModelKind.EQUIVALENT in fits:
+        eq = fits[ModelKind.EQUIVALENT]
         ade = check_adequacy(w, eq, b, fits=fits, cv=cvres)
-        from .adequacy import drift_sigma
-
-        tau = ade.model_form_sigma
-        unc = dict(eq.uncertainty)
-        parts = {}
-        if "b_eq" in unc:
-            samp = unc["b_eq"]
-            drift = drift_sigma(w, "b_eq")
-            extra = max(drift, MODEL_FORM_SHARE * tau)
-            unc["b_eq"] = math.hypot(samp, extra)
-            if "chi" in unc and b is not None:
-                unc["chi"] = unc["b_eq"] / b
-            parts["b_eq"] = {"sampling": samp, "model_form": tau, "drift": drift,
-                             "added": extra}
-        if "forward_gain" in unc:
-            samp = unc["forward_gain"]
-            drift = drift_sigma(w, "forward_gain")
-            unc["forward_gain"] = math.hypot(samp, drift)
-            parts["forward_gain"] = {"sampling": samp, "drift": drift, "added": drift}
-        if parts:
-            fits["equivalent"] = dataclasses.replace(eq, uncertainty=unc,
-                                                     uncertainty_parts=parts)
+        fits[ModelKind.EQUIVALENT] = _with_equivalent_terms(eq, w, b, ade.model_form_sigma)
     for m in (ModelKind.ICR, ModelKind.LINEAR):
         if m in fits:
             fits[m] = _with_drift(fits[m], w, b, robust)
     tick("adequacy")
-    if no_twist and "equivalent" in fits:
-        eq = fits["equivalent"]
+    if no_twist and ModelKind.EQUIVALENT in fits:
+        # the forward gain of a gyro log: from the measured distance, or held at 1
+        eq = fits[ModelKind.EQUIVALENT]
         g = float(gyro.get("distance_gain", 1.0))
         params = {**eq.parameters, "forward_gain": g}
         unc = {k: v for k, v in eq.uncertainty.items() if k != "forward_gain"}
         fixed = {**eq.fixed, "forward_gain": g}
-        fits["equivalent"] = dataclasses.replace(eq, parameters=params, uncertainty=unc,
-                                                 fixed=fixed)
+        fits[ModelKind.EQUIVALENT] = dataclasses.replace(eq, parameters=params,
+                                                         uncertainty=unc, fixed=fixed)
     return CalibrationReport(w, len(windows), rob, b,
                              None if b is None else ideal_drive(w, b),
                              None if rob is None else predict(rob, w), fits, ade, cvres,
                              provenance(windows, wheel_radius=wheel_radius), sanity)
+
+
+def _checked_models(models, no_twist: bool, rob) -> tuple:
+    """``models`` checked: known names; only ``equivalent`` for a gyro log without a pose
+    (``no_twist``); ``dynamic`` only with a robot."""
+    if no_twist:
+        # without a pose there is no v_x, v_y to fit: the icr, linear and dynamic models
+        # would fit the placeholders (v_x = gain * mean side speed, v_y = 0)
+        models = tuple(m for m in models if m == ModelKind.EQUIVALENT)
+        if not models:
+            raise InputError("model", "must be 'equivalent' for a gyro log without a pose "
+                             "(the other models need v_x and v_y)")
+    for m in models:
+        if m not in MODELS:
+            from ..base.errors import suggest
+
+            raise InputError("model", "is not a calibration model", m,
+                             hint=suggest(m, MODELS) or "models: " + ", ".join(MODELS))
+    if ModelKind.DYNAMIC in models and rob is None:
+        raise InputError("robot", "is needed for the dynamic fit (its start and fixed values)")
+    return tuple(models)
+
+
+def _fit(model, w: SteadyWindows, track, rob, robust: bool, free) -> FitResult:
+    """One model fitted to the windows ``w`` (``track`` m or None; ``rob`` the dynamic fit's
+    robot; ``free`` its free parameters)."""
+    if model == ModelKind.EQUIVALENT:
+        return fit_equivalent(w, track, robust=robust)
+    if model == ModelKind.ICR:
+        return fit_icr(w, track, robust=robust)
+    if model == ModelKind.LINEAR:
+        return fit_linear(w, robust=robust)
+    return fit_dynamic(w, rob, robust=robust, free=free)
+
+
+def _with_equivalent_terms(eq: FitResult, w: SteadyWindows, track, tau: float) -> FitResult:
+    """The equivalent fit with ``b_eq``'s (and ``chi``'s) uncertainty widened by the larger
+    of its drift term and ``MODEL_FORM_SHARE`` x the model-form term ``tau`` (m), and the
+    forward gain's by its drift term; the parts in ``uncertainty_parts``."""
+    import dataclasses
+    import math
+
+    from .adequacy import drift_sigma
+
+    unc = dict(eq.uncertainty)
+    parts = {}
+    if "b_eq" in unc:
+        samp = unc["b_eq"]
+        drift = drift_sigma(w, "b_eq")
+        extra = max(drift, MODEL_FORM_SHARE * tau)
+        unc["b_eq"] = math.hypot(samp, extra)
+        if "chi" in unc and track is not None:
+            unc["chi"] = unc["b_eq"] / track
+        parts["b_eq"] = {"sampling": samp, "model_form": tau, "drift": drift,
+                         "added": extra}
+    if "forward_gain" in unc:
+        samp = unc["forward_gain"]
+        drift = drift_sigma(w, "forward_gain")
+        unc["forward_gain"] = math.hypot(samp, drift)
+        parts["forward_gain"] = {"sampling": samp, "drift": drift, "added": drift}
+    if not parts:
+        return eq
+    return dataclasses.replace(eq, uncertainty=unc, uncertainty_parts=parts)
 
 
 def _with_drift(fit, w: SteadyWindows, track, robust: bool):
