@@ -181,17 +181,9 @@ def main(argv=None) -> int:
     143 SIGTERM, 129 SIGHUP)."""
     global _PENDING
     import signal
-    import threading
     import warnings
 
-    from ..base.errors import SkidsteerError, SolverError
-
-    previous = {}
-    if threading.current_thread() is threading.main_thread():
-        for name in _STOP_SIGNALS:
-            if hasattr(signal, name):
-                sig = getattr(signal, name)
-                previous[sig] = signal.signal(sig, _on_signal)
+    previous = _install_signal_handlers()
     _PENDING = []
     ok = False
     try:
@@ -203,36 +195,8 @@ def main(argv=None) -> int:
     except click.exceptions.Exit as exc:
         ok = exc.exit_code == 0
         return exc.exit_code
-    except click.ClickException as exc:
-        return _error(exc.format_message())
-    except _Interrupted as exc:
-        name = signal.Signals(exc.signum).name
-        what = _STOP_SIGNALS.get(name, "stopped")
-        click.echo("skidsteer: interrupted" if exc.signum == signal.SIGINT
-                   else f"skidsteer: {what} ({name})", err=True)
-        return 128 + exc.signum
-    except (click.Abort, KeyboardInterrupt):
-        click.echo("skidsteer: interrupted", err=True)
-        return 130
-    except SolverError as exc:   # a numerical failure, not bad input
-        click.echo(f"skidsteer: solver failed: {_one_line(exc)}", err=True)
-        return 1
-    except SkidsteerError as exc:
-        return _error(str(exc))
-    except OSError as exc:
-        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-        return _error(f"{where}{exc.strerror or exc}")
-    except MemoryError:
-        return _error("out of memory; use a smaller grid, batch or duration")
-    except Exception as exc:  # noqa: BLE001 - a bug: one line, unless debugging
-        import os
-
-        if os.environ.get("SKIDSTEER_DEBUG"):
-            raise
-        text = _one_line(f"{type(exc).__name__}: {exc}")
-        click.echo(f"skidsteer: internal error: {text} (a bug; please report it, run with "
-                   "SKIDSTEER_DEBUG=1 for the traceback)", err=True)
-        return 3
+    except BaseException as exc:  # noqa: BLE001 - each kind has its status; others re-raised
+        return _exit_status(exc)
     finally:
         pending, _PENDING = _PENDING, None
         if ok:
@@ -241,6 +205,61 @@ def main(argv=None) -> int:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
     return rv if isinstance(rv, int) else 0
+
+
+def _install_signal_handlers() -> dict:
+    """Stop signals turned into :class:`_Interrupted` (main thread only); returns the
+    handlers they replaced, by signal, to restore."""
+    import signal
+    import threading
+
+    previous = {}
+    if threading.current_thread() is threading.main_thread():
+        for name in _STOP_SIGNALS:
+            if hasattr(signal, name):
+                sig = getattr(signal, name)
+                previous[sig] = signal.signal(sig, _on_signal)
+    return previous
+
+
+def _exit_status(exc: BaseException) -> int:
+    """The exit status of a command that raised ``exc``, after its one line on standard
+    error (see :func:`main`); what is not ours to handle (SystemExit, ...) is re-raised."""
+    import signal
+
+    from ..base.errors import SkidsteerError, SolverError
+
+    if isinstance(exc, click.ClickException):
+        return _error(exc.format_message())
+    if isinstance(exc, _Interrupted):
+        name = signal.Signals(exc.signum).name
+        what = _STOP_SIGNALS.get(name, "stopped")
+        click.echo("skidsteer: interrupted" if exc.signum == signal.SIGINT
+                   else f"skidsteer: {what} ({name})", err=True)
+        return 128 + exc.signum
+    if isinstance(exc, (click.Abort, KeyboardInterrupt)):
+        click.echo("skidsteer: interrupted", err=True)
+        return 130
+    if isinstance(exc, SolverError):   # a numerical failure, not bad input
+        click.echo(f"skidsteer: solver failed: {_one_line(exc)}", err=True)
+        return 1
+    if isinstance(exc, SkidsteerError):
+        return _error(str(exc))
+    if isinstance(exc, OSError):
+        where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+        return _error(f"{where}{exc.strerror or exc}")
+    if isinstance(exc, MemoryError):
+        return _error("out of memory; use a smaller grid, batch or duration")
+    if not isinstance(exc, Exception):
+        raise exc
+    import os
+
+    if os.environ.get("SKIDSTEER_DEBUG"):       # a bug: one line, unless debugging
+        raise exc
+    text = _one_line(f"{type(exc).__name__}: {exc}")
+    click.echo(f"skidsteer: internal error: {text} (a bug; please report it, run with "
+               "SKIDSTEER_DEBUG=1 for the traceback)", err=True)
+    return 3
 
 
 def entry() -> None:  # console-script entry point
