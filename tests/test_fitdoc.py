@@ -6,8 +6,14 @@ import math
 import pytest
 
 from skidsteer.base.errors import InputError
-from skidsteer.export.fitdoc import (_limited, fit_param, fit_robot, fit_track, fit_wheels,
-                                     linear_coefficients, read_fit_document, select_fit)
+from skidsteer.export.fitdoc import (CheckedFit, _limited, fit_param, fit_robot, fit_track,
+                                     fit_wheels, linear_coefficients, read_fit_document,
+                                     select_fit)
+
+def f_json(doc):
+    """A fit document read from ``f.json`` (its messages name the file)."""
+    return CheckedFit(doc, "f.json")
+
 
 ICR = {"parameters": {"y_icr_left": 0.3, "y_icr_right": 0.4}}
 TWO = {"model": "all", "fits": {"icr": {"parameters": {}}, "linear": {"parameters": {}}}}
@@ -32,16 +38,15 @@ CASES = {
                     "model: is not the model of fit (got 'linear'); it holds the 'icr' fit"),
     "not-in-all": (lambda: select_fit(read_fit_document(TWO), "dynamic", "ros2-control"),
                    "model: is not a fit in fit (got 'dynamic'); fits: icr, linear"),
-    "none-usable": (lambda: select_fit({"model": "all", "_where": "f.json",
-                                        "fits": {"other": {}}}, None, "icr"),
+    "none-usable": (lambda: select_fit(f_json({"model": "all", "fits": {"other": {}}}), None,
+                                      "icr"),
                     "f.json: has no fit usable here (got ['other'])"),
-    "missing-param": (lambda: fit_param({"_where": "f.json", "parameters": {}}, "b_eq"),
+    "missing-param": (lambda: fit_param(f_json({"parameters": {}}), "b_eq"),
                       "f.json: parameters.b_eq: is missing"),
-    "fit-limit": (lambda: fit_param({"_where": "f.json", "parameters": {"b_eq": 1e-300}},
+    "fit-limit": (lambda: fit_param(f_json({"parameters": {"b_eq": 1e-300}}),
                                     "b_eq"),
                   "f.json: parameters.b_eq: must be between 0.001 and 1000 m (got 1e-300)"),
-    "fit-limit-magnitude": (lambda: fit_param({"_where": "f.json",
-                                               "parameters": {"x_icr": -5e3}}, "x_icr"),
+    "fit-limit-magnitude": (lambda: fit_param(f_json({"parameters": {"x_icr": -5e3}}), "x_icr"),
                             "f.json: parameters.x_icr: must be 0 or of magnitude 0.001 to "
                             "1000 m (got -5000.0)"),
     "robot-limit": (lambda: _limited("f: parameters.mass", "mass", -1.0),
@@ -49,25 +54,25 @@ CASES = {
                     "(got -1.0)"),
     "other-limit": (lambda: _limited("f: parameters.q", "q", -2e6),
                     "f: parameters.q: must be between -1e+06 and 1e+06 (got -2000000.0)"),
-    "track-limit": (lambda: fit_track({"_where": "f.json", "robot": {"track": 1e9}}),
+    "track-limit": (lambda: fit_track(f_json({"robot": {"track": 1e9}})),
                     "f.json: track: must be between 0.001 and 1000 m (got 1000000000.0)"),
-    "fixed-track-limit": (lambda: fit_track({"_where": "f.json", "fixed": {"track": 0.0}}),
+    "fixed-track-limit": (lambda: fit_track(f_json({"fixed": {"track": 0.0}})),
                           "f.json: track: must be between 0.001 and 1000 m (got 0.0)"),
     "wheel-radius": (lambda: fit_wheels({"wheel_radius": 50.0}),
                      "wheel_radius: must be between 0.001 and 10 m (got 50.0)"),
-    "robot-not-object": (lambda: fit_robot({"_where": "f.json", "robot": [1]}),
+    "robot-not-object": (lambda: fit_robot(f_json({"robot": [1]})),
                          "f.json: robot: must be a JSON object (got 'list')"),
-    "robot-bad": (lambda: fit_robot({"_where": "f.json", "robot": {"name": "r", "mass": -1}}),
+    "robot-bad": (lambda: fit_robot(f_json({"robot": {"name": "r", "mass": -1}})),
                   "f.json: robot.yaw_inertia: is missing (required robot key)"),
-    "icr-not-turning": (lambda: linear_coefficients({"_where": "f.json", "model": "icr", **ICR}),
+    "icr-not-turning": (lambda: linear_coefficients(f_json({"model": "icr", **ICR})),
                         "f.json: has y_icr_left <= y_icr_right: not a turning robot "
                         "(got [0.3, 0.4])"),
     "icr-equal": (lambda: linear_coefficients(
-        {"_where": "f.json", "model": "icr",
-         "parameters": {"y_icr_left": 0.4, "y_icr_right": 0.4}}),
+        f_json({"model": "icr",
+         "parameters": {"y_icr_left": 0.4, "y_icr_right": 0.4}})),
         "f.json: has y_icr_left <= y_icr_right: not a turning robot (got [0.4, 0.4])"),
-    "no-beq": (lambda: linear_coefficients({"_where": "f.json", "model": "equivalent",
-                                            "parameters": {"chi": 1.5}}),
+    "no-beq": (lambda: linear_coefficients(f_json({"model": "equivalent",
+                                            "parameters": {"chi": 1.5}})),
                "f.json: needs parameters.b_eq, or parameters.chi with a track"),
 }
 
@@ -88,8 +93,11 @@ def test_a_file_that_is_not_an_object(tmp_path):
     assert str(e.value) == f"{path}: is not a fit (a JSON object is expected) (got 'list')"
     path.write_text('{"model": "icr", "parameters": {"y_icr_left": 0.5}}')
     doc = read_fit_document(path)
-    assert doc["_where"] == str(path) and doc["parameters"] == {"y_icr_left": 0.5}
-    assert read_fit_document(dict(ICR))["_where"] == "fit"
+    assert doc.where == str(path) and doc["parameters"] == {"y_icr_left": 0.5}
+    assert read_fit_document(dict(ICR)).where == "fit"
+    with pytest.warns(DeprecationWarning, match=r"\['_where'\] is deprecated: read \.where"):
+        assert doc["_where"] == str(path)                  # the key it replaces
+    assert "_where" not in doc and "_where" not in read_fit_document(dict(ICR))
 
 
 def test_select_fit_fills_the_documents_robot_track_and_data():
@@ -98,7 +106,7 @@ def test_select_fit_fills_the_documents_robot_track_and_data():
                                  "linear": {"parameters": {}},
                                  "icr": {"parameters": {}, "track": 0.7}}})
     sub = select_fit(doc, None, "ros2-control")       # equivalent, icr, linear, dynamic
-    assert sub["model"] == "icr" and sub["_where"] == "fit (icr fit)"
+    assert sub["model"] == "icr" and sub.where == "fit (icr fit)"
     assert sub["track"] == 0.7 and sub["data"] == {"left_joints": ["l"]}
     assert "robot" in sub and sub["robot"] is None
     lin = select_fit(doc, "linear", "ros2-control")
@@ -110,16 +118,16 @@ def test_select_fit_fills_the_documents_robot_track_and_data():
 
 
 def test_fit_track_precedence_and_fit_param_defaults():
-    doc = {"_where": "f", "parameters": {"track": 0.4}, "fixed": {"track": 0.5},
+    doc = {"parameters": {"track": 0.4}, "fixed": {"track": 0.5},
            "track": 0.6, "robot": {"track": 0.7}}
     assert fit_track(doc) == 0.4
     for key, want in (("parameters", 0.5), ("fixed", 0.6), ("track", 0.7), ("robot", None)):
         doc.pop(key)
         assert fit_track(doc) == want
-    assert fit_param({"_where": "f", "parameters": {}}, "b_eq", required=False) is None
-    assert fit_param({"_where": "f"}, "chi", required=False) is None
-    assert fit_param({"_where": "f", "parameters": {"mass": 60}}, "mass") == 60.0
-    assert fit_param({"_where": "f", "parameters": {"x_icr": 0}}, "x_icr") == 0.0
+    assert fit_param({"parameters": {}}, "b_eq", required=False) is None
+    assert fit_param({}, "chi", required=False) is None
+    assert fit_param({"parameters": {"mass": 60}}, "mass") == 60.0
+    assert fit_param({"parameters": {"x_icr": 0}}, "x_icr") == 0.0
 
 
 def test_fit_wheels_strips_the_negation_mark():
@@ -133,23 +141,23 @@ def test_linear_coefficients_defaults():
     # an ICR fit without x_icr has no lateral terms; a linear fit without v_y rows neither;
     # an equivalent fit without forward_gain has gain 1 (doc/export.md)
     a, c, d, e, f, g, sep = linear_coefficients(
-        {"_where": "f", "model": "icr", "parameters": {"y_icr_left": 0.6, "y_icr_right": -0.4}})
+        {"model": "icr", "parameters": {"y_icr_left": 0.6, "y_icr_right": -0.4}})
     assert (f, g, sep) == (0.0, 0.0, pytest.approx(1.0))
     assert (a, c, d, e) == (pytest.approx(0.4), pytest.approx(0.6), pytest.approx(-1.0),
                             pytest.approx(1.0))
-    narrow = linear_coefficients({"_where": "f", "model": "icr", "parameters": {
+    narrow = linear_coefficients({"model": "icr", "parameters": {
         "y_icr_left": 0.3, "y_icr_right": -0.2}})
     assert narrow[-1] == pytest.approx(0.5)            # a turning robot narrower than 1 m
-    lin = linear_coefficients({"_where": "f", "model": "linear", "parameters": {
+    lin = linear_coefficients({"model": "linear", "parameters": {
         "vx_left": 0.5, "vx_right": 0.5, "yaw_left": -1.0, "yaw_right": 1.0}})
     assert lin == (0.5, 0.5, -1.0, 1.0, 0.0, 0.0, 1.0)
-    flat = linear_coefficients({"_where": "f", "model": "linear", "parameters": {
+    flat = linear_coefficients({"model": "linear", "parameters": {
         "vx_left": 0.5, "vx_right": 0.5, "yaw_left": 1.0, "yaw_right": 1.0}})
     assert math.isnan(flat[-1])                        # no turning: no separation
-    eq = linear_coefficients({"_where": "f", "model": "equivalent",
+    eq = linear_coefficients({"model": "equivalent",
                               "parameters": {"b_eq": 0.8}})
     assert eq == (0.5, 0.5, -1.25, 1.25, 0.0, 0.0, 0.8)
-    chi = linear_coefficients({"_where": "f", "model": "equivalent", "track": 0.5,
+    chi = linear_coefficients({"model": "equivalent", "track": 0.5,
                                "parameters": {"chi": 1.6, "forward_gain": 0.9}})
     assert chi[:4] == (0.45, 0.45, pytest.approx(-1.25), pytest.approx(1.25))
     assert chi[-1] == pytest.approx(0.72)
@@ -165,13 +173,13 @@ def test_more_messages_and_what_they_carry(tmp_path):
     from skidsteer import Robot
 
     good = Robot.preset("utar").to_dict()
-    assert fit_robot({"_where": "f.json", "robot": good}).source == "f.json"
+    assert fit_robot(f_json({"robot": good})).source == "f.json"
     with pytest.raises(InputError) as e:
-        fit_robot({"_where": "f.json", "robot": {**good, "mass": -1}})
+        fit_robot(f_json({"robot": {**good, "mass": -1}}))
     assert str(e.value) == "f.json: robot.mass: must be > 0 (got -1)"
     # neither b_eq nor chi: the rule that says what is needed, not "chi is missing"
     with pytest.raises(InputError) as e:
-        linear_coefficients({"_where": "f.json", "model": "equivalent", "parameters": {}})
+        linear_coefficients(f_json({"model": "equivalent", "parameters": {}}))
     assert str(e.value) == "f.json: needs parameters.b_eq, or parameters.chi with a track"
     # a parameter without limits of its own is within +-1e6 exactly
     assert _limited("f", "q", 1e6) == 1e6 and _limited("f", "q", -1e6) == -1e6
@@ -182,7 +190,7 @@ def test_more_messages_and_what_they_carry(tmp_path):
 
 def test_separation_of_a_linear_fit_and_joint_names():
     # S = 2 (a + c) / (e - d) with a + c != 1 (doc/export.md)
-    lin = linear_coefficients({"_where": "f", "model": "linear", "parameters": {
+    lin = linear_coefficients({"model": "linear", "parameters": {
         "vx_left": 0.6, "vx_right": 0.5, "yaw_left": -1.0, "yaw_right": 1.2}})
     assert lin[-1] == pytest.approx(2 * 1.1 / 2.2)
     # only the leading '-' of a negated joint is dropped: 'X' is a name's letter

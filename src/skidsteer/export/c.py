@@ -37,6 +37,7 @@ import numpy as np
 
 from .. import __version__
 from ..base.errors import InputError, SkidsteerError
+from ..base.kinds import ModelKind
 from ..kinematic.equivalent import B_EQ_DEFINITIONS, equivalent_drive
 from ..kinematic.qkmap import SteadyStateMap
 from ..model.robot import Robot
@@ -161,17 +162,16 @@ def _from_fit(doc: dict, where: str, v1, v2, model: str | None = None) -> CModel
     :mod:`skidsteer.export.fitdoc` (as ``export ros2-control`` checks it); of a multi-fit
     document the fit ``model``, by default the first of ``FIT_PREFERENCE["ros2-control"]``
     (``equivalent`` first, the model ``calibrate --cv`` recommends for steering)."""
-    from .fitdoc import fit_param, fit_robot, read_fit_document, select_fit
+    from .fitdoc import CheckedFit, fit_param, fit_robot, read_fit_document, select_fit
 
     if not isinstance(doc, dict):
         raise InputError(where, "is not a fit (a JSON object is expected)",
                          type(doc).__name__)
-    checked = read_fit_document({k: v for k, v in doc.items() if k != "_where"})
-    checked["_where"] = where
+    checked = CheckedFit(read_fit_document(dict(doc)), where)
     doc = select_fit(checked, model, "ros2-control")
-    where = doc["_where"]
-    kind = doc.get("model", "equivalent")
-    if kind == "dynamic":
+    where = doc.where
+    kind = doc.get("model", ModelKind.EQUIVALENT)
+    if kind == ModelKind.DYNAMIC:
         rob = fit_robot(doc)
         if rob is None:
             raise InputError(where, "is a dynamic fit without its robot (key 'robot')")
@@ -188,8 +188,8 @@ def _from_fit(doc: dict, where: str, v1, v2, model: str | None = None) -> CModel
                       m, fitted, e.b_eq, 1.0,
                       [(f"equivalent drive: b_eq {B_EQ_DEFINITIONS['fitted_robot_spin']}, "
                         "forward_gain 1")])
-    if kind != "equivalent":
-        raise InputError(where, f"is a {kind!r} fit: the C runtime takes a dynamic fit "
+    if kind != ModelKind.EQUIVALENT:
+        raise InputError(where, f"is a {str(kind)!r} fit: the C runtime takes a dynamic fit "
                          "(as a map) or an equivalent fit (b_eq, forward_gain)", kind,
                          hint="give --model equivalent or --model dynamic")
     if v1 is not None or v2 is not None:

@@ -20,7 +20,7 @@ from ..base.errors import InputError, check_range
 from ..base.fitschema import FitDocument, FitEntry, check_fit_document
 from ..model.robot import ROBOT_KEYS, ROBOT_LIMITS, Robot
 
-__all__ = ["FitEntry", "FitDocument", "FIT_LIMITS", "FIT_PREFERENCE", "read_fit_document",
+__all__ = ["FitEntry", "FitDocument", "CheckedFit", "where_of", "FIT_LIMITS", "FIT_PREFERENCE", "read_fit_document",
            "select_fit", "fit_param", "fit_track", "fit_robot", "fitted_robot",
            "linear_coefficients"]
 
@@ -45,9 +45,33 @@ FIT_LIMITS = {
     "vy_left": (1e-12, 1e3, "", True), "vy_right": (1e-12, 1e3, "", True),
     "yaw_left": (1e-6, 1e3, "1/m", True), "yaw_right": (1e-6, 1e3, "1/m", True),
 }
-def read_fit_document(fit) -> dict:
-    """A fit JSON (path) or an already parsed dict, checked against its schema, as a dict
-    (with ``_where``, the name used in messages)."""
+class CheckedFit(dict):
+    """A fit JSON document checked against its schema: the parsed JSON as a dict, and
+    ``where``, the name its error messages use (the file's path, or ``"fit"``; for one fit
+    of a multi-fit document ``"path (icr fit)"``)."""
+
+    def __init__(self, data, where: str) -> None:
+        super().__init__(data)
+        self.where = str(where)
+
+    def __missing__(self, key):
+        if key == "_where":          # the key it replaces (before issue 24)
+            import warnings
+
+            warnings.warn("fit_document['_where'] is deprecated: read .where",
+                          DeprecationWarning, stacklevel=2)
+            return self.where
+        raise KeyError(key)
+
+
+def where_of(doc: dict) -> str:
+    """The name a fit document's messages use: its ``where`` (a plain dict: ``"fit"``)."""
+    return doc.where if isinstance(doc, CheckedFit) else str(doc.get("_where", "fit"))
+
+
+def read_fit_document(fit) -> CheckedFit:
+    """A fit JSON (path) or an already parsed dict, checked against its schema, as a
+    :class:`CheckedFit` (its ``where`` the name used in messages)."""
     if isinstance(fit, dict):
         doc, where = fit, "fit"
     else:
@@ -56,18 +80,18 @@ def read_fit_document(fit) -> dict:
         where = str(Path(fit))
         doc = read_json(fit, "fit JSON file")
     check_fit_document(doc, where)
-    return {**doc, "_where": where}
+    return CheckedFit(doc, where)
 
 
-def select_fit(doc: dict, model: str | None, purpose: str) -> dict:
+def select_fit(doc: dict, model: str | None, purpose: str) -> CheckedFit:
     """The fit ``model`` of a document (or the first of :data:`FIT_PREFERENCE` for
     ``purpose``), with the document's robot, track and data filled in."""
-    where = doc["_where"]
+    where = where_of(doc)
     if doc.get("model") != ModelKind.ALL:
         if model is not None and doc.get("model", model) != model:
             raise InputError("model", f"is not the model of {where}", model,
                              hint=f"it holds the {doc.get('model')!r} fit")
-        return doc
+        return doc if isinstance(doc, CheckedFit) else CheckedFit(doc, where)
     fits = doc["fits"]
     if model is not None:
         if model not in fits:
@@ -83,8 +107,7 @@ def select_fit(doc: dict, model: str | None, purpose: str) -> dict:
     for key in ("robot", "track", "data"):
         if sub.get(key) is None:
             sub[key] = doc.get(key)
-    sub["_where"] = f"{where} ({name} fit)"
-    return sub
+    return CheckedFit(sub, f"{where} ({name} fit)")
 
 
 def fit_param(doc: dict, name: str, *, required: bool = True):
@@ -93,9 +116,9 @@ def fit_param(doc: dict, name: str, *, required: bool = True):
     params = doc.get("parameters") or {}
     if params.get(name) is None:
         if required:
-            raise InputError(f"{doc['_where']}: parameters.{name}", "is missing")
+            raise InputError(f"{where_of(doc)}: parameters.{name}", "is missing")
         return None
-    return _limited(f"{doc['_where']}: parameters.{name}", name, params[name])
+    return _limited(f"{where_of(doc)}: parameters.{name}", name, params[name])
 
 
 def _limited(field: str, name: str, value):
@@ -115,7 +138,7 @@ def fit_track(doc: dict) -> float | None:
                   (doc.get("fixed") or {}).get("track"), doc.get("track"),
                   (doc.get("robot") or {}).get("track")):
         if value is not None:
-            return _limited(f"{doc['_where']}: track", "track", value)
+            return _limited(f"{where_of(doc)}: track", "track", value)
     return None
 
 
@@ -141,13 +164,13 @@ def fit_robot(doc: dict) -> Robot | None:
     if data is None:
         return None
     if not isinstance(data, dict):
-        raise InputError(f"{doc['_where']}: robot", "must be a JSON object",
+        raise InputError(f"{where_of(doc)}: robot", "must be a JSON object",
                          type(data).__name__)
     try:
         return Robot.from_dict({k: v for k, v in data.items() if k in ROBOT_KEYS},
-                               source=doc["_where"])
+                               source=where_of(doc))
     except InputError as exc:
-        raise InputError(f"{doc['_where']}: robot.{exc.field}", exc.rule, exc.value) from None
+        raise InputError(f"{where_of(doc)}: robot.{exc.field}", exc.rule, exc.value) from None
 
 
 def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, float, float]:
@@ -161,7 +184,7 @@ def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, f
         x = fit_param(doc, "x_icr", required=False) or 0.0
         den = yl - yr
         if not den > 0:
-            raise InputError(f"{doc['_where']}", "has y_icr_left <= y_icr_right: not a "
+            raise InputError(f"{where_of(doc)}", "has y_icr_left <= y_icr_right: not a "
                              "turning robot", [yl, yr])
         return -yr / den, yl / den, -1 / den, 1 / den, x / den, -x / den, den
     if model == ModelKind.LINEAR:
@@ -177,7 +200,7 @@ def linear_coefficients(doc: dict) -> tuple[float, float, float, float, float, f
         chi = fit_param(doc, "chi", required=False)
         track = fit_track(doc)
         if chi is None or track is None:
-            raise InputError(f"{doc['_where']}", "needs parameters.b_eq, or parameters.chi "
+            raise InputError(f"{where_of(doc)}", "needs parameters.b_eq, or parameters.chi "
                              "with a track")
         b_eq = chi * track
     return gain / 2, gain / 2, -1 / b_eq, 1 / b_eq, 0.0, 0.0, gain * b_eq
@@ -208,16 +231,16 @@ def fitted_robot(fit, model: str | None = None) -> Robot:
     if doc.get("model") == "all":
         doc = select_fit(doc, "dynamic", "ros2-control")
     elif doc.get("model") != "dynamic":
-        raise InputError(doc["_where"], f"is a {doc.get('model', 'equivalent')!r} fit: only "
+        raise InputError(where_of(doc), f"is a {doc.get('model', 'equivalent')!r} fit: only "
                          "a dynamic fit has a robot to map", doc.get("model"),
                          hint="fit with calibrate --model dynamic (or all) and --robot")
     rob = fit_robot(doc)
     if rob is None:
-        raise InputError(doc["_where"], "is a dynamic fit without its robot (key 'robot')")
+        raise InputError(where_of(doc), "is a dynamic fit without its robot (key 'robot')")
     params = doc.get("parameters") or {}
     try:
         return rob.replace(**{k: fit_param(doc, k) for k in ROBOT_KEYS[1:]
                               if params.get(k) is not None})
     except InputError as exc:
-        raise InputError(f"{doc['_where']}: parameters.{exc.field}", exc.rule,
+        raise InputError(f"{where_of(doc)}: parameters.{exc.field}", exc.rule,
                          exc.value) from None

@@ -24,7 +24,7 @@ from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite, check_range
 from ..model.robot import ROBOT_KEYS, Robot
 from .fitdoc import (fit_param, fit_robot, fit_track, linear_coefficients, read_fit_document,
-                     select_fit)
+                     select_fit, where_of)
 
 __all__ = ["icr_model", "ICR_EQUATIONS"]
 
@@ -90,21 +90,21 @@ def icr_model(robot=None, fit=None, *, model: str | None = None,
         if doc.get("model") == ModelKind.ICR:
             yl, yr = fit_param(doc, "y_icr_left"), fit_param(doc, "y_icr_right")
             x = fit_param(doc, "x_icr", required=False) or 0.0
-            source = f"icr fit {doc['_where']}"
+            source = f"icr fit {where_of(doc)}"
         elif doc.get("model") == ModelKind.DYNAMIC:
             if rob is None:
-                raise InputError(doc["_where"], "is a dynamic fit without its robot")
+                raise InputError(where_of(doc), "is a dynamic fit without its robot")
             fitted = rob.replace(**{k: fit_param(doc, k) for k in ROBOT_KEYS[1:]
                                     if k in (doc.get("parameters") or {})})
             inner = icr_model(fitted, spin_speed=spin_speed)
-            inner["source"] = f"dynamic fit {doc['_where']}: " + inner["source"]
+            inner["source"] = f"dynamic fit {where_of(doc)}: " + inner["source"]
             return inner
         else:
             a, c, d, e, f, g, _ = linear_coefficients(doc)
             vl, vr = -spin_speed, spin_speed
             icr = instantaneous_centres(a * vl + c * vr, f * vl + g * vr, d * vl + e * vr, vl, vr)
             yl, yr, x = float(icr.y_left), float(icr.y_right), float(icr.x)
-            source = (f"{doc.get('model', 'equivalent')} fit {doc['_where']}, evaluated at "
+            source = (f"{doc.get('model', 'equivalent')} fit {where_of(doc)}, evaluated at "
                       f"spin in place (v = +-{spin_speed:g} m/s)")
     for key, value in (("y_icr_left", yl), ("y_icr_right", yr), ("x_icr", x)):
         check_range(key, value, 0.0, 1e3, "m", magnitude=True)   # FIT_LIMITS' lengths

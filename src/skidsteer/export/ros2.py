@@ -36,7 +36,7 @@ from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite, check_range, printable
 from ..model.robot import ROBOT_KEYS, Robot
 from .fitdoc import (FIT_PREFERENCE, fit_param, fit_robot, fit_track, linear_coefficients,
-                     read_fit_document, select_fit)
+                     read_fit_document, select_fit, where_of)
 
 __all__ = ["DriveMapping", "drive_mapping", "ros2_control_params", "ros2_control_yaml",
            "read_fit_document", "to_yaml", "DEFAULT_LEFT_WHEELS", "DEFAULT_RIGHT_WHEELS",
@@ -138,12 +138,12 @@ def drive_mapping(robot=None, fit=None, *, model: str | None = None,
     preset = _preset_of(None, rob)
     if doc.get("model") == ModelKind.DYNAMIC:
         if rob is None:
-            raise InputError(doc["_where"], "is a dynamic fit without its robot")
+            raise InputError(where_of(doc), "is a dynamic fit without its robot")
         fitted = rob.replace(**{k: fit_param(doc, k) for k in ROBOT_KEYS[1:]
                                 if k in (doc.get("parameters") or {})})
         e = equivalent_drive(fitted, spin_speed=spin_speed)
         return DriveMapping(fitted.track, e.chi, 1.0, 1.0, e.b_eq,
-                            f"dynamic fit {doc['_where']}: its robot's b_eq = {e.b_eq:.4f} m "
+                            f"dynamic fit {where_of(doc)}: its robot's b_eq = {e.b_eq:.4f} m "
                             f"at spin in place", rob.name, preset,
                             formula=f"= b_eq / b = {e.b_eq:.6g} / {fitted.track:.6g} (the "
                                     "fitted robot's physics at spin in place, eq. 3.2)")
@@ -151,7 +151,7 @@ def drive_mapping(robot=None, fit=None, *, model: str | None = None,
     notes = []
     gl, gr = 2 * a, 2 * c
     if not (e_ - d > 0 and gl > 0 and gr > 0):
-        raise InputError(doc["_where"], "does not describe a differential drive (it needs "
+        raise InputError(where_of(doc), "does not describe a differential drive (it needs "
                          "yaw_rate rising with v_right - v_left and v_x rising with each side)",
                          {"g_left": gl, "g_right": gr, "d_yaw": e_ - d})
     if abs(f) + abs(g) > 0:
@@ -172,7 +172,7 @@ def drive_mapping(robot=None, fit=None, *, model: str | None = None,
                    f"{track:.6g}")
     else:
         formula = (f"= forward_gain * b_eq / b = {gl:.6g} * {sep / gl:.6g} / {track:.6g}")
-    return DriveMapping(track, sep / track, gl, gr, sep, f"{kind} fit {doc['_where']}",
+    return DriveMapping(track, sep / track, gl, gr, sep, f"{kind} fit {where_of(doc)}",
                         None if rob is None else rob.name, preset, tuple(notes), formula)
 
 
