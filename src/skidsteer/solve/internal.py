@@ -72,8 +72,9 @@ def broadcast_flat(chassis: Chassis, shape) -> Chassis:
     if chassis.batch_shape == ():
         return chassis
     n = chassis.n_points
-    kw = {k: np.broadcast_to(getattr(chassis, k), tuple(shape) + (n,)).reshape(-1, n)
-          for k in POINT_FIELDS}
+    kw: dict[str, np.ndarray] = {
+        k: np.broadcast_to(getattr(chassis, k), tuple(shape) + (n,)).reshape(-1, n)
+        for k in POINT_FIELDS}
     kw.update({k: np.broadcast_to(getattr(chassis, k), tuple(shape)).reshape(-1)
                for k in ("mass", "yaw_inertia")})
     return chassis.with_arrays(**kw)
