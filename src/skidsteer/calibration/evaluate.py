@@ -38,7 +38,8 @@ def fit_document(doc: dict, model: str | None = None) -> tuple[dict, dict]:
     equivalent one of an ``all`` document) and the document's shared keys."""
     if doc.get("model") == ModelKind.ALL:
         fits = doc.get("fits") or {}
-        name = model or ("equivalent" if "equivalent" in fits else next(iter(fits), None))
+        name = model or (ModelKind.EQUIVALENT if ModelKind.EQUIVALENT in fits
+                         else next(iter(fits), None))
         if name not in fits:
             raise InputError("model", "is not a fit in the document", name,
                              hint="fits: " + ", ".join(fits))

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .windows import SteadyWindows
@@ -206,11 +207,11 @@ def coverage_study(n_robots: int, *, seed: int = 0, n_windows: int = 200, v_max:
     z: dict[str, list] = {}
     for i, (w, truth) in enumerate(zip(logs.windows, robots)):
         rep = calibrate(w, start, models=models)
-        if "equivalent" in rep.fits:
+        if ModelKind.EQUIVALENT in rep.fits:
             e = rep.fits["equivalent"]
             z.setdefault("b_eq", []).append((e.parameters["b_eq"] - truth_b[i]) /
                                             e.uncertainty["b_eq"])
-        if "dynamic" in rep.fits:
+        if ModelKind.DYNAMIC in rep.fits:
             d = rep.fits["dynamic"]
             for k, se in d.uncertainty.items():
                 z.setdefault(k, []).append((d.parameters[k] - getattr(truth, k)) / se)

@@ -228,9 +228,9 @@ def fitted_robot(fit, model: str | None = None) -> Robot:
         raise InputError("model", "must be 'dynamic': only a dynamic fit has a robot to map",
                          model)
     doc = read_fit_document(fit)
-    if doc.get("model") == "all":
+    if doc.get("model") == ModelKind.ALL:
         doc = select_fit(doc, "dynamic", "ros2-control")
-    elif doc.get("model") != "dynamic":
+    elif doc.get("model") != ModelKind.DYNAMIC:
         raise InputError(where_of(doc), f"is a {doc.get('model', 'equivalent')!r} fit: only "
                          "a dynamic fit has a robot to map", doc.get("model"),
                          hint="fit with calibrate --model dynamic (or all) and --robot")
