@@ -8,12 +8,8 @@ from pathlib import Path
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "skidsteer"
 
-#: (importing module, name) pairs still allowed, and why
-ALLOWED = {
-    # the compiled kernels import nothing of the package but each other; the serial twin
-    # of a parallel kernel is made where the kernels' compile options live
-    ("solve/_kernels_implicit.py", "_twin"),
-}
+#: (importing module, name) pairs still allowed, and why (none so far)
+ALLOWED: set[tuple[str, str]] = set()
 
 
 def _private_imports(path: Path):

@@ -513,7 +513,7 @@ def bilinear(q1, q2, grid, table, converged, out):
     return bad
 
 
-def _twin(kernel):
+def serial_twin(kernel):
     """A serial twin of a parallel kernel, under its own name, so that the on-disk cache
     keeps the two compilations apart (sharing one Python function, the twin could load
     the parallel machine code)."""
@@ -527,6 +527,6 @@ def _twin(kernel):
 
 #: Single-threaded twins, for small problems (starting the thread team costs more than a
 #: few thousand points take).
-newton_serial = _twin(newton)
-rk4_serial = _twin(rk4)
-bilinear_serial = _twin(bilinear)
+newton_serial = serial_twin(newton)
+rk4_serial = serial_twin(rk4)
+bilinear_serial = serial_twin(bilinear)

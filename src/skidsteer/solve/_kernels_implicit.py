@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import _cache  # noqa: F401  (the cache keyed on all kernel files)
-from ._engine import _twin, contact_eval
+from ._engine import serial_twin, contact_eval
 
 __all__ = ["rosenbrock_flat", "rosenbrock_flat_serial"]
 
@@ -190,4 +190,4 @@ def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
     return out
 
 
-rosenbrock_flat_serial = _twin(rosenbrock_flat)
+rosenbrock_flat_serial = serial_twin(rosenbrock_flat)
