@@ -11,7 +11,7 @@ Data, packed once per chassis by :func:`skidsteer.solve.backend.pack`:
   :data:`._laws.COLUMNS`; K = 1 for one robot (shared by every point) or one row per point
   (a fleet);
 - ``RB`` float64 (K, 4): mass (kg), yaw inertia (kg m^2), ``1/fscale`` (1/N) and
-  ``1/mscale`` (1/(N m)) (the residual scales of :func:`skidsteer.solve.equations._scales`).
+  ``1/mscale`` (1/(N m)) (the residual scales of :func:`skidsteer.solve.internal.scales`).
 
 The kernels:
 
