@@ -26,7 +26,7 @@ __version__ = "0.1.0"
 _EXPORTS = {
     # base
     "InputError": "base.errors", "SkidsteerError": "base.errors",
-    "SolverError": "base.errors",
+    "SolverError": "base.errors", "ModelKind": "base.kinds", "SimModel": "base.kinds",
     # model
     "Chassis": "model.chassis", "Robot": "model.robot",
     "Schedule": "model.inputs", "as_inputs": "model.inputs",
@@ -58,6 +58,7 @@ _EXPORTS = {
     "simulate_model": "kinematic.models",
     # calibration
     "load_log": "calibration.logs", "load_steady_csv": "calibration.logs",
+    "WindowOptions": "calibration.windows",
     "SteadyWindows": "calibration.windows",
     "calibrate": "calibration.calibrate", "CalibrationReport": "calibration.calibrate",
     "read_fit": "calibration.calibrate",

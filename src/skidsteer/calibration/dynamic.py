@@ -14,8 +14,11 @@ import numpy as np
 from ..base.errors import InputError, SupportError
 from ..model.robot import Robot
 from .fits import DYN_FREE as _DYN_FREE
-from .fits import FitResult, _check_windows, _measured, _result
-from .robust import CAUCHY_SCALE, OUTLIER_Z, RobustFit, _mad_sigma, robust_least_squares
+from .fits import FitResult
+from .fits import fit_result as _result
+from .internal import check_windows as _check_windows, mad_sigma as _mad_sigma
+from .internal import measured as _measured
+from .robust import CAUCHY_SCALE, OUTLIER_Z, RobustFit, robust_least_squares
 from .windows import SteadyWindows
 
 __all__ = ["fit_dynamic", "REL_SE_LIMIT"]
@@ -124,9 +127,10 @@ def _evaluate(model: "_DynamicModel", robust: bool) -> RobustFit:
         np.maximum(np.sqrt(np.mean(r ** 2, axis=-1)), 1e-9)
     z = r / sigma[:, None]
     weight = (1 / (1 + (z / CAUCHY_SCALE) ** 2)).min(axis=0)
-    return RobustFit(np.zeros(0), np.zeros(0), np.zeros((0, 0)), sigma, z, weight,
-                     np.any(np.abs(z) > OUTLIER_Z, axis=0), np.zeros((r.size, 0)), True,
-                     "nothing left free: every candidate held", 0)
+    return RobustFit(x=np.zeros(0), x_ls=np.zeros(0), cov=np.zeros((0, 0)), sigma=sigma, z=z,
+                     weight=weight, outlier=np.any(np.abs(z) > OUTLIER_Z, axis=0),
+                     jac=np.zeros((r.size, 0)), success=True,
+                     message="nothing left free: every candidate held", nfev=0)
 
 
 #: Newton iterations of the warm-started steady solve of the dynamic fit, and its tolerance
@@ -592,9 +596,10 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     if names:
         g = model.dnat(vals)
         cov_nat = fit.cov * np.outer(g, g)
-        fixed_fit = RobustFit(vals, model.from_theta(fit.x_ls)[0], cov_nat, fit.sigma, fit.z,
-                              fit.weight, fit.outlier, fit.jac, fit.success, fit.message,
-                              fit.nfev)
+        fixed_fit = RobustFit(x=vals, x_ls=model.from_theta(fit.x_ls)[0], cov=cov_nat,
+                              sigma=fit.sigma, z=fit.z, weight=fit.weight, outlier=fit.outlier,
+                              jac=fit.jac, success=fit.success, message=fit.message,
+                              nfev=fit.nfev)
     else:
         fixed_fit = fit
     identifiable = {k: k in names for k in list(_DYN_FREE) + list(_DYN_NOT_IDENTIFIABLE)}

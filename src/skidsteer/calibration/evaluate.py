@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..base.kinds import ModelKind
 from ..base.errors import InputError
 from .fits import MODELS, model_twist
 from .prediction import CHANNELS
@@ -35,9 +36,10 @@ __all__ = ["evaluate_fit", "FitEvaluation", "fit_document"]
 def fit_document(doc: dict, model: str | None = None) -> tuple[dict, dict]:
     """``(fit, head)`` of a fit JSON document: the one fit (``model``, default the
     equivalent one of an ``all`` document) and the document's shared keys."""
-    if doc.get("model") == "all":
+    if doc.get("model") == ModelKind.ALL:
         fits = doc.get("fits") or {}
-        name = model or ("equivalent" if "equivalent" in fits else next(iter(fits), None))
+        name = model or (ModelKind.EQUIVALENT if ModelKind.EQUIVALENT in fits
+                         else next(iter(fits), None))
         if name not in fits:
             raise InputError("model", "is not a fit in the document", name,
                              hint="fits: " + ", ".join(fits))
@@ -73,9 +75,9 @@ class FitEvaluation:
     warnings: list
 
     def to_dict(self) -> dict:
-        from .fits import _clean
+        from .internal import clean_json
 
-        return _clean({"model": self.model, "n_windows": self.n, "rmse": self.rmse,
+        return clean_json({"model": self.model, "n_windows": self.n, "rmse": self.rmse,
                        "differences": self.differences, "verdicts": self.verdicts,
                        "references": self.references, "warnings": self.warnings,
                        "interval": "90 % moving-block bootstrap over windows"})

@@ -39,17 +39,20 @@ from typing import Any
 
 import numpy as np
 
+from ..base.kinds import FIT_KINDS, ModelKind
 from ..base.errors import InputError, check_finite
 from ..model.robot import Robot
 from .prediction import CHANNELS, Prediction, predict
 from .robust import RobustFit, robust_least_squares
+from .internal import check_windows, clean_json, measured
 from .windows import SteadyWindows
 
 __all__ = ["FitResult", "model_twist", "fit_equivalent", "fit_icr", "fit_linear", "MODELS",
            "DYN_FREE"]
 
-#: Fitted models, in report order.
-MODELS = ("equivalent", "icr", "linear", "dynamic")
+#: Fitted models, in report order (:class:`~skidsteer.base.kinds.ModelKind` members, each
+#: equal to its name: ``"equivalent"``, ``"icr"``, ``"linear"``, ``"dynamic"``).
+MODELS = FIT_KINDS
 #: Dynamic-model parameters a steady-state fit may free (:mod:`skidsteer.calibration.dynamic`).
 DYN_FREE = ("track", "wheelbase", "cog_position", "friction", "slip_stiffness",
             "friction_lateral", "slip_stiffness_lateral", "rolling_resistance")
@@ -73,7 +76,19 @@ class FitResult:
     n_outliers : windows with a standardised residual > 3
     robust : bool, False for plain least squares
     success : bool;  message : str
-    info : extra detail (identifiability of the dynamic model, solver failures, ...)
+    info : further diagnostics, by name (the linear fit's ``matrix``; the dynamic fit's
+        ``singular_values``, ``relative_se``, ``history``, ``failed_evaluations``,
+        ``not_converged_at_start``, ...). Reading a key that became a field below from it
+        still works, with a DeprecationWarning.
+    robot : Robot or None, the robot of a dynamic fit (its fixed values; predictions)
+    at_bound : dict name -> ``{"value": ...}`` (and for the dynamic fit ``"bound"``:
+        ``"lower"``/``"upper"``), parameters held at a bound of the search
+    identifiable : dict name -> bool, which candidate parameters the data determine
+        (dynamic fit; empty for the others)
+    reasons : dict name -> str, why a candidate was not fitted (dynamic fit)
+    uncertainty_parts : dict name -> ``{"sampling", "drift", "added", ...}`` (in the
+        parameter's unit): how :func:`skidsteer.calibration.calibrate.calibrate` built an
+        uncertainty from the fit's sampling error and the terms it added
     """
 
     model: str
@@ -90,59 +105,91 @@ class FitResult:
     success: bool
     message: str
     info: dict = field(default_factory=dict)
+    robot: Robot | None = None
+    at_bound: dict[str, dict] = field(default_factory=dict)
+    identifiable: dict[str, bool] = field(default_factory=dict)
+    reasons: dict[str, str] = field(default_factory=dict)
+    uncertainty_parts: dict[str, dict] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        # keys of ``info`` that are fields now (given by an older caller): moved to them
+        info = dict(self.info)
+        for k in INFO_FIELDS:
+            if k in info:
+                value = info.pop(k)
+                if not getattr(self, k):
+                    object.__setattr__(self, k, value)
+        object.__setattr__(self, "info", _Info(info, self))
 
     def predict(self, v_left, v_right) -> Prediction:
         """This model's twist at side speeds ``v_left``, ``v_right`` (m/s, arrays (N,))."""
         vl, vr = (np.atleast_1d(np.asarray(a, dtype=float)) for a in (v_left, v_right))
-        return model_twist(self.model, self.parameters, vl, vr, self.info.get("robot"))
+        return model_twist(self.model, self.parameters, vl, vr, self.robot)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain data of this fit (see doc/calibration.md for the JSON format)."""
-        d = {"model": self.model, "parameters": _clean(self.parameters),
-             "uncertainty": _clean(self.uncertainty), "units": dict(self.units),
-             "fixed": _clean(self.fixed),
+        d = {"model": self.model, "parameters": clean_json(self.parameters),
+             "uncertainty": clean_json(self.uncertainty), "units": dict(self.units),
+             "fixed": clean_json(self.fixed),
              "robust": {"robust": self.robust, "n_windows": self.n_windows,
                         "n_downweighted": self.n_downweighted, "n_outliers": self.n_outliers,
                         "success": self.success, "message": self.message}}
-        extra = {k: v for k, v in self.info.items() if k != "robot"}
+        # the fit file keeps one "info" object (doc/calibration.md): the fields, then the rest
+        extra = {k: getattr(self, k) for k in INFO_FIELDS if k != "robot" and getattr(self, k)}
+        extra.update(dict(self.info))
         if extra:
-            d["info"] = _clean(extra)
+            d["info"] = clean_json(extra)
         return d
 
 
-def _clean(obj):
-    """JSON-safe plain data: numpy scalars to floats, non-finite floats to None."""
-    if isinstance(obj, dict):
-        return {str(k): _clean(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_clean(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _clean(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        x = float(obj)
-        return x if math.isfinite(x) else None
-    return obj
+#: FitResult fields that were keys of its ``info`` (read from ``info`` with a warning).
+INFO_FIELDS = ("robot", "at_bound", "identifiable", "reasons", "uncertainty_parts")
+
+
+class _Info(dict):
+    """``FitResult.info``: a plain dict of the further diagnostics, which still answers the
+    keys that became fields (``info["identifiable"]``), with a DeprecationWarning."""
+
+    def __init__(self, data: dict, owner: "FitResult") -> None:
+        super().__init__(data)
+        self._owner = owner
+
+    def _moved(self, key):
+        import warnings
+
+        warnings.warn(f"FitResult.info[{key!r}] is deprecated: read FitResult.{key}",
+                      DeprecationWarning, stacklevel=3)
+        return getattr(self._owner, key)
+
+    def __missing__(self, key):
+        if key in INFO_FIELDS:
+            return self._moved(key)
+        raise KeyError(key)
+
+    def get(self, key, default=None):
+        if key in self:
+            return super().get(key)
+        if key in INFO_FIELDS:
+            value = self._moved(key)
+            return default if value is None else value
+        return default
 
 
 def model_twist(model: str, params: dict, vl: np.ndarray, vr: np.ndarray,
                 robot: Robot | None = None) -> Prediction:
     """Twist of a fitted model at side speeds (m/s, arrays (N,)); see the module docstring."""
     ok = np.ones(vl.shape, dtype=bool)
-    if model == "equivalent":
+    if model == ModelKind.EQUIVALENT:
         return Prediction(model, params["forward_gain"] * (vl + vr) / 2, np.zeros_like(vl),
                           (vr - vl) / params["b_eq"], ok)
-    if model == "icr":
+    if model == ModelKind.ICR:
         yl, yr, x = params["y_icr_left"], params["y_icr_right"], params["x_icr"]
         return Prediction(model, (yl * vr - yr * vl) / (yl - yr), -x * (vr - vl) / (yl - yr),
                           (vr - vl) / (yl - yr), ok)
-    if model == "linear":
+    if model == ModelKind.LINEAR:
         out = [params[f"{c}_left"] * vl + params[f"{c}_right"] * vr for c in ("vx", "vy", "yaw")]
         return Prediction(model, *out, ok)
-    if model == "dynamic":
+    if model == ModelKind.DYNAMIC:
         if robot is None:
             raise InputError("robot", "is needed to evaluate the dynamic model")
         fitted = robot.replace(**{k: params[k] for k in DYN_FREE if k in params})
@@ -151,20 +198,7 @@ def model_twist(model: str, params: dict, vl: np.ndarray, vr: np.ndarray,
                      hint="models: " + ", ".join(MODELS))
 
 
-def _check_windows(windows: SteadyWindows, need: int) -> SteadyWindows:
-    if not isinstance(windows, SteadyWindows):
-        raise InputError("windows", "must be a SteadyWindows table", type(windows).__name__)
-    mov = windows.moving()
-    if len(mov) < need:
-        raise InputError("windows", f"needs at least {need} moving windows to fit", len(mov))
-    return mov
-
-
-def _measured(w: SteadyWindows, channels=CHANNELS) -> np.ndarray:
-    return np.stack([getattr(w, c) for c in channels])
-
-
-def _result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=None,
+def fit_result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=None,
             fixed=None, robust=True, info=None, robot=None, success=None,
             message=None) -> FitResult:
     params = {k: float(v) for k, v in zip(names, fit.x)}
@@ -174,19 +208,18 @@ def _result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=No
         params[k], unc[k] = float(val), float(se)
     params.update({k: float(v) for k, v in (fixed or {}).items()})
     inf = dict(info or {})
+    held = dict(inf.pop("at_bound", None) or {})
     fixed = dict(fixed or {})
     if fit.at_bound is not None and np.any(fit.at_bound):
         # one rule for every fit (skidsteer.calibration.robust, "Bounds"): a parameter at a
         # bound of the search is reported held there, without an uncertainty
         hit = [k for k, b in zip(names, fit.at_bound) if b]
-        inf.setdefault("at_bound", {}).update({k: {"value": params[k]} for k in hit})
+        held.update({k: {"value": params[k]} for k in hit})
         for k in hit:
             unc.pop(k, None)
             fixed[k] = params[k]
         message = (message or fit.message) + "; at a bound of the search (held): " + \
             ", ".join(hit)
-    if robot is not None:
-        inf["robot"] = robot
     pred = model_twist(model, params, w.v_left, w.v_right, robot)
     ok = fit.success if success is None else success
     return FitResult(model=model, parameters=params, uncertainty=unc, units=units,
@@ -194,7 +227,7 @@ def _result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=No
                      n_downweighted=int(np.count_nonzero(fit.weight < 0.5)),
                      n_outliers=int(np.count_nonzero(fit.outlier)), robust=robust,
                      success=bool(ok and pred.n_failed == 0),
-                     message=message or fit.message, info=inf)
+                     message=message or fit.message, info=inf, robot=robot, at_bound=held)
 
 
 # ----- the four models ------------------------------------------------------------------
@@ -217,7 +250,7 @@ def fit_equivalent(windows: SteadyWindows, track: float | None = None, *,
     FitResult with ``parameters`` ``b_eq`` (m), ``forward_gain`` (-), and with a track also
     ``track`` (m, given) and ``chi`` (-).
     """
-    w = _check_windows(windows, 2)
+    w = check_windows(windows, 2)
     b = None if track is None else check_finite("track", track, positive=True)
     d, s = w.v_right - w.v_left, (w.v_left + w.v_right) / 2
     if np.max(np.abs(d)) < 1e-3:
@@ -244,7 +277,7 @@ def fit_equivalent(windows: SteadyWindows, track: float | None = None, *,
         derived["chi"] = (yaw.x[0] / b, se_b / b)
         fixed["track"] = b
         units.update(chi="1", track="m")
-    return _result("equivalent", both, ["b_eq", "forward_gain"], units, w, derived=derived,
+    return fit_result("equivalent", both, ["b_eq", "forward_gain"], units, w, derived=derived,
                    fixed=fixed, robust=robust)
 
 
@@ -258,9 +291,9 @@ def fit_icr(windows: SteadyWindows, track: float | None = None, *,
     and ``alpha_right = (b/2)/|y_icr_right|`` (Pentzer et al. 2014's parametrisation).
     Equations in the module docstring.
     """
-    w = _check_windows(windows, 3)
+    w = check_windows(windows, 3)
     b = None if track is None else check_finite("track", track, positive=True)
-    meas = _measured(w)
+    meas = measured(w)
     vl, vr = w.v_left, w.v_right
 
     def resid(X):
@@ -283,7 +316,7 @@ def fit_icr(windows: SteadyWindows, track: float | None = None, *,
         derived["alpha_right"] = (b / 2 / -yr, b / 2 / yr ** 2 * math.sqrt(c[1, 1]))
         fixed["track"] = b
         units.update(alpha_left="1", alpha_right="1", track="m")
-    return _result("icr", fit, ["y_icr_left", "y_icr_right", "x_icr"], units, w,
+    return fit_result("icr", fit, ["y_icr_left", "y_icr_right", "x_icr"], units, w,
                    derived=derived, fixed=fixed, robust=robust)
 
 
@@ -297,7 +330,7 @@ def fit_linear(windows: SteadyWindows, *, robust: bool = True) -> FitResult:
     Parameters ``vx_left, vx_right, vy_left, vy_right`` (dimensionless) and
     ``yaw_left, yaw_right`` (1/m); ``info["matrix"]`` holds ``A`` as nested lists.
     """
-    w = _check_windows(windows, 3)
+    w = check_windows(windows, 3)
     X = np.stack([w.v_left, w.v_right], axis=-1)              # (N, 2)
     fits = []
     for c in CHANNELS:
@@ -318,5 +351,5 @@ def fit_linear(windows: SteadyWindows, *, robust: bool = True) -> FitResult:
                      nfev=sum(f.nfev for f in fits),
                      at_bound=np.concatenate([f.at_bound for f in fits]))
     units = {k: ("1/m" if k.startswith("yaw") else "1") for k in _LINEAR_NAMES}
-    return _result("linear", both, _LINEAR_NAMES, units, w, robust=robust,
+    return fit_result("linear", both, _LINEAR_NAMES, units, w, robust=robust,
                    info={"matrix": both.x.reshape(3, 2).tolist()})

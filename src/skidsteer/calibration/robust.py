@@ -33,7 +33,7 @@ Bounds
 A parameter counts as *at a bound* when its estimate lies within a tenth of its standard
 error (or 1e-6) of a bound of the search: the data then bound it from one side only.
 ``RobustFit.at_bound`` flags it; every fit then reports it held at the bound, without an
-uncertainty (:func:`skidsteer.calibration.fits._result`; the dynamic fit also refits the
+uncertainty (:func:`skidsteer.calibration.fits.fit_result`; the dynamic fit also refits the
 other parameters with it held).
 """
 
@@ -44,17 +44,18 @@ from typing import Callable
 
 import numpy as np
 
+from .internal import MAD_TO_SIGMA, mad_sigma
+
 __all__ = ["RobustFit", "robust_least_squares", "default_block", "HUBER_SCALE", "CAUCHY_SCALE", "OUTLIER_Z",
            "MAD_TO_SIGMA"]
 
 HUBER_SCALE = 1.345     # Huber's constant for 95 % Gaussian efficiency
 CAUCHY_SCALE = 2.385    # Cauchy constant for 95 % Gaussian efficiency
 OUTLIER_Z = 3.0         # standardised residual beyond which a window is an outlier
-MAD_TO_SIGMA = 1.4826   # sigma of a Gaussian from its median absolute deviation
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class RobustFit:
-    """Outcome of :func:`robust_least_squares`.
+    """Outcome of :func:`robust_least_squares`. Built by keyword only (13 fields).
 
     Attributes
     ----------
@@ -84,11 +85,6 @@ class RobustFit:
     nfev: int
     cov_iid: np.ndarray | None = None
     at_bound: np.ndarray | None = None
-
-
-def _mad_sigma(r: np.ndarray, floor: np.ndarray) -> np.ndarray:
-    med = np.median(np.abs(r - np.median(r, axis=-1, keepdims=True)), axis=-1)
-    return np.maximum(MAD_TO_SIGMA * med, floor)
 
 
 def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bounds=None,
@@ -155,12 +151,13 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
         J = (raw_jac(x_ls) / sigma[:, None, None]).reshape(n_ch * n, p)
         info = _pinv(J.T @ J)
         cov = _sandwich(info, J, z.ravel(), 1.0, labels, n_ch)
-        return RobustFit(x_ls, x_ls, cov, sigma, z, np.ones(n), np.any(np.abs(z) > OUTLIER_Z,
-                         axis=0), J, bool(ls.success), f"least squares: {ls.message}", nfev,
-                         info, _at_bound(x_ls, cov, lo, hi))
-    sigma = _mad_sigma(r_ls, floor)
+        return RobustFit(x=x_ls, x_ls=x_ls, cov=cov, sigma=sigma, z=z, weight=np.ones(n),
+                         outlier=np.any(np.abs(z) > OUTLIER_Z, axis=0), jac=J,
+                         success=bool(ls.success), message=f"least squares: {ls.message}",
+                         nfev=nfev, cov_iid=info, at_bound=_at_bound(x_ls, cov, lo, hi))
+    sigma = mad_sigma(r_ls, floor)
     hub = run(x_ls, sigma, "huber", HUBER_SCALE)
-    sigma = _mad_sigma(resid(hub.x[None])[0], floor)
+    sigma = mad_sigma(resid(hub.x[None])[0], floor)
     cau = run(hub.x, sigma, "cauchy", CAUCHY_SCALE)
     nfev += hub.nfev + cau.nfev
     x = cau.x
@@ -187,8 +184,10 @@ def robust_least_squares(resid: Callable[[np.ndarray], np.ndarray], x0, *, bound
         ok = False
         message = ("robust fit: mean psi' <= 0 (the residuals are dominated by outliers); "
                    "uncertainty unknown")
-    return RobustFit(x, x_ls, cov, sigma, z, weight, np.any(np.abs(z) > OUTLIER_Z, axis=0), J,
-                     ok, message, nfev, cov_iid, _at_bound(x, cov, lo, hi))
+    return RobustFit(x=x, x_ls=x_ls, cov=cov, sigma=sigma, z=z, weight=weight,
+                     outlier=np.any(np.abs(z) > OUTLIER_Z, axis=0), jac=J, success=ok,
+                     message=message, nfev=nfev, cov_iid=cov_iid,
+                     at_bound=_at_bound(x, cov, lo, hi))
 
 
 def default_block(n: int) -> int:

@@ -11,7 +11,7 @@ Data, packed once per chassis by :func:`skidsteer.solve.backend.pack`:
   :data:`._laws.COLUMNS`; K = 1 for one robot (shared by every point) or one row per point
   (a fleet);
 - ``RB`` float64 (K, 4): mass (kg), yaw inertia (kg m^2), ``1/fscale`` (1/N) and
-  ``1/mscale`` (1/(N m)) (the residual scales of :func:`skidsteer.solve.equations._scales`).
+  ``1/mscale`` (1/(N m)) (the residual scales of :func:`skidsteer.solve.internal.scales`).
 
 The kernels:
 
@@ -513,7 +513,7 @@ def bilinear(q1, q2, grid, table, converged, out):
     return bad
 
 
-def _twin(kernel):
+def serial_twin(kernel):
     """A serial twin of a parallel kernel, under its own name, so that the on-disk cache
     keeps the two compilations apart (sharing one Python function, the twin could load
     the parallel machine code)."""
@@ -527,6 +527,6 @@ def _twin(kernel):
 
 #: Single-threaded twins, for small problems (starting the thread team costs more than a
 #: few thousand points take).
-newton_serial = _twin(newton)
-rk4_serial = _twin(rk4)
-bilinear_serial = _twin(bilinear)
+newton_serial = serial_twin(newton)
+rk4_serial = serial_twin(rk4)
+bilinear_serial = serial_twin(bilinear)

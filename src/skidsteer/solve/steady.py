@@ -21,7 +21,9 @@ from ..base.errors import InputError, SolverError, check_finite, check_int, chec
 from ..model.chassis import POINT_FIELDS, Chassis
 from ..model.robot import as_chassis
 from .backend import choose_backend
-from .equations import _scaled, _scales, _solve3, steady_jacobian
+from .equations import steady_jacobian
+from .internal import broadcast_flat as _flat_chassis, scaled as _scaled, scales as _scales
+from .internal import solve3 as _solve3
 from .stability import attach_stability
 
 __all__ = ["SteadyState", "SolverError", "solve_steady_state", "initial_guess"]
@@ -76,6 +78,27 @@ class SteadyState:
     def speed(self) -> np.ndarray:
         """COG speed ``sqrt(V_F^2 + V_S^2)``, m/s."""
         return np.hypot(self.V_F, self.V_S)
+
+    # typed views of the solver's record (issue 24), for the keys users read
+    @property
+    def tol(self) -> float | None:
+        """The residual tolerance used (dimensionless, as ``residual``); None if not recorded."""
+        tol = self.info.get("tol")
+        return None if tol is None else float(tol)
+
+    @property
+    def residual_floor(self) -> np.ndarray | None:
+        """Per point (batch shape), the rounding floor of the scaled residual: a converged
+        point has ``residual <= max(tol, residual_floor)``; None if not recorded."""
+        floor = self.info.get("residual_floor")
+        if floor is None:
+            return None
+        return np.broadcast_to(np.asarray(floor, dtype=float), np.shape(self.converged))
+
+    @property
+    def backend(self) -> str:
+        """``"numpy"`` or ``"numba"``: the path that solved the batch."""
+        return str(self.info.get("backend", "numpy"))
 
     def check(self) -> "SteadyState":
         """Return self, or raise :class:`SolverError` naming the first failed points."""
@@ -289,18 +312,6 @@ def _residual_floor(chassis, v1, v2, fscale):
 
 
 _FIELDS = POINT_FIELDS
-
-
-def _flat_chassis(chassis: Chassis, shape) -> Chassis:
-    """One robot as it is; a fleet broadcast to the points, as a flat fleet (size,)."""
-    if chassis.batch_shape == ():
-        return chassis
-    n = chassis.n_points
-    kw = {k: np.broadcast_to(getattr(chassis, k), shape + (n,)).reshape(-1, n)
-          for k in _FIELDS}
-    kw.update({k: np.broadcast_to(getattr(chassis, k), shape).reshape(-1)
-               for k in ("mass", "yaw_inertia")})
-    return chassis.with_arrays(**kw)
 
 
 def _take(chassis: Chassis, idx) -> Chassis:
