@@ -373,7 +373,7 @@ class _DynamicModel:
 def _block_spread(z, J, wt, g_nat, groups) -> np.ndarray:
     """DerSimonian-Laird inflation (natural units, one per parameter) between the one-step
     estimates of the window ``groups`` (see :func:`_drift_parts`)."""
-    from .adequacy import _model_form
+    from .internal import model_form
 
     p = J.shape[-1]
     est: list[list[dict]] = [[] for _ in range(p)]
@@ -409,7 +409,7 @@ def _block_spread(z, J, wt, g_nat, groups) -> np.ndarray:
         # its 90 % point): with few groups the DerSimonian-Laird estimate is positive by
         # chance alone (without the gate, half-vs-half coverage of simulated logs was 83 %)
         if q > chi2.ppf(HETEROGENEITY_LEVEL, np.count_nonzero(ok) - 1):
-            out[i] = _model_form(e)[1]
+            out[i] = model_form(e)[1]
     return out
 
 

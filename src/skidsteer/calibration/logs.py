@@ -89,7 +89,7 @@ def _shipped(path) -> bool:
     return shipped_name(path, DATASETS) is not None
 
 
-class _Table:
+class LogTable:
     """A CSV file read as named columns of numbers (lines starting with ``#`` skipped)."""
 
     def __init__(self, path) -> None:
@@ -187,7 +187,7 @@ def load_steady_csv(path, *, wheel_radius: float | None = None,
     Columns ``v_x_pose``, ``v_y_pose``, ``yaw_rate_pose`` (the DRIVE tables' unbiased
     pose-slope velocities) are preferred to ``v_x``, ``v_y``, ``yaw_rate`` when present.
     """
-    tab = _Table(path)
+    tab = LogTable(path)
     pose = ("v_x_pose", "v_y_pose", "yaw_rate_pose")
     twist = pose if tab.has(*pose) else ("v_x", "v_y", "yaw_rate")
     gcol = next((c for c in GYRO_COLUMNS if tab.has(c)), None)
@@ -228,7 +228,7 @@ def load_timeseries_csv(path, *, wheel_radius: float | None = None) -> TimeSerie
     (m/s), ``yaw_rate`` (rad/s) or world poses ``x``, ``y`` (m), ``yaw`` (rad). When both
     are present the twist is used. Rows must be in time order.
     """
-    tab = _Table(path)
+    tab = LogTable(path)
     tab.need(("t",), "time in seconds")
     t = tab.column("t")
     vl, vr = tab.wheels(wheel_radius)
@@ -263,7 +263,7 @@ def _imu_sibling(path: Path) -> Path | None:
     return None
 
 
-def _gyro_of(tab: "_Table") -> str | None:
+def _gyro_of(tab: "LogTable") -> str | None:
     return next((c for c in GYRO_COLUMNS if tab.has(c)), None)
 
 
@@ -284,14 +284,14 @@ def load_gyro_csv(path, *, imu=None, wheel_radius: float | None = None):
     """
     from .gyro import GyroLog
 
-    tab = _Table(path)
+    tab = LogTable(path)
     tab.need(("t",), "time in seconds")
     t = tab.column("t")
     vl, vr = tab.wheels(wheel_radius)
     imu_path = Path(imu) if imu is not None else (None if _gyro_of(tab) else
                                                   _imu_sibling(tab.path))
     if imu_path is not None:
-        itab = _Table(imu_path)
+        itab = LogTable(imu_path)
         itab.need(("t",), "time in seconds")
         gcol = _gyro_of(itab)
         if gcol is None:
@@ -330,7 +330,7 @@ def _gyro_log(path, fmt, yaw_source, *, imu, imu_topic, wheel_radius, **bag):
     if yaw_source not in YAW_SOURCES:
         raise InputError("yaw_source", "must be one of " + ", ".join(YAW_SOURCES), yaw_source)
     if fmt == "timeseries-csv":
-        tab = _Table(path)
+        tab = LogTable(path)
         has_pose = tab.has("v_x", "v_y", "yaw_rate") or tab.has("x", "y", "yaw")
         has_gyro = (imu is not None or _gyro_of(tab) is not None
                     or _imu_sibling(tab.path) is not None)
@@ -371,7 +371,7 @@ def detect_format(path) -> str:
         return "rosbag1"
     if suffix in (".mcap", ".db3"):
         return "rosbag2"
-    tab = _Table(p)
+    tab = LogTable(p)
     if not tab.cols:
         raise InputError(text, "is empty (no CSV header)")
     return "timeseries-csv" if "t" in tab.cols else "steady-csv"

@@ -243,9 +243,9 @@ def command_steps(path, *, lidar_column: str = "yaw_rate") -> CommandSteps:
     ``warthog_asphalt_all`` or a CSV path with the columns ``yaw_rate``, ``steady``,
     ``transitory`` and optionally ``yaw_rate_imu``, ``n_icp_updates``). ``lidar_column``
     picks another lidar yaw-rate column (``yaw_rate_icp``: DRIVE's own window means)."""
-    from .logs import _Table
+    from .logs import LogTable
 
-    tab = _Table(path)
+    tab = LogTable(path)
     tab.need((lidar_column, "steady", "transitory"), "a DRIVE window table with every window")
     tr, sd = tab.column("transitory"), tab.column("steady")
     n = tr.size
