@@ -75,6 +75,14 @@ def summary(res: dict) -> str:
         lines.append(f"| one map query | {_row(res, 'qk_scalar')} | plain-Python bilinear "
                      f"{_row(res, 'qk_scalar_plain_python')} | "
                      f"{res['qk_scalar_over_plain_python']:.2f} |")
+    if "busy_over_idle_max" in res:
+        worst = max((k for k in res if k.startswith("busy_over_idle_") and k != "busy_over_idle_max"),
+                    key=lambda k: res[k])
+        name = worst[len("busy_over_idle_"):]
+        lines.append(f"| beside one busy process, slowest command ({name.replace('_', ' ')}) "
+                     f"| {_t(res[f'contention_{name}_idle_seconds'] * res[worst])} | the same "
+                     f"idle {_t(res[f'contention_{name}_idle_seconds'])} | "
+                     f"{res[worst]:.2f} |")
     return "\n".join(lines)
 
 

@@ -8,6 +8,7 @@ Usage::
     python benchmarks/run.py --curves     # also the accuracy-cost curves of the integrators
     python benchmarks/run.py --json       # the figures as JSON instead of a table
     python benchmarks/run.py --quick --gate   # CI: exit 1 if a ratio is below its floor
+                                          # (with the contention figures)
     python benchmarks/run.py --contention # also each command beside one busy process
     python benchmarks/run.py --save FILE  # also write the JSON to FILE (the figures of
                                           # README and doc/performance.md: figures.py)
@@ -31,7 +32,9 @@ first). The machine's load average is printed at the start and the end. Rows
 4. map queries: vectorised against ``RegularGridInterpolator``, one scalar query against
    a plain-Python bilinear function;
 5. numpy fallbacks against straightforward numpy code of the same algorithm;
-6. ``skidsteer --help`` in a fresh process.
+6. ``skidsteer --help`` in a fresh process;
+7. (``--contention``, ``--gate``) each command, and ``skidsteer map`` in a fresh process,
+   idle and beside one busy process: the ratio of the times.
 """
 
 from __future__ import annotations
@@ -107,6 +110,7 @@ FLOORS = {
     "numpy_steady_over_plain": ("<= 3", lambda v: v <= 3),
     "numpy_rk4_over_plain": ("<= 3", lambda v: v <= 3),
     "numpy_twist_over_plain": ("<= 3", lambda v: v <= 3),
+    "busy_over_idle_max": ("<= 3", lambda v: v <= 3),
 }
 
 
@@ -475,10 +479,25 @@ def bench_cli(quick: bool) -> dict:
 _BUSY = "while True:\n    pass\n"
 
 
+def _cli_map(out: Path, n: int):
+    """``skidsteer map`` of an n x n grid over -2..2 m/s in a fresh process (the command a
+    user runs: start-up, numba's cached kernels loaded, the solve, the CSV written)."""
+    step = 4.0 / (n - 1)
+    def run():
+        subprocess.run([sys.executable, "-m", "skidsteer", "map", "--v1", f"-2:2:{step:.9g}",
+                        "--v2", f"-2:2:{step:.9g}", "--format", "csv", "-o", str(out)],
+                       check=True, stdout=subprocess.DEVNULL)
+    return run
+
+
 def bench_contention(robot, quick: bool) -> dict:
-    """Each compiled command idle and beside one busy process (a Python loop on one core,
-    another user's job): the ratio of the wall times. A thread team that spins while it
-    waits for its slowest thread collapses here; the goal is at most 2x."""
+    """Each command idle and beside one busy process (a Python loop on one core, another
+    user's job): the ratio of the wall times, each a median of 5 repeats, the idle and
+    the busy runs of a command taken back to back. A thread team that spins while it
+    waits for its slowest thread collapses here; the goal is at most 2x (issue 23), the
+    CI floor 3x (``busy_over_idle_max``, the worst command)."""
+    import tempfile
+
     ax = np.linspace(-2.0, 2.0, 300 if quick else 1000)
     V1, V2 = np.meshgrid(ax, ax, indexing="ij")
     P1, P2 = np.meshgrid(paper_axis(), paper_axis(), indexing="ij")
@@ -488,21 +507,30 @@ def bench_contention(robot, quick: bool) -> dict:
     times, S1, S2 = _schedule(200, 10.0)
     sched = Schedule(times, S1, S2)
     be = fast.resolve_backend("auto")
+    tmp = Path(tempfile.mkdtemp(prefix="skidsteer-bench-"))
     cmds = {"paper_grid": (lambda: solve_steady_state(robot, P1, P2, backend=be), 50),
             "map": (lambda: solve_steady_state(robot, V1, V2), 1),
             "queries": (lambda: m.twist(q1, q2), 1),
-            "batch": (lambda: ss.simulate_batch(robot, sched, 10.0, sample_dt=0.1), 1)}
+            "batch": (lambda: ss.simulate_batch(robot, sched, 10.0, sample_dt=0.1), 1),
+            "cli_map": (_cli_map(tmp / "map.csv", 201 if quick else 401), 1)}
+    cmds["cli_map"][0]()                              # the OS file cache, numba's cache
     out = {}
-    idle = {k: timed(f, 5, n)["median"] for k, (f, n) in cmds.items()}
-    busy_proc = subprocess.Popen([sys.executable, "-c", _BUSY])
     try:
-        time.sleep(0.5)
-        busy = {k: timed(f, 5, n)["median"] for k, (f, n) in cmds.items()}
+        for k, (f, n) in cmds.items():
+            idle = timed(f, 5, n)["median"]
+            busy_proc = subprocess.Popen([sys.executable, "-c", _BUSY])
+            try:
+                time.sleep(0.3)
+                busy = timed(f, 5, n)["median"]
+            finally:
+                busy_proc.kill()
+                busy_proc.wait()
+            out[f"busy_over_idle_{k}"] = busy / idle
+            out[f"contention_{k}_idle_seconds"] = idle
     finally:
-        busy_proc.kill()
-        busy_proc.wait()
-    for k in cmds:
-        out[f"busy_over_idle_{k}"] = busy[k] / idle[k]
+        for f in tmp.iterdir():
+            f.unlink()
+        tmp.rmdir()
     out["busy_over_idle_max"] = max(out[f"busy_over_idle_{k}"] for k in cmds)
     return out
 
@@ -542,7 +570,7 @@ def main(argv=None) -> int:
     ap.add_argument("--gate", action="store_true",
                     help="exit 1 if a ratio of FLOORS is below its floor (CI)")
     ap.add_argument("--contention", action="store_true",
-                    help="also time the compiled commands beside one busy process")
+                    help="also time each command beside one busy process (--gate does)")
     ap.add_argument("--save", type=Path, help="also write the JSON figures to this file")
     args = ap.parse_args(argv)
 
@@ -556,7 +584,7 @@ def main(argv=None) -> int:
     for part in (bench_paper_grid, bench_map, bench_batch, bench_qk, bench_numpy_rk4):
         res.update(part(robot, args.quick))
     res.update(bench_cli(args.quick))
-    if args.contention and fast.resolve_backend("auto") == "numba":
+    if (args.contention or args.gate) and fast.resolve_backend("auto") == "numba":
         res.update(bench_contention(robot, args.quick))
     if args.curves:
         res["curves"] = accuracy_cost_curves(robot, args.quick)

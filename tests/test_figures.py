@@ -37,3 +37,16 @@ def test_rewrite_replaces_only_the_marked_section():
     assert out.endswith("\n<!-- /figures:summary -->\nafter")
     assert "old numbers" not in out and fig.summary(res) in out
     assert fig.rewrite(out, res) == out                  # idempotent
+
+
+def test_summary_quotes_the_contention_figure_when_measured():
+    # a results file with the contention figures (benchmarks/run.py --contention or
+    # --gate): the README's summary names the slowest command beside a busy process and
+    # its ratio to its idle time
+    fig = _figures()
+    res = json.loads(fig.RESULTS.read_text())
+    res.update({"busy_over_idle_map": 1.4, "busy_over_idle_cli_map": 1.8,
+                "busy_over_idle_max": 1.8, "contention_map_idle_seconds": 0.2,
+                "contention_cli_map_idle_seconds": 1.5})
+    row = fig.summary(res).splitlines()[-1]
+    assert "cli map" in row and "1.80" in row and "1.5 s" in row and "2.7 s" in row

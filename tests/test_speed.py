@@ -572,3 +572,30 @@ def test_rosenbrock_six_wheels_matches_lsoda(utar, backend):
     assert tr.info["backend"] == backend
     ref = ss.simulate(six, (0.4, -0.1), 2.0, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(tr.final_state, ref.final_state, rtol=1e-6, atol=1e-7)
+
+
+@needs_numba
+def test_compiled_solve_builds_every_field_and_checks_speeds():
+    # the compiled path builds its SteadyState without the dataclass __init__
+    # (steady._new_state): every field is set; on plain float arrays the kernel applies
+    # check_speeds' test itself, so a bad speed still raises its error, naming the field
+    import dataclasses
+
+    from skidsteer.solve.steady import SteadyState
+
+    v1, v2 = np.array([[0.1, -0.2], [0.4, 0.0]]), np.array([[0.3, 0.2], [-0.1, 0.5]])
+    st = solve_steady_state("utar", v1, v2, backend="numba")
+    assert set(vars(st)) == {f.name for f in dataclasses.fields(SteadyState)}
+    ref = solve_steady_state("utar", v1, v2, backend="numpy")
+    np.testing.assert_allclose(st.yaw_rate, ref.yaw_rate, rtol=0, atol=1e-12)
+    assert st.v1 is not v1 and np.array_equal(st.v1, v1)       # a copy, as check_speeds'
+    v1[0, 0] = 5.0
+    assert st.v1[0, 0] == 0.1
+    # the rounding floor from the packed robot: the numpy path's to rounding
+    np.testing.assert_allclose(st.info["residual_floor"], ref.info["residual_floor"],
+                               rtol=1e-14, atol=0)
+    for bad in (np.nan, 1e4):
+        w = v2.copy()
+        w[1, 1] = bad
+        with pytest.raises(InputError, match="v2"):
+            solve_steady_state("utar", v1, w, backend="numba")

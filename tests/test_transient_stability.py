@@ -51,7 +51,7 @@ def envelope_growth(robot, q, v1, v2, duration):
     between them."""
     s0 = np.array([0.0, 0.0, 0.0, q[0], q[1] + 1e-5, q[2]])
     tr = simulate_batch(robot, (v1, v2), duration, state0=s0, sample_dt=0.01,
-                        dt=2 * default_step(robot.chassis()), backend="numpy")
+                        dt=2 * default_step(robot.chassis()), backend="numpy", method="rk4")
     assert tr.success and tr.info["backend"] == "numpy"
     dev = np.hypot(tr.V_F - q[0], tr.V_S - q[1])
     starts = np.arange(0.3, duration - 0.3 + 1e-9, 0.3)
@@ -106,7 +106,8 @@ def test_compiled_paths_give_the_new_verdict_and_dynamics():
     assert st.info["backend"] == "numba" and st.converged and not st.stable
     q = np.array([st.V_F, st.V_S, st.yaw_rate], dtype=float)
     s0 = np.array([0.0, 0.0, 0.0, q[0], q[1] + 1e-5, q[2]])
-    rk = simulate_batch(TALL, (V1, V2), 0.25, state0=s0, sample_dt=0.01, backend="numpy")
+    rk = simulate_batch(TALL, (V1, V2), 0.25, state0=s0, sample_dt=0.01, backend="numpy",
+                        method="rk4")
     ro = simulate_batch(TALL, (V1, V2), 0.25, state0=s0, sample_dt=0.01, method="rodas4",
                         rtol=1e-10, atol=1e-12, backend="numba")
     assert ro.info["backend"] == "numpy"
@@ -125,3 +126,28 @@ def test_without_load_transfer_the_jacobian_is_eq_3_1s():
         R0, J0 = steady_jacobian(ch, *q, v1, v2)
         R1, J1 = dynamic_jacobian(ch, *q, v1, v2)
         assert np.array_equal(R0, R1) and np.array_equal(J0, J1)
+
+
+def test_default_batch_method_with_load_transfer_is_rodas4_at_lsoda_accuracy():
+    # issue 23: simulate_batch's default is the Rosenbrock rodas4 for a robot with load
+    # transfer too (its numpy reference integrates the transient loads). Reference: one
+    # robot at a time with scipy's solve_ivp LSODA at rtol 1e-11 (simulate(), the same
+    # eq. 2.7 with the loads of the actual accelerations); the benchmark's accuracy goal
+    # for the default method is 1e-6 relative on the final state (benchmarks/run.py)
+    from skidsteer.model.inputs import Schedule
+    from skidsteer.solve.simulate import simulate
+
+    rob = TALL.replace(cog_height=0.5)
+    rng = np.random.default_rng(23)
+    times = np.array([0.0, 0.5])
+    S1, S2 = rng.uniform(-1.0, 1.0, (2, 2)), rng.uniform(-1.0, 1.0, (2, 2))
+    tr = simulate_batch(rob, Schedule(times, S1, S2), 1.0, sample_dt=0.1)
+    assert tr.info["integrator"] == "rodas4" and tr.success
+    for i in range(2):
+        ref = simulate(rob, Schedule(times, S1[:, i], S2[:, i]), 1.0, sample_dt=0.1,
+                       rtol=1e-11, atol=1e-13)
+        want = np.array([getattr(ref, k)[-1] for k in ("x", "y", "yaw", "V_F", "V_S",
+                                                        "yaw_rate")])
+        got = tr.final_state[:, i]
+        err = np.max(np.abs(got - want) / np.maximum(np.abs(want), 1.0))
+        assert err < 1e-6, (i, err)

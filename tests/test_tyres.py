@@ -225,10 +225,10 @@ def test_fleet_of_other_law_hands_unconverged_points_to_numpy(monkeypatch):
     real = tb.newton_numba
 
     def half_fails(*args, **kw):
-        q, res, its, ok, stable = real(*args, **kw)
-        ok = ok.copy()
-        ok[::2] = False               # pretend the kernel left every other point
-        return q, res, its, ok, stable
+        out, its, flags, counts = real(*args, **kw)
+        flags[0].reshape(-1)[::2] = False     # pretend the kernel left every other point
+        counts[0] = np.count_nonzero(~flags[0])
+        return out, its, flags, counts
 
     monkeypatch.setattr(tb, "newton_numba", half_fails)
     st = ss.solve_steady_state(fleet, v1, v2, backend="numba")

@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextvars
 import json
 import math
+import types
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -96,7 +97,8 @@ class SteadyStateMap:
     interpolation_error: dict = field(default_factory=dict)
     residual: np.ndarray | None = None
     stable: np.ndarray | None = None
-    #: the scalar fast path of :meth:`twist` (built on first use; None: not available)
+    #: the scalar fast path of :meth:`twist`, built on the first query of two floats and
+    #: then also the map's ``twist`` (:meth:`_make_fast`; None: not available)
     _fast = False
 
     def __post_init__(self) -> None:
@@ -279,19 +281,13 @@ class SteadyStateMap:
             If True (default), a query that needs a grid point whose steady state did not
             converge raises :class:`~skidsteer.solve.steady.SolverError`; if False it gives NaN.
         """
-        if type(v1) is float and type(v2) is float and bounds == "error":
-            # one query from Python (a control loop's): the grid's own cell arithmetic on
-            # cached Python floats; anything unusual (off the grid, NaN, an unconverged
-            # neighbour, a one-point axis) takes the checked path below
-            fast = self._fast
-            if fast:
-                out = fast(v1, v2)
-                if out is not None:
-                    return out
-            elif fast is False and self._make_fast() is not None:
-                out = self._fast(v1, v2)
-                if out is not None:
-                    return out
+        if type(v1) is float and type(v2) is float and bounds == "error" \
+                and self._fast is False:
+            # the first query from Python (a control loop's): build the scalar fast path,
+            # which becomes this map's ``twist`` (:meth:`_make_fast`)
+            fast = self._make_fast()
+            if fast is not None:
+                return fast(v1, v2, strict=strict)
         from ..base.errors import MAX_SPEED, check_speed_pair
 
         if type(v1) in (float, int) and type(v2) in (float, int) \
@@ -323,10 +319,15 @@ class SteadyStateMap:
         return tuple(out)
 
     def _make_fast(self):
-        """Build (once) the scalar fast path of :meth:`twist`: a closure over the grid as
-        flat lists of Python floats, doing :meth:`_cell`'s arithmetic (the same
-        operations, so the same bits). It answers queries strictly inside the grid whose
-        four neighbours converged, and returns None for anything else."""
+        """Build (once) the scalar fast path of :meth:`twist` and install it as this map's
+        ``twist`` (an instance attribute, which Python finds before the method, so a
+        control loop's query skips the method's preamble). It is a closure over the grid as
+        a flat list of ``(V_F, V_S, yaw_rate)`` triples of Python floats doing
+        :meth:`_cell`'s arithmetic and :func:`~skidsteer.solve._arith.bilinear_cell3` (the
+        same operations, so the same bits). It answers a query of two floats strictly
+        inside the grid whose four neighbours converged, with ``bounds="error"``, and
+        hands any other call to the method (the checked paths, their messages). Returns
+        it, or None (a one-point axis: no fast path)."""
         n1, n2 = self.v1.size, self.v2.size
         if n1 < 2 or n2 < 2:
             object.__setattr__(self, "_fast", None)
@@ -340,44 +341,47 @@ class SteadyStateMap:
         bad = None if cell_ok.all() else set(np.flatnonzero(~cell_ok.ravel()).tolist())
         m1, m2, w = n1 - 2, n2 - 2, n2 - 1
         cell = bilinear_cell3
+        checked = types.MethodType(type(self).twist, self)
 
-        def fast(v1, v2):
-            if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN
-                return None
-            p = (v1 - lo1) / st1
-            i = int(p)                                          # floor: p >= 0
-            if i > m1:
-                i = m1
-            q = (v2 - lo2) / st2
-            j = int(q)
-            if j > m2:
-                j = m2
-            if i * w + j in bad:
-                return None
-            k = i * n2 + j
-            kn = k + n2
-            # the corners as (V_F, V_S, yaw_rate) triples, one call for the three
-            return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+        def twist(v1, v2, *, bounds="error", strict=True):
+            if type(v1) is float and type(v2) is float and bounds == "error" \
+                    and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2:          # False for NaN
+                p = (v1 - lo1) / st1
+                i = int(p)                                          # floor: p >= 0
+                if i > m1:
+                    i = m1
+                q = (v2 - lo2) / st2
+                j = int(q)
+                if j > m2:
+                    j = m2
+                if i * w + j not in bad:
+                    k = i * n2 + j
+                    kn = k + n2
+                    # the corners as (V_F, V_S, yaw_rate) triples, one call for the three
+                    return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+            return checked(v1, v2, bounds=bounds, strict=strict)
 
-        def fast_all(v1, v2):           # as fast, every cell's corners converged
-            if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN
-                return None
-            p = (v1 - lo1) / st1
-            i = int(p)                                          # floor: p >= 0
-            if i > m1:
-                i = m1
-            q = (v2 - lo2) / st2
-            j = int(q)
-            if j > m2:
-                j = m2
-            k = i * n2 + j
-            kn = k + n2
-            return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+        def twist_all(v1, v2, *, bounds="error", strict=True):
+            # as twist, every cell's corners converged
+            if type(v1) is float and type(v2) is float and bounds == "error" \
+                    and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2:
+                p = (v1 - lo1) / st1
+                i = int(p)
+                if i > m1:
+                    i = m1
+                q = (v2 - lo2) / st2
+                j = int(q)
+                if j > m2:
+                    j = m2
+                k = i * n2 + j
+                kn = k + n2
+                return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+            return checked(v1, v2, bounds=bounds, strict=strict)
 
-        if bad is None:
-            fast = fast_all
-
+        fast = twist_all if bad is None else twist
+        fast.__doc__ = SteadyStateMap.twist.__doc__
         object.__setattr__(self, "_fast", fast)
+        object.__setattr__(self, "twist", fast)
         return fast
 
     def _twist_scalar(self, v1: float, v2: float, bounds: str, strict: bool):

@@ -2,15 +2,17 @@
 query), on numpy arrays (the reference paths) and compiled by numba (the kernels of
 :mod:`skidsteer.solve._engine`, which wrap these functions with ``njit``).
 
-Only operators, ``abs`` and ``np.maximum``/``np.sqrt`` appear, so the same expression gives
-the same bits in all three. Imports nothing of the package (a kernel imports it).
+Only operators, ``abs`` and ``np.maximum``/``np.sqrt`` appear (and, in
+:func:`spectral_bound`, ``np.where``, which the engine replaces by a branch), so the same
+expression gives the same bits in all three. Imports nothing of the package (a kernel imports it).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["bilinear_cell3", "bilinear_slopes", "hurwitz_stable", "STABILITY_MARGIN"]
+__all__ = ["bilinear_cell3", "bilinear_slopes", "hurwitz_stable", "spectral_bound",
+           "STABILITY_MARGIN"]
 
 #: Tolerance of the stability test, relative: a state is stable when every eigenvalue of
 #: the linearised eq. 2.7 has a real part below ``STABILITY_MARGIN * rho`` (1/s), ``rho``
@@ -55,6 +57,21 @@ def bilinear_slopes(f00, f01, f10, f11, fi, fj, step1, step2):
             ((1 - fi) * (f01 - f00) + fi * (f11 - f10)) / step2)
 
 
+def spectral_bound(c2, c1, c0):
+    """``rho = max(|c2|, |c1|^1/2, |c0|^1/3)`` for the monic cubic
+    ``l^3 + c2 l^2 + c1 l + c0`` (between a third of the largest modulus of its roots and
+    three times it; units of ``c2``).
+
+    The cube root (a ``pow`` call, the dearest operation of the stability test) is taken
+    only where it can be the largest term, ``|c0| > max(|c2|, |c1|^1/2)^3``; elsewhere
+    ``rho`` is that maximum (equal to the three-term maximum up to the rounding of the
+    cube root). Here both sides are evaluated (arrays); the compiled engine runs a scalar
+    twin with a branch (``_engine._spectral_bound_scalar``), same values."""
+    m = np.maximum(abs(c2), np.sqrt(abs(c1)))
+    t = abs(c0)
+    return np.maximum(m, np.where(t > m * m * m, t, 0.0) ** (1.0 / 3.0))
+
+
 def hurwitz_stable(j00, j01, j02, j10, j11, j12, j20, j21, j22, mass, yaw_inertia):
     """Local stability of a steady state from the Jacobian ``J = dR/dq`` of eq. 3.1 (rows
     N, N, N m; columns per m/s, m/s, rad/s), without eigenvalues.
@@ -66,8 +83,8 @@ def hurwitz_stable(j00, j01, j02, j10, j11, j12, j20, j21, j22, mass, yaw_inerti
     shifted polynomial ``p(mu + sigma)`` has all roots in the left half plane, which for a
     cubic ``mu^3 + b2 mu^2 + b1 mu + b0`` is the Routh-Hurwitz test ``b2 > 0``, ``b0 > 0``,
     ``b2 b1 > b0``. ``sigma = STABILITY_MARGIN * rho``, ``rho = max(|c2|, |c1|^1/2,
-    |c0|^1/3)`` (between a third of the spectral radius and three times it). A non-finite
-    entry gives False.
+    |c0|^1/3)`` (:func:`spectral_bound`: between a third of the spectral radius and three
+    times it). A non-finite entry gives False.
     """
     im = 1.0 / mass
     ij = 1.0 / yaw_inertia
@@ -79,8 +96,7 @@ def hurwitz_stable(j00, j01, j02, j10, j11, j12, j20, j21, j22, mass, yaw_inerti
     c2 = -(a00 + a11 + a22)
     c1 = (a00 * a11 - a01 * a10) + (a00 * a22 - a02 * a20) + m00
     c0 = -det
-    rho = np.maximum(np.maximum(abs(c2), np.sqrt(abs(c1))), abs(c0) ** (1.0 / 3.0))
-    sg = STABILITY_MARGIN * rho
+    sg = STABILITY_MARGIN * spectral_bound(c2, c1, c0)
     b2 = c2 + 3.0 * sg
     b1 = c1 + (2.0 * c2 + 3.0 * sg) * sg
     b0 = c0 + (c1 + (c2 + sg) * sg) * sg

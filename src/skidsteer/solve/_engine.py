@@ -16,9 +16,10 @@ Data, packed once per chassis by :func:`skidsteer.solve.backend.pack`:
 The kernels:
 
 - :func:`newton`: damped Newton with Armijo backtracking on eq. 3.1, written once
-  (:func:`_lanes_step`), points side by side in blocks of :data:`BLOCK` lanes, blocks in
-  parallel; each point's local stability (eq. 2.7 linearised) from the Jacobian at its
-  root by the Routh-Hurwitz test (:func:`._arith.hurwitz_stable`). The numpy reference is
+  (:func:`_lanes`), points side by side in :data:`BLOCK` lanes that each take their
+  next point when one is done, blocks in parallel; each point's local stability (eq. 2.7 linearised)
+  from the Jacobian at its root by the Routh-Hurwitz test
+  (:func:`._arith.hurwitz_stable`). The numpy reference is
   :func:`skidsteer.solve.steady._newton` with :func:`skidsteer.solve.steady.initial_guess`
   and the same starts;
 - :func:`rk4`: classical RK4 for N robots, as :func:`skidsteer.solve.simulate.rk4_step`;
@@ -35,6 +36,7 @@ import types
 
 import numpy as np
 from numba import njit, prange
+from numba.extending import overload
 
 from . import _arith, _cache  # noqa: F401  (_cache: the cache keyed on all kernel files)
 from ._laws import forces
@@ -42,12 +44,27 @@ from ._laws import forces
 __all__ = ["newton", "newton_serial", "rk4", "rk4_serial", "bilinear", "bilinear_serial",
            "contact_eval", "BLOCK"]
 
-#: Points per block of :func:`newton`: the lanes its loops run side by side.
+#: Lanes of :func:`newton`: points solved side by side (a block of columns, each
+#: warm-started from the point above it, or a chunk of independent points).
 BLOCK = 32
 
 # error_model="numpy": a division by zero gives inf/NaN (caught by the finiteness tests)
-# instead of raising, which keeps the loops over lanes branch-free.
+# instead of raising, so the loops carry no exception path.
 _fast = {"cache": True, "error_model": "numpy"}
+
+
+@overload(_arith.spectral_bound, inline="always")
+def _spectral_bound_scalar(c2, c1, c0):
+    """:func:`._arith.spectral_bound` on floats, with a branch: the cube root only where
+    it can be the largest term (the same values)."""
+    def impl(c2, c1, c0):
+        m = np.maximum(abs(c2), np.sqrt(abs(c1)))
+        t = abs(c0)
+        if t > m * m * m:
+            return np.maximum(m, t ** (1.0 / 3.0))
+        return m
+    return impl
+
 
 _cell3 = njit(inline="always", **_fast)(_arith.bilinear_cell3)
 _stable = njit(inline="always", **_fast)(_arith.hurwitz_stable)
@@ -159,244 +176,302 @@ def _start(P, k, which, a1, a2):
     return 0.0, 0.0, 0.0
 
 
+# Rows of the lanes' work arrays of :func:`_lanes`: floats ``S`` and integers ``I``.
+_Q, _D, _ALPHA, _R, _J, _BQ, _BR, _BJ, _A1, _A2 = 0, 3, 6, 7, 8, 17, 20, 21, 30, 31
+_LS, _ITS, _ST, _NXT, _WARM, _PT, _TOT, _NE, _ROW, _WOK, _WOK2 = range(11)
+S_ROWS, I_ROWS = 32, 11
+
+
 @njit(inline="always", **_fast)
-def _lanes(law, P, n, K, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st, nb):
-    """:func:`_lanes_step`'s loop; ``law``, ``n`` (contact points) and ``K`` (robots)
-    compile-time constants where the caller passes constants, so that the loop body has
-    no branch left and runs in SIMD lanes."""
-    working = 0
-    for b in range(nb):
-        k = kk[b] if K > 1 else 0
-        s_ = st[b]
-        act = s_ == 0 or s_ == 3
-        alpha = L[6, b] if act else 0.0
-        t0 = L[0, b] + alpha * L[3, b]
-        t1 = L[1, b] + alpha * L[4, b]
-        t2 = L[2, b] + alpha * L[5, b]
-        R0, R1, R2, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _eval_n(
-            law, P, k, n, a1[b], a2[b], t0, t1, t2, RB[k, 0])
-        rt = max(max(abs(R0), abs(R1)) * RB[k, 2], abs(R2) * RB[k, 3])
-        init = ls[b] < 0
-        r = L[7, b]
-        acc = act and (init or (rt <= r if s_ == 3 else rt <= (1 - 1e-4 * alpha) * r))
-        # the Newton direction at the trial point (zero where the Jacobian is singular)
+def _load(P, K, v1, v2, q0, use_q0, near_max, S, I, W, b, p):
+    """Put point ``p`` in lane ``b``: its speeds and its first start (its own ``q0[p]``;
+    else, in a column, the converged answer of the point above it or its linear
+    extrapolation from the two above, where the side speeds differ by at most
+    ``near_max``; else the least-slip twist), no best answer yet."""
+    k = p if K > 1 else 0
+    u1, u2 = v1[p], v2[p]
+    S[_A1, b], S[_A2, b] = u1, u2
+    d1_, d2_ = u1 - W[3, b], u2 - W[4, b]
+    wk = I[_WOK, b] == 1 and max(abs(d1_), abs(d2_)) <= near_max
+    lin = wk and I[_WOK2, b] == 1 and (
+        abs(d1_ - (W[3, b] - W[8, b])) + abs(d2_ - (W[4, b] - W[9, b]))
+        <= 1e-9 * (abs(d1_) + abs(d2_)))
+    I[_WOK, b] = 1 if wk else 0
+    I[_WARM, b] = 1 if wk else 0
+    if use_q0:
+        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = q0[p, 0], q0[p, 1], q0[p, 2]
+        I[_NXT, b] = 1
+    elif lin:
+        S[_Q, b] = 2.0 * W[0, b] - W[5, b]
+        S[_Q + 1, b] = 2.0 * W[1, b] - W[6, b]
+        S[_Q + 2, b] = 2.0 * W[2, b] - W[7, b]
+        I[_NXT, b] = 1
+    elif wk:
+        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = W[0, b], W[1, b], W[2, b]
+        I[_NXT, b] = 1
+    else:
+        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = _start(P, k, 1, u1, u2)
+        I[_NXT, b] = 2
+    S[_BQ, b] = S[_BQ + 1, b] = S[_BQ + 2, b] = np.nan
+    S[_BR, b] = np.inf
+    I[_TOT, b] = 0
+    I[_PT, b] = p
+
+
+@njit(inline="always", **_fast)
+def _restart(S, I, b):
+    """Lane ``b`` begins the Newton iteration from the start in its ``q`` rows."""
+    S[_D, b] = S[_D + 1, b] = S[_D + 2, b] = S[_ALPHA, b] = 0.0
+    I[_LS, b] = -1
+    I[_ITS, b] = 0
+    I[_ST, b] = 0
+    I[_NE, b] = 0
+
+
+@njit(inline="always", **_fast)
+def _trial(law, P, n, k, m, RB, tol, max_iter, S, I, b):
+    """One trial of lane ``b``'s damped Newton iteration (:func:`_lanes`): evaluate eq.
+    3.1 at ``q + alpha d``, accept or halve ``alpha``, update the lane's status (0
+    working, 3 polishing, 1 converged, 2 stopped). Returns ``(status, residual,
+    iterations, trials)`` of the lane's current start."""
+    s_ = I[_ST, b]
+    alpha = S[_ALPHA, b]
+    t0 = S[_Q, b] + alpha * S[_D, b]
+    t1 = S[_Q + 1, b] + alpha * S[_D + 1, b]
+    t2 = S[_Q + 2, b] + alpha * S[_D + 2, b]
+    R0, R1, R2, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _eval_n(
+        law, P, k, n, S[_A1, b], S[_A2, b], t0, t1, t2, m)
+    rt = max(max(abs(R0), abs(R1)) * RB[k, 2], abs(R2) * RB[k, 3])
+    init = I[_LS, b] < 0
+    r = S[_R, b]
+    acc = init or (rt <= r if s_ == 3 else rt <= (1 - 1e-4 * alpha) * r)
+    its = I[_ITS, b]
+    if acc:
         c00 = a11 * a22 - a12 * a21
         c01 = a12 * a20 - a10 * a22
         c02 = a10 * a21 - a11 * a20
         det = a00 * c00 + a01 * c01 + a02 * c02
         big = max(max(max(abs(a00), abs(a01)), max(abs(a02), abs(a10))),
-                  max(max(abs(a11), abs(a12)), max(max(abs(a20), abs(a21)), abs(a22))))
+                  max(max(abs(a11), abs(a12)), max(max(abs(a20), abs(a21)),
+                                                   abs(a22))))
         f = -1.0 / det if abs(det) > 1e-14 * big * big * big else 0.0
         b0, b1, b2 = R0 * f, R1 * f, R2 * f
-        if acc:
-            L[0, b], L[1, b], L[2, b] = t0, t1, t2
-            L[3, b] = c00 * b0 + (a02 * a21 - a01 * a22) * b1 + (a01 * a12 - a02 * a11) * b2
-            L[4, b] = c01 * b0 + (a00 * a22 - a02 * a20) * b1 + (a02 * a10 - a00 * a12) * b2
-            L[5, b] = c02 * b0 + (a01 * a20 - a00 * a21) * b1 + (a00 * a11 - a01 * a10) * b2
-            L[7, b] = rt
-            r = rt
-            L[6, b] = 1.0
-            ls[b] = 0
-            JS[0, b], JS[1, b], JS[2, b] = a00, a01, a02
-            JS[3, b], JS[4, b], JS[5, b] = a10, a11, a12
-            JS[6, b], JS[7, b], JS[8, b] = a20, a21, a22
-        elif act:
-            L[6, b] = 0.5 * alpha
-            ls[b] += 1
-        stalled = act and not acc and ls[b] >= 30
-        its[b] += 1 if (acc and not init) or stalled else 0
-        if s_ == 3:
-            s_ = 1
-        elif s_ == 0:
-            if r <= tol:
-                s_ = 3 if warm[b] and r > 1e-3 * tol else 1
-            elif stalled or not (r < np.inf) or its[b] >= max_iter:
-                s_ = 2
-        st[b] = s_
-        working += 1 if (s_ == 0 or s_ == 3) else 0
-    return working
+        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = t0, t1, t2
+        S[_D, b] = (c00 * b0 + (a02 * a21 - a01 * a22) * b1
+                    + (a01 * a12 - a02 * a11) * b2)
+        S[_D + 1, b] = (c01 * b0 + (a00 * a22 - a02 * a20) * b1
+                        + (a02 * a10 - a00 * a12) * b2)
+        S[_D + 2, b] = (c02 * b0 + (a01 * a20 - a00 * a21) * b1
+                        + (a00 * a11 - a01 * a10) * b2)
+        S[_R, b] = rt
+        r = rt
+        S[_ALPHA, b] = 1.0
+        I[_LS, b] = 0
+        S[_J, b], S[_J + 1, b], S[_J + 2, b] = a00, a01, a02
+        S[_J + 3, b], S[_J + 4, b], S[_J + 5, b] = a10, a11, a12
+        S[_J + 6, b], S[_J + 7, b], S[_J + 8, b] = a20, a21, a22
+        if not init:
+            its += 1
+    else:
+        S[_ALPHA, b] = 0.5 * alpha
+        I[_LS, b] += 1
+    ne = I[_NE, b] + 1
+    I[_NE, b] = ne
+    if s_ == 3:
+        s_ = 1
+    else:
+        stalled = not acc and I[_LS, b] >= 30
+        if stalled:
+            its += 1
+        if r <= tol:
+            s_ = 3 if I[_WARM, b] == 1 and r > 1e-3 * tol else 1
+        elif stalled or not (r < np.inf) or its >= max_iter:
+            s_ = 2
+    I[_ITS, b] = its
+    I[_ST, b] = s_
+    return s_, r, its, ne
 
 
-@njit(**_fast)
-def _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st, nb):
-    """One evaluation of eq. 3.1 at each of ``nb`` points side by side, and one step of
-    each point's damped Newton iteration: the Newton loop of the engine, written once.
+@njit(inline="always", **_fast)
+def _lanes(law, P, n, K, RB, v1, v2, q0, use_q0, rows, cols, lo, hi, near_max, tol,
+           max_iter, vmax, fc, fd, out, its_out, flags, S, I, W):
+    """Damped Newton with Armijo backtracking on eq. 3.1, the Newton loop of the engine,
+    written once: several points side by side in lanes, one trial of each per pass (the
+    processor overlaps their independent arithmetic), a lane taking its next point as
+    soon as its point is done. ``law``, ``n`` (contact points) and ``K`` (robots) are
+    compile-time constants where the caller passes constants, so that the contact
+    points' loop is unrolled.
 
-    Each point tries ``q + alpha d`` and accepts it if its scaled residual fell by the
-    Armijo factor ``1 - 1e-4 alpha`` (then takes the Newton direction there by Cramer's
-    rule with one reciprocal of the determinant, and ``alpha = 1``), else halves
-    ``alpha`` (30 halvings without descent: stalled). State per point: ``L`` rows q0, q1,
-    q2 (accepted twist), d0, d1, d2 (direction), alpha, residual; ``JS`` the Jacobian at
-    the accepted twist (9 rows); ``ls`` halvings so far (-1: the start is not evaluated
-    yet), ``its`` iterations, ``st`` 0 working, 1 converged, 2 stopped (stalled,
-    non-finite or out of iterations), 3 converged, trying one polishing step (where
-    ``warm``, unless already at a thousandth of ``tol``; kept if the residual does not
-    grow), negative: finished. Returns the number of points still working.
+    With ``rows > 1`` the lanes are the columns ``lo .. hi - 1``, each walking down its
+    column row by row (a point can start from the answers above it, :func:`_load`); else
+    the lanes share the points ``lo .. hi - 1`` in turn.
 
-    The paper's law on one robot of four contact points (the common case) runs the same
-    loop compiled with both as constants, which the compiler unrolls.
+    A trial ``q + alpha d`` is accepted if its scaled residual fell by the Armijo factor
+    ``1 - 1e-4 alpha``; then the Newton direction there by Cramer's rule with one
+    reciprocal of the determinant (zero where the Jacobian is singular) and ``alpha =
+    1``; else ``alpha`` halves (30 halvings without descent: stalled). A start has
+    converged at a scaled residual at most ``tol``; a warm-started point then takes one
+    more (polishing) step, kept if the residual does not grow (unless already at a
+    thousandth of ``tol``). It stops when stalled, non-finite or out of iterations, and
+    the point goes on from its next default start (:func:`_start`; 1, 2, 3 in turn),
+    keeping its converged answer, else the one of least residual. State per lane: ``S``
+    and ``I`` (rows ``_Q`` ...), ``W`` the two answers above it (column lanes). Returns
+    ``(not converged, converged but unstable, speeds beyond vmax or not finite)``.
     """
-    if law == 0 and P.shape[0] == 1 and P.shape[1] == 4:
-        return _lanes(0, P, 4, 1, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st,
-                      nb)
-    return _lanes(law, P, P.shape[1], P.shape[0], RB, kk, tol, max_iter, warm, a1, a2, L,
-                  JS, its, ls, st, nb)
+    n_bad = n_unst = n_speed = 0
+    column = rows > 1
+    nl = min(BLOCK, hi - lo)
+    nxt_pt = lo + nl
+    for b in range(nl):
+        I[_WOK, b] = 0
+        I[_WOK2, b] = 0
+        I[_ROW, b] = 0
+        _load(P, K, v1, v2, q0, use_q0, near_max, S, I, W, b, lo + b)
+        _restart(S, I, b)
+    live = nl
+    cap = 31 * max_iter + 2
+    while live > 0:
+        for b in range(nl):
+            p = I[_PT, b]
+            if p < 0:
+                continue
+            k = p if K > 1 else 0
+            m = RB[k, 0]
+            s_, r, its, ne = _trial(law, P, n, k, m, RB, tol, max_iter, S, I, b)
+            if (s_ == 0 or s_ == 3) and ne < cap:
+                continue
+            # this start is done: keep its answer if converged or better
+            I[_TOT, b] += its
+            conv = s_ == 1
+            if conv or r < S[_BR, b]:
+                S[_BQ, b], S[_BQ + 1, b], S[_BQ + 2, b] = S[_Q, b], S[_Q + 1, b], S[_Q + 2, b]
+                S[_BR, b] = r
+                for c in range(9):
+                    S[_BJ + c, b] = S[_J + c, b]
+            if not conv and I[_NXT, b] <= 3:
+                S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = _start(P, k, I[_NXT, b], S[_A1, b],
+                                                              S[_A2, b])
+                I[_NXT, b] += 1
+                I[_WARM, b] = 0
+                _restart(S, I, b)
+                continue
+            # the point is done
+            u1, u2 = S[_A1, b], S[_A2, b]
+            if not (abs(u1) <= vmax and abs(u2) <= vmax):
+                n_speed += 1
+            x0, x1, x2 = S[_BQ, b], S[_BQ + 1, b], S[_BQ + 2, b]
+            out[0, p], out[1, p], out[2, p], out[3, p] = x0, x1, x2, S[_BR, b]
+            out[4, p] = fc * max(max(abs(u1), abs(u2)), 1e-3) / fd    # the rounding floor
+            out[5, p], out[6, p] = u1, u2
+            its_out[p] = I[_TOT, b]
+            flags[0, p] = conv
+            if conv:
+                stab = _stable(S[_BJ, b], S[_BJ + 1, b], S[_BJ + 2, b], S[_BJ + 3, b],
+                               S[_BJ + 4, b], S[_BJ + 5, b], S[_BJ + 6, b], S[_BJ + 7, b],
+                               S[_BJ + 8, b], m, RB[k, 1])
+                flags[1, p] = stab
+                n_unst += 0 if stab else 1
+            else:
+                flags[1, p] = False
+                n_bad += 1
+            if column:
+                for r_ in range(5):
+                    W[5 + r_, b] = W[r_, b]
+                I[_WOK2, b] = I[_WOK, b]
+                W[0, b], W[1, b], W[2, b] = x0, x1, x2
+                I[_WOK, b] = 1 if conv else 0
+                W[3, b], W[4, b] = u1, u2
+                row = I[_ROW, b] + 1
+                I[_ROW, b] = row
+                nxt = row * cols + lo + b if row < rows else -1
+            else:
+                nxt = nxt_pt if nxt_pt < hi else -1
+                nxt_pt += 1
+            if nxt < 0:
+                I[_PT, b] = -1
+                live -= 1
+            else:
+                _load(P, K, v1, v2, q0, use_q0, near_max, S, I, W, b, nxt)
+                _restart(S, I, b)
+    return n_bad, n_unst, n_speed
 
 
 @njit(**_fast)
-def _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, JS, its, ls, st,
-                 best, tot, nb):
-    """Run the Newton iteration of a block from the starts already in ``L`` (rows 0-2),
-    then, for the points that did not converge, from their next default start
-    ``nxt`` (1, 2, 3; 4: none left) in turn. ``best`` (rows q0, q1, q2, residual, Jacobian
-    9 rows, converged) keeps each point's converged answer, else the one of least
-    residual; ``tot`` its iterations summed over the starts."""
-    K = P.shape[0]
-    for b in range(nb):
-        best[3, b] = np.inf
-        best[13, b] = 0.0
-        best[0, b] = best[1, b] = best[2, b] = np.nan
-        tot[b] = 0
-    pending = nb
-    while pending > 0:
-        for b in range(nb):
-            if st[b] == 0:
-                ls[b], its[b] = -1, 0
-                L[3, b] = L[4, b] = L[5, b] = L[6, b] = 0.0
-        for _e in range(31 * max_iter + 2):
-            if _lanes_step(law, P, RB, kk, tol, max_iter, warm, a1, a2, L, JS, its, ls, st,
-                           nb) == 0:
-                break
-        pending = 0
-        for b in range(nb):
-            if st[b] < 0:
-                continue                          # finished earlier
-            tot[b] += its[b]
-            conv = st[b] == 1
-            if conv or L[7, b] < best[3, b]:
-                for c in range(3):
-                    best[c, b] = L[c, b]
-                best[3, b] = L[7, b]
-                for c in range(9):
-                    best[4 + c, b] = JS[c, b]
-            if conv:
-                best[13, b] = 1.0
-                st[b] = -1
-            elif nxt[b] <= 3:
-                k = kk[b] if K > 1 else 0
-                L[0, b], L[1, b], L[2, b] = _start(P, k, nxt[b], a1[b], a2[b])
-                nxt[b] += 1
-                warm[b] = False
-                st[b] = 0
-                pending += 1
-            else:
-                st[b] = -1
-    return 0
+def _block(law, P, RB, v1, v2, q0, use_q0, rows, cols, lo, hi, near_max, tol, max_iter,
+           vmax, fc, fd, out, its_out, flags, S, I, W):
+    """:func:`_lanes`, specialised for the paper's law on one robot of four contact points
+    (the common case: the same source with the law and the sizes as constants, which the
+    compiler unrolls)."""
+    if law == 0 and P.shape[0] == 1 and P.shape[1] == 4:
+        return _lanes(0, P, 4, 1, RB, v1, v2, q0, use_q0, rows, cols, lo, hi, near_max, tol,
+                      max_iter, vmax, fc, fd, out, its_out, flags, S, I, W)
+    return _lanes(law, P, P.shape[1], P.shape[0], RB, v1, v2, q0, use_q0, rows, cols, lo, hi,
+                  near_max, tol, max_iter, vmax, fc, fd, out, its_out, flags, S, I, W)
 
 
 @njit(parallel=True, **_fast)
-def newton(law, P, RB, v1, v2, q0, use_q0, rows, cols, tol, max_iter, q, res, its_out,
-           ok_out, stable):
+def newton(law, P, RB, v1, v2, q0, use_q0, rows, cols, tol, max_iter, vmax, fc, fd, out,
+           its_out, flags, counts):
     """Damped Newton on eq. 3.1 at N = rows * cols points ``v1, v2`` (m/s, (N,), C order),
     with per point the starts of :func:`skidsteer.solve.steady.solve_steady_state` tried
     in its order: ``q0[p]`` (m/s, m/s, rad/s; if ``use_q0``), the least-slip twist, the
-    differential-drive twist, rest.
+    differential-drive twist, rest (:func:`_lanes`).
 
     Without starts of one's own and for one robot (K = 1), a point of row i > 0 starts
     from the converged answer of the point above it (same column; extrapolated linearly
     from the two above when the speed step repeats) where their side speeds differ by at
     most twice the smallest saturation slip ``mu0 W / C`` (where the map is smooth), and
     polishes its root by one more step; else from the least-slip twist. ``rows = 1``
-    makes every point independent.
+    makes every point independent. Columns go in blocks of :data:`BLOCK` (a lane a
+    column), independent points in chunks shared by :data:`BLOCK` lanes; blocks and
+    chunks in parallel.
 
-    Fills ``q`` (N, 3), ``res`` (N,) scaled residual, ``its_out`` (N,) iterations summed
-    over starts, ``ok_out`` (N,) converged, ``stable`` (N,) int8: 1 stable, 0 unstable,
-    -1 not converged (where not converged, q and res are those of the least residual).
+    Fills ``out`` float64 (7, N): rows ``V_F, V_S, yaw_rate`` (m/s, m/s, rad/s; where not
+    converged those of the least residual), the scaled residual, the rounding floor
+    ``fc max(|v1|, |v2|, 1e-3) / fd`` (:func:`skidsteer.solve.steady._residual_floor`
+    with ``fc = 8 eps sum(C_i)``, ``fd = M g``), and copies of ``v1``, ``v2``;
+    ``its_out`` (N,) iterations summed over starts; ``flags`` bool (2, N): converged,
+    and converged and stable (eq. 2.7 linearised at the root, the Routh-Hurwitz test of
+    :func:`._arith.hurwitz_stable` on the Jacobian there); ``counts`` int64 (3,): points
+    not converged, converged but unstable, and with a side speed not finite or beyond
+    ``vmax`` (m/s; the caller then raises the input checks' error).
     """
     K = P.shape[0]
     n = P.shape[1]
     near_max = np.inf
     if K == 1 and not use_q0 and rows > 1:
-        near_max = np.inf
         for i in range(n):
             near_max = min(near_max, 2.0 * P[0, i, 6] * P[0, i, 3] / P[0, i, 7])
-    n_blocks = (cols + BLOCK - 1) // BLOCK
-    n_chunks = min(n_blocks, 64)             # work arrays are allocated once per chunk
+    # work: with rows > 1, blocks of BLOCK columns (one lane a column); else the points
+    # in chunks, BLOCK lanes sharing a chunk's points
+    column = rows > 1
+    n_work = (cols + BLOCK - 1) // BLOCK if column else (cols + 4 * BLOCK - 1) // (4 * BLOCK)
+    n_chunks = min(n_work, 64)               # work arrays are allocated once per chunk
+    n_bad = n_unst = n_speed = 0
     for c in prange(n_chunks):
-        L = np.empty((8, BLOCK))
-        JS = np.zeros((9, BLOCK))
-        best = np.empty((14, BLOCK))
-        a1 = np.empty(BLOCK)
-        a2 = np.empty(BLOCK)
-        kk = np.zeros(BLOCK, dtype=np.int64)
-        its = np.zeros(BLOCK, dtype=np.int64)
-        tot = np.zeros(BLOCK, dtype=np.int64)
-        ls = np.zeros(BLOCK, dtype=np.int64)
-        st = np.zeros(BLOCK, dtype=np.int64)
-        nxt = np.zeros(BLOCK, dtype=np.int64)
-        warm = np.zeros(BLOCK, dtype=np.bool_)
-        # the two rows above: their solutions (0-2, 5-7) and speeds (3-4, 8-9)
+        S = np.empty((S_ROWS, BLOCK))
+        I = np.zeros((I_ROWS, BLOCK), dtype=np.int64)
+        # the two answers above a column's point: solutions (0-2, 5-7), speeds (3-4, 8-9)
         W = np.zeros((10, BLOCK))
-        wok = np.zeros(BLOCK, dtype=np.bool_)
-        wok2 = np.zeros(BLOCK, dtype=np.bool_)
-        for blk in range(c * n_blocks // n_chunks, (c + 1) * n_blocks // n_chunks):
-            j0 = blk * BLOCK
-            nb = min(BLOCK, cols - j0)
-            for b in range(BLOCK):
-                wok[b] = False
-                wok2[b] = False
-            for i in range(rows):
-                base = i * cols + j0
-                for b in range(nb):
-                    p = base + b
-                    kk[b] = p
-                    k = p if K > 1 else 0
-                    u1, u2 = v1[p], v2[p]
-                    a1[b], a2[b] = u1, u2
-                    st[b] = 0
-                    L[7, b] = np.inf
-                    d1_, d2_ = u1 - W[3, b], u2 - W[4, b]
-                    wok[b] = wok[b] and max(abs(d1_), abs(d2_)) <= near_max
-                    lin = wok[b] and wok2[b] and (
-                        abs(d1_ - (W[3, b] - W[8, b])) + abs(d2_ - (W[4, b] - W[9, b]))
-                        <= 1e-9 * (abs(d1_) + abs(d2_)))
-                    warm[b] = wok[b]
-                    if use_q0:
-                        L[0, b], L[1, b], L[2, b] = q0[p, 0], q0[p, 1], q0[p, 2]
-                        nxt[b] = 1
-                    elif lin:
-                        L[0, b] = 2.0 * W[0, b] - W[5, b]
-                        L[1, b] = 2.0 * W[1, b] - W[6, b]
-                        L[2, b] = 2.0 * W[2, b] - W[7, b]
-                        nxt[b] = 1
-                    elif wok[b]:
-                        L[0, b], L[1, b], L[2, b] = W[0, b], W[1, b], W[2, b]
-                        nxt[b] = 1
-                    else:
-                        L[0, b], L[1, b], L[2, b] = _start(P, k, 1, u1, u2)
-                        nxt[b] = 2
-                _solve_block(law, P, RB, kk, tol, max_iter, warm, nxt, a1, a2, L, JS, its,
-                             ls, st, best, tot, nb)
-                for b in range(nb):
-                    p = base + b
-                    k = p if K > 1 else 0
-                    okn = best[13, b] > 0.5
-                    q[p, 0], q[p, 1], q[p, 2] = best[0, b], best[1, b], best[2, b]
-                    res[p] = best[3, b]
-                    its_out[p] = tot[b]
-                    ok_out[p] = okn
-                    if okn:
-                        stab = _stable(best[4, b], best[5, b], best[6, b], best[7, b],
-                                       best[8, b], best[9, b], best[10, b], best[11, b],
-                                       best[12, b], RB[k, 0], RB[k, 1])
-                        stable[p] = 1 if stab else 0
-                    else:
-                        stable[p] = -1
-                    for r_ in range(5):
-                        W[5 + r_, b] = W[r_, b]
-                    wok2[b] = wok[b]
-                    W[0, b], W[1, b], W[2, b], wok[b] = best[0, b], best[1, b], best[2, b], okn
-                    W[3, b], W[4, b] = a1[b], a2[b]
+        if column:
+            b0, b1 = c * n_work // n_chunks, (c + 1) * n_work // n_chunks
+            for blk in range(b0, b1):
+                lo = blk * BLOCK
+                cb, cu, cs = _block(law, P, RB, v1, v2, q0, use_q0, rows, cols, lo,
+                                    min(lo + BLOCK, cols), near_max, tol, max_iter, vmax,
+                                    fc, fd, out, its_out, flags, S, I, W)
+                n_bad += cb
+                n_unst += cu
+                n_speed += cs
+        else:
+            lo, hi = c * cols // n_chunks, (c + 1) * cols // n_chunks
+            cb, cu, cs = _block(law, P, RB, v1, v2, q0, use_q0, rows, cols, lo, hi,
+                                near_max, tol, max_iter, vmax, fc, fd, out, its_out, flags,
+                                S, I, W)
+            n_bad += cb
+            n_unst += cu
+            n_speed += cs
+    counts[0], counts[1], counts[2] = n_bad, n_unst, n_speed
     return 0
 
 

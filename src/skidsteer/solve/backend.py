@@ -194,22 +194,29 @@ _NO_Q0 = np.zeros((1, 3))
 _NO_Q0.setflags(write=False)
 
 
-def newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol, max_iter):
-    """Run :func:`skidsteer.solve._engine.newton` at the flat points ``v1, v2`` (m/s, (N,),
-    C-contiguous float64); ``q0`` (N, 3) own starts or None. Returns ``(q, res, its, ok,
-    stable)`` as the kernel fills them."""
+def newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol, max_iter, floor=(0.0, 1.0),
+                 vmax=math.inf):
+    """Run :func:`skidsteer.solve._engine.newton` at the points ``v1, v2`` (m/s, flat (N,),
+    C-contiguous writeable float64) of the batch ``shape``; ``q0`` (N, 3) own starts or
+    None; ``floor`` the constants ``(fc, fd)`` of the rounding floor the kernel computes
+    per point; ``vmax`` (m/s) the largest side speed the kernel lets pass uncounted.
+
+    Returns ``(out, its, flags, counts)`` as the kernel fills them, shaped: ``out`` (7,
+    *shape) V_F, V_S, yaw_rate, residual, floor, v1, v2; ``its`` (*shape); ``flags`` bool
+    (2, *shape) converged, stable; ``counts`` int64 (3,) not converged, unstable, bad
+    speeds."""
     law, P, RB = pack(chassis, shape)
     N = v1.shape[0]
-    q = np.empty((N, 3))
-    res = np.empty(N)
-    its = np.empty(N, dtype=np.int64)
-    ok = np.empty(N, dtype=np.bool_)
-    stable = np.empty(N, dtype=np.int8)
+    out = np.empty((7,) + shape)
+    its = np.empty(shape, dtype=np.int64)
+    flags = np.empty((2,) + shape, dtype=np.bool_)
+    counts = np.empty(3, dtype=np.int64)
     use_q0 = q0 is not None
     kern = _serial("newton", N)
-    kern(law, P, RB, v1, v2, q0 if use_q0 else _NO_Q0, use_q0, rows, cols,
-         float(tol), int(max_iter), q, res, its, ok, stable)
-    return q, res, its, ok, stable
+    kern(law, P, RB, v1, v2, q0 if use_q0 else _NO_Q0, use_q0, rows, cols, tol, max_iter,
+         vmax, floor[0], floor[1], out.reshape(7, N), its.reshape(N), flags.reshape(2, N),
+         counts)
+    return out, its, flags, counts
 
 
 def bilinear_numba(q1, q2, grid, table, converged):

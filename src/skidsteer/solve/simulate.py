@@ -176,8 +176,8 @@ def rk4_step(chassis: Chassis, s: np.ndarray, v1, v2, h: float) -> np.ndarray:
 BATCH_METHODS = ("rk4", "rodas4", "rodas3")
 
 #: The integrator of :func:`simulate_batch` when ``method`` is not given (constant or
-#: Schedule inputs, no load transfer): the batch's best speed at LSODA's accuracy
-#: (issue 23; doc/performance.md).
+#: Schedule inputs, with or without load transfer): the batch's best speed at LSODA's
+#: accuracy (issue 23; doc/performance.md).
 DEFAULT_METHOD = "rodas4"
 
 
@@ -211,8 +211,10 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
         ``"auto"`` uses numba when it is installed, the inputs allow it and the run is
         long enough to repay loading it (see :data:`skidsteer.solve.backend.AUTO_MIN`).
     method : ``"rodas4"``, ``"rodas3"`` or ``"rk4"``; default (None) ``"rodas4"``, except
-        RK4 for inputs given as a function of time and for a robot with load transfer
-        (whose transient loads only the RK4 path computes).
+        RK4 for inputs given as a function of time (which the Rosenbrock methods do not
+        take). A robot with load transfer runs the Rosenbrock methods on their numpy
+        reference, with the transient loads (the Jacobian of
+        :func:`skidsteer.solve.equations.dynamic_jacobian`).
         ``"rodas4"`` (order 4) and ``"rodas3"`` (order 3) are L-stable Rosenbrock methods
         with the exact Jacobian and adaptive steps per robot, for constant or Schedule
         inputs (compiled kernel, four-wheeled robots
@@ -242,8 +244,7 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     if method is None:
         from ..model.inputs import FunctionInput
 
-        method = ("rk4" if isinstance(inp, FunctionInput) or chassis.has_load_transfer
-                  else DEFAULT_METHOD)
+        method = "rk4" if isinstance(inp, FunctionInput) else DEFAULT_METHOD
     if method not in BATCH_METHODS:
         from ..base.errors import suggest
 

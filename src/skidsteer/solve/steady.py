@@ -17,7 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..base.errors import InputError, SolverError, check_finite, check_int, check_speed_pair
+from ..base.errors import (MAX_SPEED, InputError, SolverError, check_finite, check_int,
+                           check_speed_pair)
 from ..model.chassis import POINT_FIELDS, Chassis
 from ..model.robot import as_chassis
 from .backend import choose_backend
@@ -162,6 +163,14 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         backend = "numpy"
     tol = check_finite("tol", tol, positive=True)
     max_iter = check_int("max_iter", max_iter, minimum=1, maximum=100_000)
+    if guess is None and _plain_pair(v1, v2) and not chassis.batch_shape \
+            and choose_backend(backend, v1.size, "steady_points") == "numba":
+        # the common case (one robot, two float arrays of one shape): the kernel checks
+        # the speeds as check_speed_pair does and copies them; a bad one raises below
+        st = _solve_numba(chassis, v1, v2, tol=tol, max_iter=max_iter, guess=None,
+                          one=True, checked=False)
+        if st is not None:
+            return st
     a1, a2 = check_speed_pair(v1, v2)
     bshape = chassis.batch_shape
     shape = np.broadcast_shapes(a1.shape, bshape) if bshape else a1.shape
@@ -181,16 +190,8 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
             raise InputError("guess", f"must broadcast against v1 {a1.shape}",
                              [x.shape for x in g]) from None
     if choose_backend(backend, a1.size, "steady_points") == "numba":
-        st, stable = _solve_numba(chassis, a1, a2, tol=tol, max_iter=max_iter,
-                                  guess=starts[0] if guess is not None else None,
-                                  one=not bshape)
-        if chassis.has_load_transfer:
-            # the kernel's Routh-Hurwitz test reads eq. 3.1's Jacobian, whose loads move
-            # with the steady-motion accelerations; the stability of eq. 2.7 with the
-            # actual accelerations is decided on the numpy path (solve/stability.py)
-            return attach_stability(chassis, st, stable=None)
-        # stable is None: every converged point is stable (the result is complete)
-        return st if stable is None else attach_stability(chassis, st, stable=stable)
+        return _solve_numba(chassis, a1, a2, tol=tol, max_iter=max_iter,
+                            guess=starts[0] if guess is not None else None, one=not bshape)
     fscale, mscale = _scales(chassis)
     fscale = np.broadcast_to(fscale, shape)
     mscale = np.broadcast_to(mscale, shape)
@@ -491,7 +492,7 @@ def _floor_constants(chassis):
 
     _law, P, RB = pack(chassis)
     csum = float(np.sum(np.maximum(P[0, :, 7], P[0, :, 7] * P[0, :, 9])))
-    out = (8 * np.finfo(float).eps * csum, 1.0 / RB[0, 2])
+    out = (8 * float(np.finfo(float).eps) * csum, 1.0 / float(RB[0, 2]))
     if len(_FLOOR) >= 16:
         _FLOOR.pop(next(iter(_FLOOR)))
     _FLOOR[id(chassis)] = (chassis, out)
@@ -511,23 +512,41 @@ def _nan_view(shape):
     return hit
 
 
-def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
+_F8 = np.dtype(np.float64)
+
+
+def _plain_pair(v1, v2) -> bool:
+    """True if ``v1, v2`` are non-empty float64 numpy arrays of one shape that a kernel
+    reads as they are (C-contiguous, writeable)."""
+    if type(v1) is not np.ndarray or type(v2) is not np.ndarray or v1.dtype != _F8 \
+            or v2.dtype != _F8 or v1.shape != v2.shape or not v1.size:
+        return False
+    f1, f2 = v1.flags, v2.flags
+    return f1.c_contiguous and f2.c_contiguous and f1.writeable and f2.writeable
+
+
+#: Convergence messages by number of points (all converged).
+_MESSAGES: dict = {}
+
+
+def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one, checked=True):
     """Steady states at points ``a1, a2`` (m/s, one common shape) with the compiled engine
-    (:func:`skidsteer.solve._engine.newton`), for any chassis.
+    (:func:`skidsteer.solve._engine.newton`), for any chassis, stability included.
 
     ``guess`` the own starts (shape + (3,)) or None; ``one``: the chassis is one robot.
+    ``checked``: the speeds passed :func:`check_speed_pair` (else they are the caller's
+    plain arrays, :func:`_plain_pair`: the kernel applies the same test, and copies them;
+    returns None if one fails it, for the caller to raise the check's error).
+
     The kernel converges to ``tol``; the points it leaves unconverged (including those
     whose rounding floor, :func:`_residual_floor`, lies above ``tol``) are solved again by
     the numpy path, with its further fallbacks; ``info["numpy_fallback_points"]`` counts
-    them.
-
-    Returns ``(SteadyState, stable)``, ``stable`` bool of the points' shape (from the
-    kernel's Routh-Hurwitz test, or the numpy path's for the points it solved); or
-    ``(SteadyState, None)`` when every converged point is stable: the SteadyState is then
-    the one :func:`~skidsteer.solve.stability.attach_stability` would return (nothing to
-    repair or mark), built once. For a chassis with load transfer the kernel's flags are
-    those of eq. 3.1's Jacobian (the steady-motion loads), which :func:`solve_steady_state`
-    does not use.
+    them. The stability flags are the kernel's Routh-Hurwitz test at each root (or the
+    numpy path's for the points it solved); when no converged point is unstable the
+    result is the one :func:`~skidsteer.solve.stability.attach_stability` would return
+    (nothing to repair or mark), built once; else it repairs or marks them. For a chassis
+    with load transfer, whose kernel flags are those of eq. 3.1's Jacobian (the
+    steady-motion loads), ``attach_stability`` decides on the dynamics of eq. 2.7.
     """
     from .backend import newton_numba
 
@@ -539,52 +558,70 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one):
     else:
         q0 = np.array(guess, dtype=float, order="C").reshape(-1, 3)
         rows, cols = 1, v1.size
-    q, res, its, ok, stab = newton_numba(chassis, shape, v1, v2, q0, rows, cols, tol,
-                                         max_iter)
-    if one:           # _residual_floor from the packed robot (the same numbers, faster)
-        c, d = _floor_constants(chassis)
-        if a1.ndim:       # in place: the same operations without three temporaries
-            floor = np.abs(a1)
-            tmp = np.abs(a2)
-            np.maximum(floor, tmp, out=floor)
-            np.maximum(floor, 1e-3, out=floor)
-            np.multiply(c, floor, out=floor)
-            np.divide(floor, d, out=floor)
-        else:
-            floor = c * np.maximum(np.maximum(np.abs(a1), np.abs(a2)), 1e-3) / d
+    out, its, flags, counts = newton_numba(
+        chassis, shape, v1, v2, q0, rows, cols, tol, max_iter,
+        _floor_constants(chassis) if one else (0.0, 1.0), math.inf if checked else MAX_SPEED)
+    if counts[2]:
+        return None               # a speed the checks refuse: they raise the error
+    n_bad, n_unstable = int(counts[0]), int(counts[1])
+    N = v1.size
+    if not checked:
+        a1, a2 = out[5, ...], out[6, ...]      # (index with ...: 0-d arrays stay arrays)
+    if one:                 # _residual_floor from the packed robot (the same numbers)
+        floor = out[4, ...]
     else:
         floor = _residual_floor(chassis, a1, a2,
                                 np.broadcast_to(_scales(chassis)[0], shape))
-    stable = stab == 1
-    all_ok = bool(ok.all())
-    bad = np.flatnonzero(~ok) if not all_ok else None
-    n_fallback = 0
-    if not all_ok:
+    n_fallback = n_numpy = 0
+    if n_bad:
+        q, res, it, ok, stable = (out[:3].reshape(3, N), out[3].reshape(N), its.reshape(N),
+                                  flags[0].reshape(N), flags[1].reshape(N))
+        bad = np.flatnonzero(~ok)
+        n_numpy = int(bad.size)
         sub = chassis if one else _take(_flat_chassis(chassis, shape), bad)
         g = None if q0 is None else (q0[bad, 0], q0[bad, 1], q0[bad, 2])
         st = solve_steady_state(sub, v1[bad], v2[bad], tol=tol, max_iter=max_iter, guess=g,
                                 backend="numpy")
-        q[bad, 0], q[bad, 1], q[bad, 2] = st.V_F, st.V_S, st.yaw_rate
+        q[0, bad], q[1, bad], q[2, bad] = st.V_F, st.V_S, st.yaw_rate
         res[bad] = st.residual
-        its[bad] = st.iterations     # the numpy path repeats the first start
+        it[bad] = st.iterations     # the numpy path repeats the first start
         ok[bad] = st.converged
         stable[bad] = st.stable
         n_fallback = int(st.info.get("fallback", 0))
-        q[~ok] = np.nan
+        q[:, ~ok] = np.nan
         n_bad = int(np.count_nonzero(~ok))
+        n_unstable = int(np.count_nonzero(ok & ~stable))
+        msg = _convergence_message(n_bad, N)
     else:
-        n_bad = 0
-    msg = _convergence_message(n_bad, ok.size)
-    info = {"backend": "numba", "numpy_fallback_points": 0 if all_ok else int(bad.size),
-            "tol": tol, "fallback": n_fallback, "residual_floor": floor}
-    stable = stable.reshape(shape)
-    done = bool(stable.all()) or not np.any(ok & ~stable.reshape(-1))
+        msg = _MESSAGES.get(N)
+        if msg is None:
+            if len(_MESSAGES) >= 64:
+                _MESSAGES.pop(next(iter(_MESSAGES)))
+            msg = _MESSAGES[N] = _convergence_message(0, N)
+    info = {"backend": "numba", "numpy_fallback_points": n_numpy, "tol": tol,
+            "fallback": n_fallback, "residual_floor": floor}
+    done = n_unstable == 0 and not chassis.has_load_transfer
     if done:        # attach_stability's result when it has nothing to repair or mark
         info["unstable_repaired"] = 0
         info["unstable"] = 0
-    st = SteadyState(v1=a1, v2=a2, V_F=q[:, 0].reshape(shape), V_S=q[:, 1].reshape(shape),
-                     yaw_rate=q[:, 2].reshape(shape), converged=ok.reshape(shape),
-                     residual=res.reshape(shape), iterations=its.reshape(shape),
-                     settling_time=_nan_view(shape), method="solve",
-                     message=msg, info=info, stable=stable if done else None)
-    return st, (None if done else stable)
+    st = _new_state(v1=a1, v2=a2, V_F=out[0, ...], V_S=out[1, ...], yaw_rate=out[2, ...],
+                    converged=flags[0, ...], residual=out[3, ...], iterations=its,
+                    settling_time=_nan_view(shape), method="solve", message=msg, info=info,
+                    stable=flags[1, ...] if done else None)
+    if done:
+        return st
+    if chassis.has_load_transfer:
+        # the kernel's Routh-Hurwitz test reads eq. 3.1's Jacobian, whose loads move
+        # with the steady-motion accelerations; the stability of eq. 2.7 with the
+        # actual accelerations is decided on the numpy path (solve/stability.py)
+        return attach_stability(chassis, st, stable=None)
+    return attach_stability(chassis, st, stable=flags[1, ...])
+
+
+def _new_state(**fields) -> SteadyState:
+    """``SteadyState(**fields)``, every field given, without the frozen dataclass's
+    ``__init__`` (one ``object.__setattr__`` a field: 2 us, a few percent of a solve of the
+    paper's grid); tests/test_speed.py checks that both give the same object."""
+    st = object.__new__(SteadyState)
+    st.__dict__.update(fields)
+    return st
