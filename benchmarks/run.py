@@ -486,14 +486,22 @@ def _cli_map(out: Path, n: int):
     def run():
         subprocess.run([sys.executable, "-m", "skidsteer", "map", "--v1", f"-2:2:{step:.9g}",
                         "--v2", f"-2:2:{step:.9g}", "--format", "csv", "-o", str(out)],
-                       check=True, stdout=subprocess.DEVNULL)
+                       check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return run
+
+
+def _wall(fn, number: int) -> float:
+    """Wall time per call of ``number`` calls of ``fn``, s."""
+    t0 = time.perf_counter()
+    for _ in range(number):
+        fn()
+    return (time.perf_counter() - t0) / number
 
 
 def bench_contention(robot, quick: bool) -> dict:
     """Each command idle and beside one busy process (a Python loop on one core, another
-    user's job): the ratio of the wall times, each a median of 5 repeats, the idle and
-    the busy runs of a command taken back to back. A thread team that spins while it
+    user's job): the ratio of the wall times, medians of 5 idle and 5 busy runs taken in
+    turn. A thread team that spins while it
     waits for its slowest thread collapses here; the goal is at most 2x (issue 23), the
     CI floor 3x (``busy_over_idle_max``, the worst command)."""
     import tempfile
@@ -508,25 +516,30 @@ def bench_contention(robot, quick: bool) -> dict:
     sched = Schedule(times, S1, S2)
     be = fast.resolve_backend("auto")
     tmp = Path(tempfile.mkdtemp(prefix="skidsteer-bench-"))
-    cmds = {"paper_grid": (lambda: solve_steady_state(robot, P1, P2, backend=be), 50),
+    cmds = {"paper_grid": (lambda: solve_steady_state(robot, P1, P2, backend=be), 300),
             "map": (lambda: solve_steady_state(robot, V1, V2), 1),
             "queries": (lambda: m.twist(q1, q2), 1),
             "batch": (lambda: ss.simulate_batch(robot, sched, 10.0, sample_dt=0.1), 1),
-            "cli_map": (_cli_map(tmp / "map.csv", 201 if quick else 401), 1)}
+            "cli_map": (_cli_map(tmp / "map.csv", 101 if quick else 401), 1)}
     cmds["cli_map"][0]()                              # the OS file cache, numba's cache
     out = {}
     try:
         for k, (f, n) in cmds.items():
-            idle = timed(f, 5, n)["median"]
-            busy_proc = subprocess.Popen([sys.executable, "-c", _BUSY])
-            try:
-                time.sleep(0.3)
-                busy = timed(f, 5, n)["median"]
-            finally:
-                busy_proc.kill()
-                busy_proc.wait()
-            out[f"busy_over_idle_{k}"] = busy / idle
-            out[f"contention_{k}_idle_seconds"] = idle
+            # idle and busy repeats alternate, so that a change of the machine's other
+            # load during the run moves both sides alike
+            idle, busy = [], []
+            for _ in range(5):
+                idle.append(_wall(f, n))
+                busy_proc = subprocess.Popen([sys.executable, "-c", _BUSY])
+                try:
+                    time.sleep(0.3)
+                    busy.append(_wall(f, n))
+                finally:
+                    busy_proc.kill()
+                    busy_proc.wait()
+            t_idle, t_busy = statistics.median(idle), statistics.median(busy)
+            out[f"busy_over_idle_{k}"] = t_busy / t_idle
+            out[f"contention_{k}_idle_seconds"] = t_idle
     finally:
         for f in tmp.iterdir():
             f.unlink()
