@@ -599,3 +599,22 @@ def test_compiled_solve_builds_every_field_and_checks_speeds():
         w[1, 1] = bad
         with pytest.raises(InputError, match="v2"):
             solve_steady_state("utar", v1, w, backend="numba")
+
+
+def test_scalar_fast_path_becomes_the_maps_twist_and_keeps_every_check():
+    # the first query of two floats installs the fast closure as the map's own twist
+    # (skipping the method's preamble); answers stay bitwise those of the numpy path,
+    # and what the closure cannot answer takes the checked path with its messages
+    m = SteadyStateMap.build("utar")
+    q = (0.13, -0.21)
+    first = m.twist(*q)
+    assert "twist" in vars(m)
+    arr = m.twist(np.array([q[0]]), np.array([q[1]]))      # the numpy path
+    assert first == m.twist(*q) == tuple(float(a[0]) for a in arr)
+    assert m(*q) == first and m.twist(*q, strict=False) == first
+    with pytest.raises(InputError, match="v1"):
+        m.twist(0.7, 0.0)                                    # outside the grid
+    with pytest.raises(InputError, match="v2"):
+        m.twist(0.1, float("nan"))
+    assert m.twist(0.7, 0.0, bounds="clip") == m.twist(0.5, 0.0)
+    assert m.twist(0, 0) == m.twist(0.0, 0.0)               # ints: the checked path
