@@ -572,3 +572,49 @@ def test_rosenbrock_six_wheels_matches_lsoda(utar, backend):
     assert tr.info["backend"] == backend
     ref = ss.simulate(six, (0.4, -0.1), 2.0, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(tr.final_state, ref.final_state, rtol=1e-6, atol=1e-7)
+
+
+@needs_numba
+def test_compiled_solve_builds_every_field_and_checks_speeds():
+    # the compiled path builds its SteadyState without the dataclass __init__
+    # (steady._new_state): every field is set; on plain float arrays the kernel applies
+    # check_speeds' test itself, so a bad speed still raises its error, naming the field
+    import dataclasses
+
+    from skidsteer.solve.steady import SteadyState
+
+    v1, v2 = np.array([[0.1, -0.2], [0.4, 0.0]]), np.array([[0.3, 0.2], [-0.1, 0.5]])
+    st = solve_steady_state("utar", v1, v2, backend="numba")
+    assert set(vars(st)) == {f.name for f in dataclasses.fields(SteadyState)}
+    ref = solve_steady_state("utar", v1, v2, backend="numpy")
+    np.testing.assert_allclose(st.yaw_rate, ref.yaw_rate, rtol=0, atol=1e-12)
+    assert st.v1 is not v1 and np.array_equal(st.v1, v1)       # a copy, as check_speeds'
+    v1[0, 0] = 5.0
+    assert st.v1[0, 0] == 0.1
+    # the rounding floor from the packed robot: the numpy path's to rounding
+    np.testing.assert_allclose(st.info["residual_floor"], ref.info["residual_floor"],
+                               rtol=1e-14, atol=0)
+    for bad in (np.nan, 1e4):
+        w = v2.copy()
+        w[1, 1] = bad
+        with pytest.raises(InputError, match="v2"):
+            solve_steady_state("utar", v1, w, backend="numba")
+
+
+def test_scalar_fast_path_becomes_the_maps_twist_and_keeps_every_check():
+    # the first query of two floats installs the fast closure as the map's own twist
+    # (skipping the method's preamble); answers stay bitwise those of the numpy path,
+    # and what the closure cannot answer takes the checked path with its messages
+    m = SteadyStateMap.build("utar")
+    q = (0.13, -0.21)
+    first = m.twist(*q)
+    assert "twist" in vars(m)
+    arr = m.twist(np.array([q[0]]), np.array([q[1]]))      # the numpy path
+    assert first == m.twist(*q) == tuple(float(a[0]) for a in arr)
+    assert m(*q) == first and m.twist(*q, strict=False) == first
+    with pytest.raises(InputError, match="v1"):
+        m.twist(0.7, 0.0)                                    # outside the grid
+    with pytest.raises(InputError, match="v2"):
+        m.twist(0.1, float("nan"))
+    assert m.twist(0.7, 0.0, bounds="clip") == m.twist(0.5, 0.0)
+    assert m.twist(0, 0) == m.twist(0.0, 0.0)               # ints: the checked path
