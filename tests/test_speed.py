@@ -618,3 +618,43 @@ def test_scalar_fast_path_becomes_the_maps_twist_and_keeps_every_check():
         m.twist(0.1, float("nan"))
     assert m.twist(0.7, 0.0, bounds="clip") == m.twist(0.5, 0.0)
     assert m.twist(0, 0) == m.twist(0.0, 0.0)               # ints: the checked path
+
+
+def test_flat_corner_cell_gives_bilinear_cell3s_bits():
+    # the scalar query's bilinear_cell12 is bilinear_cell3 (the package's one bilinear
+    # interpolation) with the corners as one 12-tuple: same operations, same bits
+    from skidsteer.solve._arith import bilinear_cell3, bilinear_cell12
+
+    rng = np.random.default_rng(12)
+    for _ in range(2000):
+        c = rng.normal(size=(4, 3)).tolist()
+        fi, fj = rng.uniform(0, 1, 2).tolist()
+        want = bilinear_cell3(*map(tuple, c), fi, fj)
+        got = bilinear_cell12(tuple(x for corner in c for x in corner), fi, fj)
+        assert got == want
+    # reference values: a corner's own values at its fractions (eq. of bilinear weights)
+    c = ((1.0, 2.0, 3.0), (4.0, 5.0, 6.0), (7.0, 8.0, 9.0), (10.0, 11.0, 12.0))
+    flat = tuple(x for corner in c for x in corner)
+    assert bilinear_cell12(flat, 0.0, 1.0) == c[1] and bilinear_cell12(flat, 1.0, 0.0) == c[2]
+    assert bilinear_cell12(flat, 0.5, 0.5) == (5.5, 6.5, 7.5)
+
+
+def test_scalar_fast_path_holey_and_oversized_maps(monkeypatch):
+    from skidsteer.kinematic import qkmap
+
+    m = _holey_map()
+    q = (0.05, 0.3)                          # a cell next to the unconverged grid point
+    with pytest.raises(SolverError, match="no converged steady state next to"):
+        m.twist(*q)
+    assert "twist" in vars(m)                # installed by the first float query
+    with pytest.raises(SolverError, match="no converged steady state next to"):
+        m.twist(*q)                          # the closure hands the hole to the method
+    ok = m.twist(-0.45, -0.45)
+    arr = m.twist(np.array([-0.45]), np.array([-0.45]))
+    assert ok == tuple(float(a[0]) for a in arr)
+    # above the cap no corner table is built: the checked method answers, same bits
+    monkeypatch.setattr(qkmap, "FAST_QUERY_MAX_CELLS", 10)
+    big = SteadyStateMap.build("utar")
+    assert big.twist(0.13, -0.21) == tuple(
+        float(a[0]) for a in big.twist(np.array([0.13]), np.array([-0.21])))
+    assert "twist" not in vars(big)

@@ -27,7 +27,7 @@ from ..base.grid import check_grid_size, paper_axis
 from . import mapfile
 from .mapfile import format_table
 from ..model.robot import Robot
-from ..solve._arith import bilinear_cell3
+from ..solve._arith import bilinear_cell3, bilinear_cell12
 from ..solve.steady import SolverError, solve_steady_state
 from ..solve.by_simulation import steady_state_by_simulation
 
@@ -47,6 +47,9 @@ def _bounds_tol(lo: float, hi: float) -> float:
     the grid (rounding of the caller's arithmetic): every query path uses this one."""
     return 1e-9 * max(1.0, abs(lo), abs(hi))
 
+
+#: the scalar fast path's corner table holds at most this many cells (152 bytes each)
+FAST_QUERY_MAX_CELLS = 250_000
 
 @dataclass(frozen=True, eq=False)
 class SteadyStateMap:
@@ -322,28 +325,34 @@ class SteadyStateMap:
         """Build (once) the scalar fast path of :meth:`twist` and install it as this map's
         ``twist`` (an instance attribute, which Python finds before the method, so a
         control loop's query skips the method's preamble). It is a closure over the grid as
-        a flat list of ``(V_F, V_S, yaw_rate)`` triples of Python floats doing
-        :meth:`_cell`'s arithmetic and :func:`~skidsteer.solve._arith.bilinear_cell3` (the
-        same operations, so the same bits). It answers a query of two floats strictly
+        a flat list of per-cell corner 12-tuples of Python floats doing
+        :meth:`_cell`'s arithmetic and :func:`~skidsteer.solve._arith.bilinear_cell12` (the
+        operations of ``bilinear_cell3``, so the same bits). It answers a query of two floats strictly
         inside the grid whose four neighbours converged, with ``bounds="error"``, and
         hands any other call to the method (the checked paths, their messages). Returns
-        it, or None (a one-point axis: no fast path)."""
+        it, or None (a one-point axis, or more than ``FAST_QUERY_MAX_CELLS`` cells, whose
+        table would take over ~40 MB: the method's scalar path answers, a few us a query)."""
         n1, n2 = self.v1.size, self.v2.size
-        if n1 < 2 or n2 < 2:
+        if n1 < 2 or n2 < 2 or (n1 - 1) * (n2 - 1) > FAST_QUERY_MAX_CELLS:
             object.__setattr__(self, "_fast", None)
             return None
         lo1, lo2 = self._lo
         hi1, hi2 = self._hi
         st1, st2 = self._step
-        G = list(zip(*(a.ravel().tolist() for a in (self.V_F, self.V_S, self.yaw_rate))))
+        F, S, R = (a.tolist() for a in (self.V_F, self.V_S, self.yaw_rate))
         c = self.converged
-        cell_ok = (c[:-1, :-1] & c[:-1, 1:] & c[1:, :-1] & c[1:, 1:])
-        bad = None if cell_ok.all() else set(np.flatnonzero(~cell_ok.ravel()).tolist())
+        cell_ok = (c[:-1, :-1] & c[:-1, 1:] & c[1:, :-1] & c[1:, 1:]).tolist()
+        # one flat 12-tuple of corners per cell (row-major over the cells), None where a
+        # corner did not converge (that query goes to the checked method: its message)
+        cells = [(F[i][j], S[i][j], R[i][j], F[i][j + 1], S[i][j + 1], R[i][j + 1],
+                  F[i + 1][j], S[i + 1][j], R[i + 1][j],
+                  F[i + 1][j + 1], S[i + 1][j + 1], R[i + 1][j + 1]) if cell_ok[i][j] else None
+                 for i in range(n1 - 1) for j in range(n2 - 1)]
         m1, m2, w = n1 - 2, n2 - 2, n2 - 1
-        cell = bilinear_cell3
+        cell = bilinear_cell12
         checked = types.MethodType(type(self).twist, self)
 
-        def twist(v1, v2, *, bounds="error", strict=True):
+        def fast(v1, v2, *, bounds="error", strict=True):
             if type(v1) is float and type(v2) is float and bounds == "error" \
                     and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2:          # False for NaN
                 p = (v1 - lo1) / st1
@@ -354,31 +363,11 @@ class SteadyStateMap:
                 j = int(q)
                 if j > m2:
                     j = m2
-                if i * w + j not in bad:
-                    k = i * n2 + j
-                    kn = k + n2
-                    # the corners as (V_F, V_S, yaw_rate) triples, one call for the three
-                    return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
+                corners = cells[i * w + j]
+                if corners is not None:
+                    return cell(corners, p - i, q - j)
             return checked(v1, v2, bounds=bounds, strict=strict)
 
-        def twist_all(v1, v2, *, bounds="error", strict=True):
-            # as twist, every cell's corners converged
-            if type(v1) is float and type(v2) is float and bounds == "error" \
-                    and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2:
-                p = (v1 - lo1) / st1
-                i = int(p)
-                if i > m1:
-                    i = m1
-                q = (v2 - lo2) / st2
-                j = int(q)
-                if j > m2:
-                    j = m2
-                k = i * n2 + j
-                kn = k + n2
-                return cell(G[k], G[k + 1], G[kn], G[kn + 1], p - i, q - j)
-            return checked(v1, v2, bounds=bounds, strict=strict)
-
-        fast = twist_all if bad is None else twist
         fast.__doc__ = SteadyStateMap.twist.__doc__
         object.__setattr__(self, "_fast", fast)
         object.__setattr__(self, "twist", fast)
