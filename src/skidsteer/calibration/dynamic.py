@@ -136,52 +136,114 @@ def _evaluate(model: "_DynamicModel", robust: bool) -> RobustFit:
 #: Newton iterations of the warm-started steady solve of the dynamic fit, and its tolerance
 #: on the residuals of eq. 3.1 scaled by the weight M g (forces) and M g L (moment).
 _WARM_ITER, _WARM_TOL = 30, 1e-11
+#: Scaled residual at which the search accepts a warm-started steady state (a force error
+#: of 1e-8 M g moves the twist by about 1e-8 M g / C, some 1e-9 m/s, far below the data's
+#: noise of about 1e-2; a kink of the tyre law can stall Newton just above 1e-11). The
+#: fit's final prediction solves every window to the steady solver's own tolerance.
+_SEARCH_TOL = 1e-8
+
+
+def _scaler(chassis):
+    """The scaled residual of eq. 3.1 of one robot: forces over ``M g``, moment over
+    ``M g L`` (``L`` the RMS contact-point radius), max-norm (dimensionless)."""
+    weight = float(np.asarray(chassis.load).sum())
+    arm = float(np.sqrt(np.mean(chassis.x ** 2 + chassis.y ** 2)))
+
+    def scaled(R):
+        return np.maximum(np.maximum(np.abs(R[..., 0]), np.abs(R[..., 1])) / weight,
+                          np.abs(R[..., 2]) / (weight * arm))
+    return scaled
 
 
 def _warm_newton(chassis, q, v1, v2):
     """Newton on eq. 3.1 from a nearby steady state (the dynamic fit's warm start).
 
-    ``chassis`` a fleet (k,), ``q`` (N, k, 3) starts, ``v1, v2`` (N, k) m/s. Full Newton
-    steps, halved (up to 20 times) where the scaled residual does not fall. Returns
-    ``(q, converged)``; the points it does not converge are left to
-    :func:`skidsteer.solve.steady.solve_steady_state`.
+    One robot ``chassis``, ``q`` (n, 3) starts, ``v1, v2`` (n,) m/s. Full Newton steps,
+    halved (up to 20 times) where the scaled residual does not fall; each iteration and
+    each halving evaluates only the points still working. Returns ``(q, res)`` with the
+    scaled residual ``res`` (n,); the caller decides what converged.
     """
     from ..solve.equations import steady_jacobian
 
-    weight = np.asarray(chassis.load.sum(-1))
-    arm = np.sqrt(np.mean(chassis.x ** 2 + chassis.y ** 2, axis=-1))
-
-    def scaled(R):
-        return np.maximum(np.maximum(np.abs(R[..., 0]), np.abs(R[..., 1])) / weight,
-                          np.abs(R[..., 2]) / (weight * arm))
-
+    scaled = _scaler(chassis)
     q = np.array(q, dtype=float)
-    R, J = steady_jacobian(chassis, q[..., 0], q[..., 1], q[..., 2], v1, v2)
+    R, J = steady_jacobian(chassis, q[:, 0], q[:, 1], q[:, 2], v1, v2)
     res = scaled(R)
+    alive = np.isfinite(res)
     for _ in range(_WARM_ITER):
+        w = np.flatnonzero(alive & ~(res <= _WARM_TOL))
+        if w.size == 0:
+            break
+        Jw = J[w]
+        det = np.linalg.det(Jw)
+        good = np.isfinite(det) & (np.abs(det) > 0)
+        Js = np.where(good[:, None, None], Jw, np.eye(3))
+        step = -np.linalg.solve(Js, np.where(good[:, None], R[w], 0.0)[..., None])[..., 0]
+        alive[w[~good]] = False
+        alpha = np.ones(w.size)
+        todo = np.flatnonzero(good)
+        for _h in range(20):
+            if todo.size == 0:
+                break
+            pts = w[todo]
+            qt = q[pts] + alpha[todo, None] * step[todo]
+            Rt, Jt = steady_jacobian(chassis, qt[:, 0], qt[:, 1], qt[:, 2], v1[pts], v2[pts])
+            rt = scaled(Rt)
+            acc = np.isfinite(rt) & (rt < res[pts])
+            pa = pts[acc]
+            q[pa], R[pa], J[pa], res[pa] = qt[acc], Rt[acc], Jt[acc], rt[acc]
+            todo = todo[~acc]
+            alpha[todo] *= 0.5
+        alive[w[todo]] = False          # no descent along the Newton step: stalled
+    return q, res
+
+
+
+#: Pseudo-time steps of the dynamic fit's warm pseudo-transient continuation.
+_PTC_ITER = 150
+
+
+def _warm_ptc(chassis, q, v1, v2):
+    """Pseudo-transient continuation on eq. 3.1 from nearby steady states, for the points
+    :func:`_warm_newton` misses (a kink of the tyre law can stall Newton's line search).
+
+    One robot ``chassis``; ``q`` (n, 3) starts, ``v1, v2`` (n,) m/s. The linearly implicit
+    Euler step ``(D/h - dR/dq) dq = R`` with ``D = diag(M, M, J)`` follows the damped
+    dynamics (eq. 2.7) for a small pseudo-time step ``h`` and is Newton's for a large one:
+    ``h`` starts at a tenth of the time the friction force takes to change the speed by the
+    largest side speed, grows by the ratio of successive residuals (1.25x to 4x) after an
+    accepted step and shrinks 4x after a rejected one (as
+    :func:`skidsteer.solve.steady.solve_steady_state`'s last fallback, but from the warm
+    start and with :data:`_PTC_ITER` steps). Returns ``(q, res)`` (scaled residual)."""
+    from ..solve.equations import steady_jacobian
+
+    scaled = _scaler(chassis)
+    q = np.array(q, dtype=float)
+    m, jz = float(chassis.mass), float(chassis.yaw_inertia)
+    mu_g = float((chassis.friction * chassis.load).sum()) / m
+    h = 0.1 * np.maximum(np.maximum(np.abs(v1), np.abs(v2)), 1e-3) / mu_g
+    R, J = steady_jacobian(chassis, q[:, 0], q[:, 1], q[:, 2], v1, v2)
+    res = scaled(R)
+    D = np.diag([m, m, jz])
+    for _ in range(_PTC_ITER):
         work = ~(res <= _WARM_TOL) & np.isfinite(res)
         if not work.any():
             break
-        det = np.linalg.det(J)
-        good = work & np.isfinite(det) & (np.abs(det) > 0)
-        Js = np.where(good[..., None, None], J, np.eye(3))
-        step = -np.linalg.solve(Js, np.where(good[..., None], R, 0.0)[..., None])[..., 0]
-        alpha = np.ones(res.shape)
-        for _h in range(20):
-            qt = q + alpha[..., None] * step
-            Rt, Jt = steady_jacobian(chassis, qt[..., 0], qt[..., 1], qt[..., 2], v1, v2)
-            rt = scaled(Rt)
-            acc = good & np.isfinite(rt) & (rt < res)
-            if acc.all() or not (good & ~acc).any():
-                break
-            alpha = np.where(acc | ~good, alpha, 0.5 * alpha)
-        q = np.where(acc[..., None], qt, q)
-        R = np.where(acc[..., None], Rt, R)
-        J = np.where(acc[..., None, None], Jt, J)
+        A = D[None] / h[:, None, None] - J
+        good = work & np.isfinite(np.linalg.det(A))
+        A = np.where(good[:, None, None], A, np.eye(3))
+        step = np.linalg.solve(A, np.where(good[:, None], R, 0.0)[..., None])[..., 0]
+        qt = q + step
+        Rt, Jt = steady_jacobian(chassis, qt[:, 0], qt[:, 1], qt[:, 2], v1, v2)
+        rt = scaled(Rt)
+        acc = good & np.isfinite(rt) & (rt <= 2 * res)
+        grow = np.clip(res / np.where(rt > 0, rt, 1e-300), 1.25, 4.0)
+        h = np.where(acc, h * grow, np.where(work, 0.25 * h, h))
+        q = np.where(acc[:, None], qt, q)
+        R = np.where(acc[:, None], Rt, R)
+        J = np.where(acc[:, None, None], Jt, J)
         res = np.where(acc, rt, res)
-        if not acc.any():
-            break
-    return q, res <= _WARM_TOL
+    return q, res
 
 
 
@@ -216,8 +278,6 @@ class _DynamicModel:
         self._tangent: tuple[np.ndarray, np.ndarray] | None = None
         # parameters at which every window of guess converged
         self._theta_guess: np.ndarray | None = None
-        # windows the full steady solver failed during this search
-        self._hopeless = np.zeros(len(w), dtype=bool)
 
     def _robots(self, nat):
         robots, feasible = [], []
@@ -243,23 +303,22 @@ class _DynamicModel:
         robots, feasible = self._robots(self.from_theta(theta))
         k, n = theta.shape[0], len(self.w)
         fleet = Chassis.stack([r.chassis() for r in robots])
-        vl = np.broadcast_to(self.w.v_left[:, None], (n, k))
-        vr = np.broadcast_to(self.w.v_right[:, None], (n, k))
         pred = np.full((k, 3, n), np.nan)
         ok = np.zeros((k, n), dtype=bool)
-        if self.guess is not None:
+        one = robots[0].chassis() if k == 1 else None
+        if self.guess is not None and k == 1:
             starts = [self.guess]
-            if self._tangent is not None and k == 1:
+            if self._tangent is not None:
                 # first-order prediction of the steady state at the new parameters
                 th, dq = self._tangent
                 step = dq @ (theta[0] - th)
                 starts.insert(0, np.where(np.isfinite(step), self.guess + step, self.guess))
             for g in starts:
-                q, conv = _warm_newton(fleet, np.broadcast_to(g.T[:, None, :], (n, k, 3)),
-                                       vl, vr)
-                new = conv.T & ~ok
-                pred = np.where(new[:, None, :], np.moveaxis(q, (0, 1, 2), (2, 0, 1)), pred)
-                ok |= new
+                idx = np.flatnonzero(~ok[0])
+                q, r = _warm_newton(one, g[:, idx].T, self.w.v_left[idx], self.w.v_right[idx])
+                conv = r <= _SEARCH_TOL
+                pred[0][:, idx[conv]] = q[conv].T
+                ok[0, idx[conv]] = True
                 if ok.all():
                     break
         if k == 1 and self.guess is not None and self._theta_guess is not None \
@@ -271,21 +330,18 @@ class _DynamicModel:
             pred[0][:, miss] = np.where(ok_c[None], q_c, pred[0][:, miss])
             ok[0, miss] = ok_c
         if k == 1 and self.guess is not None:
-            # the windows warm Newton missed: the steady solver with its own starts and
-            # fallbacks, except those it already failed once in this search (their trial
-            # is penalised unless warm Newton solves them; the fit's final prediction
-            # uses the full solver for every window)
-            todo = np.flatnonzero(~ok[0] & ~self._hopeless)
+            # the windows warm Newton missed: pseudo-transient continuation from their last
+            # steady states. A window none of the warm solves converges is penalised at
+            # this trial (PENALTY) and tried again at the next: the steady solver's slow
+            # fallbacks (seconds a point) are left to the first solve and to the fit's
+            # final prediction, which solves every window to the solver's own tolerance
+            todo = np.flatnonzero(~ok[0])
             if todo.size:
-                st = solve_steady_state(fleet, self.w.v_left[todo][:, None],
-                                        self.w.v_right[todo][:, None],
-                                        max_iter=self.max_iter,
-                                        guess=tuple(g[todo][:, None] for g in self.guess))
-                conv = np.asarray(st.converged)[:, 0]
-                q_f = np.stack([st.V_F[:, 0], st.V_S[:, 0], st.yaw_rate[:, 0]])
-                pred[0][:, todo] = np.where(conv[None], q_f, pred[0][:, todo])
-                ok[0, todo] = conv
-                self._hopeless[todo[~conv]] = True
+                q_p, r_p = _warm_ptc(one, self.guess[:, todo].T, self.w.v_left[todo],
+                                     self.w.v_right[todo])
+                ok_p = r_p <= _SEARCH_TOL
+                pred[0][:, todo] = np.where(ok_p[None], q_p.T, pred[0][:, todo])
+                ok[0, todo] = ok_p
         elif not ok.all():
             # the first solve (or a fleet): the steady solver with its own starts and
             # fallbacks
@@ -312,20 +368,20 @@ class _DynamicModel:
         th0, guess = self._theta_guess, self.guess
         if th0 is None or guess is None:            # nothing solved yet to continue from
             return np.full((3, idx.size), np.nan), np.zeros(idx.size, dtype=bool)
-        q = guess[:, idx].T[:, None, :]                                 # (n, 1, 3)
-        vl = self.w.v_left[idx][:, None]
-        vr = self.w.v_right[idx][:, None]
+        q = guess[:, idx].T                                              # (n, 3)
+        vl, vr = self.w.v_left[idx], self.w.v_right[idx]
         ok = np.ones(idx.size, dtype=bool)
         steps = 2 ** depth
         for j in range(1, steps + 1):
             th = th0 + (theta - th0) * j / steps
             robots, feasible = self._robots(self.from_theta(th[None]))
             if not feasible[0]:
-                return q[:, 0, :].T, np.zeros(idx.size, dtype=bool)
-            qn, conv = _warm_newton(robots[0].chassis(), q, vl, vr)
-            ok &= conv[:, 0]
-            q = np.where(conv[..., None], qn, q)
-        return q[:, 0, :].T, ok
+                return q.T, np.zeros(idx.size, dtype=bool)
+            qn, r = _warm_newton(robots[0].chassis(), q, vl, vr)
+            conv = r <= _SEARCH_TOL
+            ok &= conv
+            q = np.where(conv[:, None], qn, q)
+        return q.T, ok
 
     def resid(self, theta):
         pred, ok = self.solve(theta)
@@ -458,6 +514,170 @@ def _drift_parts(fit: RobustFit, g_nat: np.ndarray, names, w: SteadyWindows) -> 
             for i, nm in enumerate(names)}
 
 
+#: Friction values of the profile over friction of the extended fit (the search's range,
+#: a factor 1.93 apart; :func:`_friction_profile`).
+PROFILE_FRICTION = tuple(float(x) for x in np.geomspace(0.05, 5.0, 8))
+#: Cost (Cauchy, in the fit's robust sigmas) by which a profile point must beat the fit
+#: for the fit to restart from it: a better basin, not rounding.
+_RESTART_GAIN = 0.5
+#: Least-squares evaluations per profile point.
+_PROFILE_NFEV = 12
+#: Rise of the cost (Cauchy, robust sigmas) above the fit's at which the profile stops
+#: walking in that direction (the one-sigma levels are of order 1).
+_PROFILE_STOP = 60.0
+
+
+def _cauchy_cost(r: np.ndarray, sigma: np.ndarray) -> float:
+    """The robust fit's Cauchy cost ``sum c^2/2 log(1 + (r / (sigma c))^2)`` of raw
+    residuals ``r`` (C, N) standardised by ``sigma`` (C,) (scipy's ``loss="cauchy"``)."""
+    u = r / (sigma[:, None] * CAUCHY_SCALE)
+    return float(0.5 * CAUCHY_SCALE ** 2 * np.sum(np.log1p(u * u)))
+
+
+def _fit_cost(fit: RobustFit, sigma: np.ndarray) -> float:
+    """Cauchy cost of a fit's residuals at its estimate, standardised by ``sigma``."""
+    return _cauchy_cost(np.asarray(fit.z) * np.asarray(fit.sigma)[:, None], sigma)
+
+
+def _friction_profile(rob: Robot, w: SteadyWindows, names, start: "_DynamicModel",
+                      sigma: np.ndarray) -> dict:
+    """The fit's cost over friction: at each :data:`PROFILE_FRICTION` value friction is
+    held and the other free parameters fitted (Cauchy loss at the fixed robust scale
+    ``sigma``, bounded as the fit), walking outwards from the robot's friction, each point
+    started from its neighbour's parameters and steady states.
+
+    Returns ``friction`` (G,), ``others`` (names), ``values`` (G, p-1) natural units,
+    ``resid`` (G, C, N) raw residuals, ``cost`` (G,) and ``sigma``."""
+    from scipy.optimize import least_squares
+
+    others = [k for k in names if k != "friction"]
+    grid = np.array(PROFILE_FRICTION)
+    lo, hi = _dyn_bounds(rob, names)
+    jf = names.index("friction")
+    keep = np.array([k != "friction" for k in names])
+    n_ch = 3
+    values = np.full((grid.size, len(others)), np.nan)
+    resid = np.full((grid.size, n_ch, len(w)), np.nan)
+    failed = np.zeros(grid.size, dtype=int)
+    # one model for the whole profile: its steady states, continuation in the parameters
+    # and record of hopeless windows carry from one point to the next
+    model = _DynamicModel(rob, w, names)
+    model.guess = start.guess
+    model._theta_guess = start._theta_guess
+    i0 = int(np.argmin(np.abs(np.log(grid / rob.friction))))
+    theta_rob = model.to_theta([getattr(rob, k) for k in names])
+    cost_rob = _cauchy_cost(model.resid(theta_rob[None])[0], sigma)
+    for walk in (range(i0, grid.size), range(i0 - 1, -1, -1)):
+        x_prev = theta_rob[keep]
+        model._theta_guess = theta_rob.copy()
+        model.guess = start.guess
+        for gi in walk:
+            tf = math.log(grid[gi])
+
+            def full(th, tf=tf):
+                return np.insert(th, jf, tf)
+
+            def fun(th):
+                return (model.resid(full(th)[None])[0] / sigma[:, None]).ravel()
+
+            def fjac(th):
+                return (model.jac(full(th))[..., keep] / sigma[:, None, None]).reshape(
+                    -1, th.size)
+
+            sol = least_squares(fun, np.clip(x_prev, lo[keep], hi[keep]), jac=fjac,
+                                bounds=(lo[keep], hi[keep]), loss="cauchy",
+                                f_scale=CAUCHY_SCALE, x_scale="jac", method="trf",
+                                max_nfev=_PROFILE_NFEV)
+            x_prev = sol.x
+            th = full(sol.x)
+            values[gi] = model.from_theta(th)[0][keep]
+            r = model.resid(th[None])[0]
+            resid[gi] = r
+            failed[gi] = int(np.count_nonzero(~model.solve(th[None])[1][0]))
+            if _cauchy_cost(r, sigma) > cost_rob + _PROFILE_STOP:
+                break               # far up the valley's wall: no basin beyond is sought
+    cost = np.array([_cauchy_cost(r, sigma) if np.all(np.isfinite(r)) else np.nan
+                     for r in resid])
+    return {"friction": grid, "others": others, "values": values, "resid": resid,
+            "cost": cost, "sigma": sigma, "failed_points": failed}
+
+
+def _valley(profile: dict, fit: RobustFit, names, vals, unc: dict) -> dict | None:
+    """The one-sigma region of friction from the profile, where it is wider than the local
+    interval (a flat valley or several near-equal minima).
+
+    The level is the profile's quadratic one scaled to the fit's whole uncertainty: at
+    ``sigma`` (sampling, drift and model form, log coordinates) from the estimate a
+    quadratic profile rises by ``T = sigma^2 / (2 [H^-1]_ff)``, ``H = J' diag(psi') J`` the
+    Cauchy cost's Gauss-Newton Hessian at the fit. Every profile point whose cost (at the
+    fit's robust scale) is within ``T`` of the fit's lies in the region, which ends where
+    the profile crosses ``T`` (linear between points) or at a bound of the search. If a
+    point farther than 1.5 sigma from the estimate lies in it, returns the interval
+    ``(lo, hi)`` of friction, the half-span of each free parameter over the region, and
+    whether it reaches a bound; else None (the local interval holds)."""
+    i = names.index("friction")
+    z = np.asarray(fit.z).ravel()
+    J = np.asarray(fit.jac)
+    u2 = (z / CAUCHY_SCALE) ** 2
+    H = J.T @ (((1 - u2) / (1 + u2) ** 2)[:, None] * J)
+    if not np.all(np.linalg.eigvalsh(0.5 * (H + H.T)) > 0):
+        H = J.T @ ((1 / (1 + u2))[:, None] * J)
+    try:
+        var_h = float(np.linalg.inv(H)[i, i])
+    except np.linalg.LinAlgError:
+        return None
+    if not (var_h > 0 and np.isfinite(var_h)) or not np.isfinite(unc.get("friction", np.inf)):
+        return None
+    s = unc["friction"] / vals[i]                     # log coordinates
+    level = 0.5 * s * s / var_h
+    sigma = np.asarray(fit.sigma)
+    best = _fit_cost(fit, sigma)
+    delta = np.array([_cauchy_cost(r, sigma) for r in profile["resid"]]) - best
+    tg, th = np.log(profile["friction"]), math.log(vals[i])
+    inside = np.isfinite(delta) & (delta <= level)
+    if not np.any(inside & (np.abs(tg - th) > 1.5 * s)):
+        return None
+    k_hi, k_lo = int(np.flatnonzero(inside).max()), int(np.flatnonzero(inside).min())
+
+    def cross(k, step):
+        j = k + step
+        if j < 0 or j >= tg.size or not np.isfinite(delta[j]):
+            return None
+        return tg[k] + (level - delta[k]) / (delta[j] - delta[k]) * (tg[j] - tg[k])
+
+    hi_t, lo_t = cross(k_hi, 1), cross(k_lo, -1)
+    reach = [side for side, t in (("lower", lo_t), ("upper", hi_t)) if t is None]
+    lo_t = math.log(PROFILE_FRICTION[0]) if lo_t is None else lo_t
+    hi_t = math.log(PROFILE_FRICTION[-1]) if hi_t is None else hi_t
+    lo_t, hi_t = min(lo_t, th - s), max(hi_t, th + s)
+    span = {"friction": 0.5 * (math.exp(hi_t) - math.exp(lo_t))}
+    for k in names:
+        if k in profile["others"]:
+            v = np.append(profile["values"][inside, profile["others"].index(k)],
+                          vals[names.index(k)])
+            span[k] = 0.5 * float(np.nanmax(v) - np.nanmin(v))
+    return {"interval": (math.exp(lo_t), math.exp(hi_t)), "half_span": span,
+            "reaches_bound": reach, "level": level,
+            "inside": profile["friction"][inside].tolist()}
+
+
+def _final_prediction(base: Robot, names, vals, w_all: SteadyWindows, w: SteadyWindows,
+                      model: "_DynamicModel"):
+    """The fitted robot's steady state at every window (full solver tolerance), Newton
+    started from the search's last steady states where it has them (the windows of the fit;
+    the solver's own starts and fallbacks remain for the points that fail from there)."""
+    from ..solve.steady import solve_steady_state
+    from .prediction import Prediction
+
+    fitted = base.replace(**{k: float(v) for k, v in zip(names, vals)})
+    guess = None
+    if model.guess is not None and len(w) == len(w_all) and \
+            np.all(np.isfinite(model.guess)):
+        guess = tuple(model.guess)
+    st = solve_steady_state(fitted, w_all.v_left, w_all.v_right, guess=guess)
+    return Prediction("dynamic", st.V_F, st.V_S, st.yaw_rate, np.asarray(st.converged))
+
+
 def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True,
                 rel_se_limit: float = REL_SE_LIMIT) -> FitResult:
     """Fit the identifiable parameters of the dynamic model to the steady-state map.
@@ -546,52 +766,78 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     _, sv, vt = np.linalg.svd(J0, full_matrices=False)
     weakest = {k: float(v) for k, v in zip(names, vt[-1])}
     first_rel: dict[str, float] = {}
-    history = []
-    at_bounds: dict[str, dict] = {}
-    base = rob
-    while True:
-        model = _DynamicModel(base, w, names)
-        model.guess = start.guess       # the steady states solved so far: Newton's starts
-        th0 = model.to_theta([getattr(rob, k) for k in names])
-        lo, hi = _dyn_bounds(rob, names)
+    history: list[dict] = []
+    reasons0 = dict(reasons)
 
-        fit = robust_least_squares(model.resid, th0, bounds=(lo, hi), robust=robust,
-                                   jac=model.jac)
-        vals = model.from_theta(fit.x)[0]
-        se_theta = np.sqrt(np.maximum(np.diag(fit.cov), 0.0))
-        rel = se_theta * model.dnat(vals) / np.abs(vals)
-        rel = np.where(np.isfinite(rel), rel, np.inf)
-        if not first_rel:
-            first_rel = {k: float(v) for k, v in zip(names, rel)}
-        at_bound = np.asarray(fit.at_bound, dtype=bool)
-        history.append({"free": list(names), "values": vals.tolist(),
-                        "relative_se": rel.tolist(), "at_bound": at_bound.tolist()})
-        worst = int(np.argmax(rel))
-        if rel[worst] > rel_se_limit and len(names) > 1:
-            reasons[names[worst]] = (f"relative standard error {rel[worst]:.3g} > "
-                                     f"{rel_se_limit:g} with {', '.join(names)} free: the "
-                                     "data cannot tell it from the other parameters; held "
-                                     "at the robot's value")
-            names.pop(worst)
-            continue
-        if at_bound.any():
-            # one rule for every fit (skidsteer.calibration.robust, "Bounds"): held at the
-            # bound, no uncertainty, the others refitted
-            i = int(np.argmax(at_bound))
-            upper = (hi[i] - fit.x[i]) <= (fit.x[i] - lo[i])
-            side = "upper" if upper else "lower"
-            value = _bound_value(names[i], hi[i] if upper else lo[i])
-            reasons[names[i]] = (f"ran to the {side} bound {value:.4g} of the search "
-                                 f"(estimate {vals[i]:.6g}, within 0.1 standard error of it): "
-                                 "the data bound it only from one side; held there")
-            at_bounds[names[i]] = {"value": value, "bound": side, "estimate": float(vals[i])}
-            base = base.replace(**{names[i]: value})
-            names.pop(i)
-            if not names:
-                fit, vals = _evaluate(model.__class__(base, w, []), robust), np.zeros(0)
-                break
-            continue
-        break
+    def descend(start_robot: Robot):
+        """The fit from ``start_robot``, dropping parameters not identifiable and holding
+        those at a bound, until every free parameter is determined."""
+        nm = list(names)
+        rs, atb, base = dict(reasons0), {}, start_robot
+        while True:
+            model = _DynamicModel(base, w, nm)
+            model.guess = start.guess       # the steady states solved so far: Newton's starts
+            th0 = model.to_theta([getattr(start_robot, k) for k in nm])
+            lo, hi = _dyn_bounds(rob, nm)
+            fit = robust_least_squares(model.resid, th0, bounds=(lo, hi), robust=robust,
+                                       jac=model.jac)
+            if model.guess is not None:
+                start.guess = model.guess
+            vals = model.from_theta(fit.x)[0]
+            se_theta = np.sqrt(np.maximum(np.diag(fit.cov), 0.0))
+            rel = se_theta * model.dnat(vals) / np.abs(vals)
+            rel = np.where(np.isfinite(rel), rel, np.inf)
+            if not first_rel:
+                first_rel.update({k: float(v) for k, v in zip(nm, rel)})
+            at_bound = np.asarray(fit.at_bound, dtype=bool)
+            history.append({"free": list(nm), "values": vals.tolist(),
+                            "relative_se": rel.tolist(), "at_bound": at_bound.tolist()})
+            worst = int(np.argmax(rel))
+            if rel[worst] > rel_se_limit and len(nm) > 1:
+                rs[nm[worst]] = (f"relative standard error {rel[worst]:.3g} > "
+                                 f"{rel_se_limit:g} with {', '.join(nm)} free: the "
+                                 "data cannot tell it from the other parameters; held "
+                                 "at the robot's value")
+                nm.pop(worst)
+                continue
+            if at_bound.any():
+                # one rule for every fit (skidsteer.calibration.robust, "Bounds"): held at
+                # the bound, no uncertainty, the others refitted
+                i = int(np.argmax(at_bound))
+                upper = (hi[i] - fit.x[i]) <= (fit.x[i] - lo[i])
+                side = "upper" if upper else "lower"
+                value = _bound_value(nm[i], hi[i] if upper else lo[i])
+                rs[nm[i]] = (f"ran to the {side} bound {value:.4g} of the search "
+                             f"(estimate {vals[i]:.6g}, within 0.1 standard error of it): "
+                             "the data bound it only from one side; held there")
+                atb[nm[i]] = {"value": value, "bound": side, "estimate": float(vals[i])}
+                base = base.replace(**{nm[i]: value})
+                nm.pop(i)
+                if not nm:
+                    fit, vals = _evaluate(model.__class__(base, w, []), robust), np.zeros(0)
+                    break
+                continue
+            break
+        return fit, model, nm, base, rs, atb, vals, rel
+
+    fit, model, names_fit, base, reasons, at_bounds, vals, rel = descend(rob)
+    profile = None
+    if rob.tyre_law == "friction-ellipse" and "friction" in names and len(names) > 1 \
+            and fit.success:
+        # the extended fit can have several minima and flat valleys (the Husky sets: the
+        # data fix the ratio of rolling resistance to friction, not friction): profile the
+        # cost over friction, restart from a better basin, widen the intervals to the valley
+        fitted = base.replace(**{k: float(v) for k, v in zip(names_fit, vals)})
+        profile = _friction_profile(fitted, w, names, start, np.asarray(fit.sigma))
+        best = _fit_cost(fit, profile["sigma"])
+        g = int(np.nanargmin(profile["cost"]))
+        if profile["cost"][g] < best - _RESTART_GAIN:
+            restart = fitted.replace(friction=float(profile["friction"][g]),
+                                  **dict(zip(profile["others"], profile["values"][g])))
+            history.append({"restart": {"friction": float(profile["friction"][g]),
+                                        "cost_gain": float(best - profile["cost"][g])}})
+            fit, model, names_fit, base, reasons, at_bounds, vals, rel = descend(restart)
+    names = names_fit
     # uncertainties in natural units (delta method through the transform)
     if names:
         g = model.dnat(vals)
@@ -624,12 +870,41 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     if names and fit.success:
         info["uncertainty_parts"] = _drift_parts(fit, model.dnat(vals), names, w)
     res = _result("dynamic", fixed_fit, names, units, w_all, fixed=fixed, robust=robust,
-                  info=info, robot=base)
+                  info=info, robot=base, prediction=_final_prediction(base, names, vals,
+                                                                       w_all, w, model))
     parts = info.get("uncertainty_parts", {})
     if parts:
         unc = {k: (math.hypot(se, parts[k]["added"]) if k in parts else se)
                for k, se in res.uncertainty.items()}
         res = dataclasses.replace(res, uncertainty=unc)
+    if profile is not None and "friction" in names and fit.success:
+        valley = _valley(profile, fit, names, vals, res.uncertainty)
+        info_p = {"friction": profile["friction"].tolist(),
+                  "cost_rise": (np.array([_cauchy_cost(r, np.asarray(fit.sigma))
+                                          for r in profile["resid"]])
+                                - _fit_cost(fit, np.asarray(fit.sigma))).tolist(),
+                  "failed_points": profile["failed_points"].tolist(),
+                  "values": {k: profile["values"][:, j].tolist()
+                             for j, k in enumerate(profile["others"])}}
+        res.info["friction_profile"] = info_p
+        if valley is not None:
+            info_p.update(valley)
+            unc = dict(res.uncertainty)
+            ident = dict(res.identifiable)
+            why = dict(res.reasons)
+            lo_v, hi_v = valley["interval"]
+            bound = (" (it reaches the " + " and ".join(valley["reaches_bound"]) +
+                     " bound of the search)") if valley["reaches_bound"] else ""
+            for k, half in valley["half_span"].items():
+                if half > unc.get(k, math.inf):
+                    unc[k] = half
+                    ident[k] = False
+                    why[k] = ("a flat valley or several near-equal minima of the cost: "
+                              "profiled over friction (the others refitted), the cost stays "
+                              f"within its one-sigma level for friction {lo_v:.3g}-{hi_v:.3g}"
+                              f"{bound}; the uncertainty is half the span of {k} over "
+                              "that region, not the local curvature's")
+            res = dataclasses.replace(res, uncertainty=unc, identifiable=ident, reasons=why)
     if not fixed_fit.success:
         return dataclasses.replace(res, success=False,
                                    message="the least-squares search did not converge: "

@@ -200,7 +200,7 @@ def model_twist(model: str, params: dict, vl: np.ndarray, vr: np.ndarray,
 
 def fit_result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived=None,
             fixed=None, robust=True, info=None, robot=None, success=None,
-            message=None) -> FitResult:
+            message=None, prediction: Prediction | None = None) -> FitResult:
     params = {k: float(v) for k, v in zip(names, fit.x)}
     unc = {k: float(math.sqrt(fit.cov[i, i])) if fit.cov[i, i] >= 0 else math.inf
            for i, k in enumerate(names)}
@@ -220,7 +220,10 @@ def fit_result(model, fit: RobustFit, names, units, w: SteadyWindows, *, derived
             fixed[k] = params[k]
         message = (message or fit.message) + "; at a bound of the search (held): " + \
             ", ".join(hit)
-    pred = model_twist(model, params, w.v_left, w.v_right, robot)
+    # a caller that solved the fitted model already passes its prediction (the dynamic
+    # fit: warm-started steady states); else the model is evaluated here
+    pred = model_twist(model, params, w.v_left, w.v_right, robot) if prediction is None \
+        else prediction
     ok = fit.success if success is None else success
     return FitResult(model=model, parameters=params, uncertainty=unc, units=units,
                      fixed=fixed, prediction=pred, rmse=pred.rmse(w), n_windows=len(w),
