@@ -547,7 +547,8 @@ def _friction_profile(rob: Robot, w: SteadyWindows, names, start: "_DynamicModel
     started from its neighbour's parameters and steady states.
 
     Returns ``friction`` (G,), ``others`` (names), ``values`` (G, p-1) natural units,
-    ``resid`` (G, C, N) raw residuals, ``cost`` (G,) and ``sigma``."""
+    ``resid`` (G, C, N) raw residuals, ``cost`` (G,), ``sigma``, ``failed_points`` (G,)
+    and ``bounds`` (the others' search bounds in fit coordinates)."""
     from scipy.optimize import least_squares
 
     others = [k for k in names if k != "friction"]
@@ -599,10 +600,12 @@ def _friction_profile(rob: Robot, w: SteadyWindows, names, start: "_DynamicModel
     cost = np.array([_cauchy_cost(r, sigma) if np.all(np.isfinite(r)) else np.nan
                      for r in resid])
     return {"friction": grid, "others": others, "values": values, "resid": resid,
-            "cost": cost, "sigma": sigma, "failed_points": failed}
+            "cost": cost, "sigma": sigma, "failed_points": failed,
+            "bounds": (lo[keep], hi[keep])}
 
 
-def _valley(profile: dict, fit: RobustFit, names, vals, unc: dict) -> dict | None:
+def _valley(profile: dict, fit: RobustFit, names, vals, unc: dict,
+            corner: bool = False) -> dict | None:
     """The one-sigma region of friction from the profile, where it is wider than the local
     interval (a flat valley or several near-equal minima).
 
@@ -614,7 +617,14 @@ def _valley(profile: dict, fit: RobustFit, names, vals, unc: dict) -> dict | Non
     the profile crosses ``T`` (linear between points) or at a bound of the search. If a
     point farther than 1.5 sigma from the estimate lies in it, returns the interval
     ``(lo, hi)`` of friction, the half-span of each free parameter over the region, and
-    whether it reaches a bound; else None (the local interval holds)."""
+    whether it reaches a bound; else None (the local interval holds).
+
+    ``corner``: the fit holds a parameter at a bound of the search (the data push it out of
+    the physical range, so the box, not the data, sets the minimum and the local interval
+    is conditional on the bound). The region is then the profile points inside the search
+    (no parameter at a bound) whose cost is within ``T`` of the best of them, joined to the
+    fit's estimate: what the data support within the range, next to where the box stops
+    them."""
     i = names.index("friction")
     z = np.asarray(fit.z).ravel()
     J = np.asarray(fit.jac)
@@ -635,6 +645,14 @@ def _valley(profile: dict, fit: RobustFit, names, vals, unc: dict) -> dict | Non
     delta = np.array([_cauchy_cost(r, sigma) for r in profile["resid"]]) - best
     tg, th = np.log(profile["friction"]), math.log(vals[i])
     inside = np.isfinite(delta) & (delta <= level)
+    if corner:
+        lo_b, hi_b = profile["bounds"]
+        v = np.log(np.maximum(profile["values"], 1e-300))
+        free_in = np.all((v > lo_b + 1e-6) & (v < hi_b - 1e-6), axis=1)
+        free_in[[0, -1]] = False                    # friction at its own bounds
+        interior = np.isfinite(delta) & free_in
+        if interior.any():
+            inside = interior & (delta - delta[interior].min() <= level)
     if not np.any(inside & (np.abs(tg - th) > 1.5 * s)):
         return None
     k_hi, k_lo = int(np.flatnonzero(inside).max()), int(np.flatnonzero(inside).min())
@@ -659,6 +677,62 @@ def _valley(profile: dict, fit: RobustFit, names, vals, unc: dict) -> dict | Non
     return {"interval": (math.exp(lo_t), math.exp(hi_t)), "half_span": span,
             "reaches_bound": reach, "level": level,
             "inside": profile["friction"][inside].tolist()}
+
+
+def _profile_jackknife(profile: dict, fit: RobustFit, names, vals) -> dict | None:
+    """Delete-a-block jackknife of the profile's minimum (natural units, per free
+    parameter), from the residuals the profile stored: no steady state is solved again.
+
+    The windows are cut into :data:`~skidsteer.calibration.adequacy.DRIFT_BLOCKS`
+    contiguous time blocks; leaving out block ``b``, the cost at each profile point and at
+    the fit is the sum over the other blocks (Cauchy, the fit's robust scale), and its
+    minimiser the node of least cost refined by a parabola through it and its neighbours
+    (log friction; the other parameters interpolated linearly between the nodes). The
+    jackknife standard error ``sqrt((G-1)/G sum (x_b - mean)^2)`` (Efron and Stein 1981)
+    sees what the local curvature and the one-step block terms cannot: halves of the data
+    that prefer different minima of the cost. Each is capped at half the span of the
+    parameter over the profile. Returns name -> standard error, or None."""
+    from .adequacy import DRIFT_BLOCKS, MIN_BIN
+
+    sigma = np.asarray(fit.sigma)
+    n = np.asarray(fit.z).shape[1]
+    g = min(DRIFT_BLOCKS, n // MIN_BIN)
+    if g < 3:
+        return None
+    ok = np.array([np.all(np.isfinite(r)) for r in profile["resid"]])
+    r_fit = np.asarray(fit.z) * sigma[:, None]
+    nodes_r = np.concatenate([profile["resid"][ok], r_fit[None]])
+    t = np.log(np.append(profile["friction"][ok], vals[names.index("friction")]))
+    others = [k for k in names if k != "friction" and k in profile["others"]]
+    oth = np.array([np.append(profile["values"][ok, profile["others"].index(k)],
+                              vals[names.index(k)]) for k in others]).reshape(len(others),
+                                                                            t.size)
+    order = np.argsort(t)
+    t, nodes_r, oth = t[order], nodes_r[order], oth[:, order]
+    u = nodes_r / (sigma[None, :, None] * CAUCHY_SCALE)
+    per_window = 0.5 * CAUCHY_SCALE ** 2 * np.log1p(u * u).sum(axis=1)     # (nodes, N)
+    blocks = np.array_split(np.arange(n), g)
+    est = []
+    for b in blocks:
+        c = per_window.sum(axis=1) - per_window[:, b].sum(axis=1)
+        i = int(np.argmin(c))
+        x = t[i]
+        if 0 < i < t.size - 1:
+            # vertex of the parabola through the three nodes (unequal spacing)
+            t0, t1, t2 = t[i - 1:i + 2]
+            c0, c1, c2 = c[i - 1:i + 2]
+            den = (t0 - t1) * (t0 - t2) * (t1 - t2)
+            a = (t2 * (c1 - c0) + t1 * (c0 - c2) + t0 * (c2 - c1)) / den
+            bb = (t2 ** 2 * (c0 - c1) + t1 ** 2 * (c2 - c0) + t0 ** 2 * (c1 - c2)) / den
+            if a > 0:
+                x = float(np.clip(-bb / (2 * a), t0, t2))
+        est.append([math.exp(x)] + [float(np.interp(x, t, row)) for row in oth])
+    est = np.array(est)
+    se = np.sqrt((g - 1) / g * np.sum((est - est.mean(axis=0)) ** 2, axis=0))
+    # no more than half the span each parameter takes over the profile (an uncertainty
+    # wider than the search says nothing more)
+    span = 0.5 * np.concatenate([[np.ptp(np.exp(t))], np.ptp(oth, axis=1)])
+    return dict(zip(["friction"] + others, map(float, np.minimum(se, span))))
 
 
 def _final_prediction(base: Robot, names, vals, w_all: SteadyWindows, w: SteadyWindows,
@@ -878,7 +952,7 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
                for k, se in res.uncertainty.items()}
         res = dataclasses.replace(res, uncertainty=unc)
     if profile is not None and "friction" in names and fit.success:
-        valley = _valley(profile, fit, names, vals, res.uncertainty)
+        valley = _valley(profile, fit, names, vals, res.uncertainty, corner=bool(at_bounds))
         info_p = {"friction": profile["friction"].tolist(),
                   "cost_rise": (np.array([_cauchy_cost(r, np.asarray(fit.sigma))
                                           for r in profile["resid"]])
@@ -887,6 +961,22 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
                   "values": {k: profile["values"][:, j].tolist()
                              for j, k in enumerate(profile["others"])}}
         res.info["friction_profile"] = info_p
+        jack = _profile_jackknife(profile, fit, names, vals)
+        info_p["jackknife"] = jack
+        if jack:
+            unc = dict(res.uncertainty)
+            ident = dict(res.identifiable)
+            why = dict(res.reasons)
+            for k, se in jack.items():
+                if se > unc.get(k, math.inf):
+                    if se > 2 * unc[k]:
+                        ident[k] = False
+                        why[k] = ("parts of the data prefer different minima of the cost: "
+                                  "the delete-a-block jackknife of the profile over friction "
+                                  f"gives a standard error {se:.3g}, more than twice the "
+                                  f"local one ({unc[k]:.3g}); reported as the uncertainty")
+                    unc[k] = se
+            res = dataclasses.replace(res, uncertainty=unc, identifiable=ident, reasons=why)
         if valley is not None:
             info_p.update(valley)
             unc = dict(res.uncertainty)
