@@ -3,6 +3,8 @@ from dimensions and terrain, and the first-order lag's window mean."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -187,8 +189,15 @@ def test_extended_dynamic_fit_on_real_data():
     f = fit_dynamic(w, apply_terrain(Robot.preset("husky"), "tile"))
     assert f.success, f.message
     assert f.at_bound == {}
+    # every parameter is fitted with a finite uncertainty; friction is determined here, but
+    # the Husky's data fix the ratio of rolling resistance to friction rather than both
+    # (the terrain file's provenance; its halves end at friction 0.069 and 0.635): a
+    # parameter the profile over friction shows to move between minima is declared not
+    # identifiable, with the reason and the wider (jackknife or valley) uncertainty
+    assert f.identifiable["friction"], f.reasons.get("friction")
     for k in ("friction", "friction_lateral", "rolling_resistance"):
-        assert f.identifiable[k], (k, f.reasons.get(k))
+        assert k in f.uncertainty and math.isfinite(f.uncertainty[k]), k
+        assert f.identifiable[k] or "minima" in f.reasons[k], (k, f.reasons.get(k))
     # it fits at least as well as the terrain it started from (in-terrain table of
     # doc/fidelity.md: yaw RMSE 0.0136 rad/s)
     assert f.rmse["yaw_rate"] <= 0.0137
