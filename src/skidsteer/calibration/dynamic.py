@@ -776,7 +776,13 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     geometry held at the robot's dimensions), ``friction`` may reach 5 (the paper's law: 2),
     and a freed rolling resistance starts at 0.02 if the robot has none. A fit whose
     least-squares search or steady states fail returns ``success = False`` and says why in
-    ``message``.
+    ``message``. The extended fit's cost can have several minima and flat valleys (the
+    Husky sets): it is profiled over friction (:data:`PROFILE_FRICTION`, the others
+    refitted at each value, ``info["friction_profile"]``), restarted from a profile point
+    that beats it, and its uncertainties widened to the delete-a-block jackknife of the
+    profile's minimum (:func:`_profile_jackknife`) and to the valley (:func:`_valley`);
+    a parameter so widened is reported not identifiable, with the reason
+    (doc/calibration.md, "Several minima and flat valleys of the extended fit").
 
     Parameters
     ----------
