@@ -224,7 +224,22 @@ def body_twist_from_poses(t, x, y, yaw) -> tuple[np.ndarray, np.ndarray, np.ndar
 # ----- steady-window detection ----------------------------------------------------------
 #: Default thresholds of :func:`detect_steady_windows`.
 STEADY_DEFAULTS = {"window": 1.0, "max_std": 0.05, "max_std_wheel": 0.05, "max_std_yaw": 0.05,
-                   "min_samples": 10, "max_gap": 0.5, "settle": 0.0, "smooth": 0.0}
+                   "min_samples": 10, "max_gap": 0.5, "settle": 0.0, "smooth": 0.0,
+                   "edge_trim": True}
+
+
+#: Edge trim of a steady run (``WindowOptions.edge_trim``): its start is moved on by
+#: ``EDGE_TRIM_LEAD`` times the unsteady stretch before it (the transient the detector saw;
+#: its tail, below the thresholds, lasts about as long again for a first-order lag) and its
+#: end moved back by ``EDGE_TRIM_TAIL`` times the unsteady stretch after it (a run's end can
+#: reach past the next command change while the signals have not yet moved beyond the
+#: thresholds). Measured on simulated logs of a robot that is not a preset (80 kg, track
+#: 0.62 m, wheelbase 0.45 m, COG 0.56, mu0 0.8; the protocol's sweep, 900 s, a 0.15 s motor
+#: lag, twist 0.1 s behind the wheels, seeds 1-3): dynamic-fit friction 0.806-0.815 (z +1.3
+#: to +2.1), COG z -1.3 to -3.8 untrimmed; 0.797-0.800 (|z| <= 0.7), wheelbase z +0.3 to
+#: +1.6 trimmed. A start trim alone (``settle = 1``) left the wheelbase 0.2 % short (z -3 to
+#: -7).
+EDGE_TRIM_LEAD, EDGE_TRIM_TAIL = 1.0, 0.5
 
 
 class _Cum:
@@ -277,6 +292,9 @@ class WindowOptions:
     settle : float, s, dropped at the start of each window (default 0; >= 0)
     smooth : float, s, width of the centred moving average of the steadiness test
         (default 0, off; >= 0)
+    edge_trim : bool, trim each steady run's start by the unsteady stretch before it and
+        its end by half the one after it (default True; :data:`EDGE_TRIM_LEAD`), so
+        windows hold neither the tail of a transient nor the start of the next command
 
     Example: ``load_log(path, options=WindowOptions(window=2.0, max_std=0.03))``.
     """
@@ -289,6 +307,7 @@ class WindowOptions:
     max_gap: float = STEADY_DEFAULTS["max_gap"]
     settle: float = STEADY_DEFAULTS["settle"]
     smooth: float = STEADY_DEFAULTS["smooth"]
+    edge_trim: bool = STEADY_DEFAULTS["edge_trim"]
 
     def __post_init__(self) -> None:
         put = object.__setattr__            # frozen: store the checked (float) values
@@ -300,6 +319,9 @@ class WindowOptions:
             put(self, "max_std_wheel",
                 check_finite("max_std_wheel", self.max_std_wheel, positive=True))
         put(self, "min_samples", _check_int("min_samples", self.min_samples, 2))
+        if not isinstance(self.edge_trim, (bool, np.bool_)):
+            raise InputError("edge_trim", "must be True or False", self.edge_trim)
+        put(self, "edge_trim", bool(self.edge_trim))
 
     @property
     def wheel_threshold(self) -> float:
@@ -325,7 +347,7 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
                           max_std_wheel: float | None = None,
                           max_std_yaw: float | None = None, min_samples: int | None = None,
                           max_gap: float | None = None, settle: float | None = None,
-                          smooth: float | None = None,
+                          smooth: float | None = None, edge_trim: bool | None = None,
                           source: str = "") -> SteadyWindows:
     """Find the windows of a time series in which side speeds and body twist are constant.
 
@@ -355,7 +377,10 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
         s, dropped at the start of each window (what is left must still hold
         ``min_samples``); ``smooth`` s, a centred moving average applied to the signals
         for the steadiness test only (means and deviations use the raw samples; helps
-        with noisy velocities differentiated from poses)
+        with noisy velocities differentiated from poses); ``edge_trim`` (default True)
+        trims each steady run's start by the unsteady stretch before it and its end by
+        half the one after it (:data:`EDGE_TRIM_LEAD`), so that windows hold neither the
+        tail of a transient nor the start of the next command
     source : str, stored in the result
 
     Returns
@@ -366,10 +391,10 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
     opts = WindowOptions.of(options, window=window, max_std=max_std,
                             max_std_wheel=max_std_wheel, max_std_yaw=max_std_yaw,
                             min_samples=min_samples, max_gap=max_gap, settle=settle,
-                            smooth=smooth)
+                            smooth=smooth, edge_trim=edge_trim)
     window, max_std, max_std_wheel = opts.window, opts.max_std, opts.wheel_threshold
     max_std_yaw, min_samples, max_gap = opts.max_std_yaw, opts.min_samples, opts.max_gap
-    settle, smooth = opts.settle, opts.smooth
+    settle, smooth, edge_trim = opts.settle, opts.smooth, opts.edge_trim
     series = TimeSeries(t, v_left, v_right, v_x, v_y, yaw_rate, source=source)
     t = series.t
     raw = np.stack([getattr(series, k) for k in _CHANNELS])
@@ -411,11 +436,24 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
         np.add.at(cover, e[steady], -1)
         covered = np.cumsum(cover[:-1]) > 0
         edges = np.diff(np.r_[0, covered.astype(int), 0])
-        for r0, r1 in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
+        runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
+        for j, (r0, r1) in enumerate(runs):
+            # the transients either side of the run: the unsteady stretches to the runs
+            # before and after it (or to the ends of the segment)
+            before = tt[r0] - (tt[runs[j - 1][1] - 1] if j else tt[0])
+            after = (tt[runs[j + 1][0]] if j + 1 < len(runs) else tt[-1]) - tt[r1 - 1]
             for p0, p1 in _split_until_steady(cum, tt, int(r0), int(r1), window - eps,
                                               min_samples):
-                if settle > 0:
-                    p0 = int(np.searchsorted(tt, tt[p0] + settle - eps, side="left"))
+                lead = settle
+                tail = 0.0
+                if edge_trim and p0 == r0:
+                    lead = max(lead, EDGE_TRIM_LEAD * before)
+                if edge_trim and p1 == r1:
+                    tail = EDGE_TRIM_TAIL * after
+                if lead > 0:
+                    p0 = int(np.searchsorted(tt, tt[p0] + lead - eps, side="left"))
+                if tail > 0:
+                    p1 = int(np.searchsorted(tt, tt[p1 - 1] - tail + eps, side="right"))
                 if p1 - p0 >= min_samples:
                     found.append((a + p0, a + p1))
     if not found:
