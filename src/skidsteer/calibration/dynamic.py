@@ -712,7 +712,7 @@ def _profile_jackknife(profile: dict, fit: RobustFit, names, vals) -> dict | Non
     u = nodes_r / (sigma[None, :, None] * CAUCHY_SCALE)
     per_window = 0.5 * CAUCHY_SCALE ** 2 * np.log1p(u * u).sum(axis=1)     # (nodes, N)
     blocks = np.array_split(np.arange(n), g)
-    est = []
+    rows: list[list[float]] = []
     for b in blocks:
         c = per_window.sum(axis=1) - per_window[:, b].sum(axis=1)
         i = int(np.argmin(c))
@@ -726,8 +726,8 @@ def _profile_jackknife(profile: dict, fit: RobustFit, names, vals) -> dict | Non
             bb = (t2 ** 2 * (c0 - c1) + t1 ** 2 * (c2 - c0) + t0 ** 2 * (c1 - c2)) / den
             if a > 0:
                 x = float(np.clip(-bb / (2 * a), t0, t2))
-        est.append([math.exp(x)] + [float(np.interp(x, t, row)) for row in oth])
-    est = np.array(est)
+        rows.append([math.exp(x)] + [float(np.interp(x, t, row)) for row in oth])
+    est = np.array(rows)
     se = np.sqrt((g - 1) / g * np.sum((est - est.mean(axis=0)) ** 2, axis=0))
     # no more than half the span each parameter takes over the profile (an uncertainty
     # wider than the search says nothing more)
