@@ -34,6 +34,8 @@ from skidsteer.model.robot import Robot
 from skidsteer.model.terrain import Terrain, apply_terrain, get_terrain
 from skidsteer.solve.steady import solve_steady_state
 
+#: The extended dynamic fit's free parameters (calibration.dynamic).
+_EXT = ("friction", "friction_lateral", "rolling_resistance")
 SETS = ("warthog_asphalt", "warthog_sand", "husky_deflated_tile", "husky_wetgrass")
 #: fitted parameters and their bounds
 PARAMS = (("friction", 0.05, 3.0), ("friction_lateral", 0.05, 4.0),
@@ -275,8 +277,9 @@ def main(argv):
     print("Extended dynamic fit (calibration.fit_dynamic on the set itself, started from its "
           "terrain: mu_x, mu_y, c_rr free), yaw-rate RMSE in-sample:")
     print()
-    print("| set | yaw RMSE | mu_x | mu_y | c_rr | at a bound | success | CPU s |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| set | yaw RMSE | mu_x | mu_y | c_rr | at a bound | not identifiable | success "
+          "| CPU s |")
+    print("|---|---|---|---|---|---|---|---|---|")
     import time
     from skidsteer.calibration.dynamic import fit_dynamic
     for n in SETS:
@@ -287,7 +290,9 @@ def main(argv):
         par = f.parameters
         print(f"| {n} | {f.rmse['yaw_rate']:.4f} | {par['friction']:.3f} | "
               f"{par['friction_lateral']:.3f} | {par['rolling_resistance']:.4f} | "
-              f"{', '.join(f.at_bound) or 'none'} | {f.success} | {cpu:.1f} |")
+              f"{', '.join(f.at_bound) or 'none'} | "
+              f"{', '.join(k for k in _EXT if not f.identifiable.get(k, True)) or 'none'} | "
+              f"{f.success} | {cpu:.1f} |")
     print()
     print("| set | v_y RMSE map (in-terrain) | map (LOO) | predicting v_y = 0 | forward gain data "
           "| map (in-terrain) | map (LOO) | ratio map/const (in) | ratio map/const (LOO) |")
