@@ -236,10 +236,11 @@ STEADY_DEFAULTS = {"window": 1.0, "max_std": 0.05, "max_std_wheel": 0.05, "max_s
 #: thresholds). Measured on simulated logs of a robot that is not a preset (80 kg, track
 #: 0.62 m, wheelbase 0.45 m, COG 0.56, mu0 0.8; the protocol's sweep, 900 s, a 0.15 s motor
 #: lag, twist 0.1 s behind the wheels, seeds 1-3): dynamic-fit friction 0.806-0.815 (z +1.3
-#: to +2.1), COG z -1.3 to -3.8 untrimmed; 0.797-0.800 (|z| <= 0.7), wheelbase z +0.3 to
-#: +1.6 trimmed. A start trim alone (``settle = 1``) left the wheelbase 0.2 % short (z -3 to
-#: -7).
-EDGE_TRIM_LEAD, EDGE_TRIM_TAIL = 1.0, 0.5
+#: to +2.1), COG z -1.3 to -3.8 untrimmed; 0.797-0.800 (|z| <= 1.0), wheelbase z +0.4 to
+#: +1.6 trimmed (half the stretch after a run left some windows across the next change).
+#: A start trim alone (``settle = 1``) left the wheelbase 0.2 % short (z -3 to -7). Where a run is split at a change too small to leave an unsteady stretch, the
+#: pieces' edges there are trimmed by the median unsteady stretch of that part of the log.
+EDGE_TRIM_LEAD, EDGE_TRIM_TAIL = 1.0, 1.0
 
 
 class _Cum:
@@ -293,7 +294,7 @@ class WindowOptions:
     smooth : float, s, width of the centred moving average of the steadiness test
         (default 0, off; >= 0)
     edge_trim : bool, trim each steady run's start by the unsteady stretch before it and
-        its end by half the one after it (default True; :data:`EDGE_TRIM_LEAD`), so
+        its end by the one after it (default True; :data:`EDGE_TRIM_LEAD`), so
         windows hold neither the tail of a transient nor the start of the next command
 
     Example: ``load_log(path, options=WindowOptions(window=2.0, max_std=0.03))``.
@@ -379,7 +380,7 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
         for the steadiness test only (means and deviations use the raw samples; helps
         with noisy velocities differentiated from poses); ``edge_trim`` (default True)
         trims each steady run's start by the unsteady stretch before it and its end by
-        half the one after it (:data:`EDGE_TRIM_LEAD`), so that windows hold neither the
+        the one after it (:data:`EDGE_TRIM_LEAD`), so that windows hold neither the
         tail of a transient nor the start of the next command
     source : str, stored in the result
 
@@ -437,6 +438,10 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
         covered = np.cumsum(cover[:-1]) > 0
         edges = np.diff(np.r_[0, covered.astype(int), 0])
         runs = list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)))
+        # the typical transient of this stretch of log: the median unsteady stretch between
+        # runs, used where a run is split at a change too small to leave one
+        gaps = [tt[r0] - tt[runs[j - 1][1] - 1] for j, (r0, _) in enumerate(runs) if j]
+        typical = float(np.median(gaps)) if gaps else 0.0
         for j, (r0, r1) in enumerate(runs):
             # the transients either side of the run: the unsteady stretches to the runs
             # before and after it (or to the ends of the segment)
@@ -446,10 +451,9 @@ def detect_steady_windows(t, v_left, v_right, v_x, v_y, yaw_rate, *,
                                               min_samples):
                 lead = settle
                 tail = 0.0
-                if edge_trim and p0 == r0:
-                    lead = max(lead, EDGE_TRIM_LEAD * before)
-                if edge_trim and p1 == r1:
-                    tail = EDGE_TRIM_TAIL * after
+                if edge_trim:
+                    lead = max(lead, EDGE_TRIM_LEAD * (before if p0 == r0 else typical))
+                    tail = EDGE_TRIM_TAIL * (after if p1 == r1 else typical)
                 if lead > 0:
                     p0 = int(np.searchsorted(tt, tt[p0] + lead - eps, side="left"))
                 if tail > 0:
