@@ -49,7 +49,8 @@ MODULES: dict[str, list[str]] = {
     "calibration/fits.py": ["tests/test_fits.py", "tests/test_fit_uncertainty.py",
                             "tests/test_calibrate.py"],
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
-    "solve/equations.py": ["tests/test_steady.py", *_TYRES_FAST],
+    # the equations against eq. 2.7's right-hand side and its finite differences
+    "solve/equations.py": ["tests/test_mut_equations.py", *_TYRES_FAST],
     "kinematic/qkmap.py": ["tests/test_qkmap.py", "tests/test_kinematic_errors.py"],
     "kinematic/inverse.py": ["tests/test_inverse.py", "tests/test_kinematic_errors.py"],
 }
@@ -206,6 +207,10 @@ def _status(code: int | None) -> str:
         return "killed"
     if code in (24, -24, 36, 152, 255):
         return "timeout"          # counted as killed: the mutant hangs the tests
+    if code in (-9, -15):
+        # SIGKILL (the hard CPU limit, one second after SIGXCPU) or SIGTERM (mutmut
+        # stopping its workers when interrupted): not a verdict; _recheck decides
+        return "interrupted"
     if code == 0:
         return "survived"
     if code in (5, 33):
@@ -283,10 +288,17 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
         if names is not None:
             codes = {k: v for k, v in codes.items()
                      if any(fnmatch.fnmatch(k, n) for n in names)}
+        # a second look, with every test of the selection, at the mutants mutmut did not
+        # count as killed: see _recheck
+        statuses = {name: _status(code) for name, code in codes.items()}
+        again = [n for n, st in statuses.items() if st == "survived"
+                 or st.startswith("suspicious") or st == "interrupted"]
+        if again:
+            statuses.update(_recheck(work, tests, again))
         counts: dict[str, int] = {}
         survivors = []
         for name, code in sorted(codes.items(), key=lambda kv: _order(kv[0])):
-            st = _status(code)
+            st = statuses[name]
             counts[st] = counts.get(st, 0) + 1
             if st in ("survived", "no tests") or st.startswith("suspicious"):
                 diff = _diff(work, name)
@@ -294,6 +306,55 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
                 survivors.append((name, st, diff, why))
     return {"module": module, "tests": tests, "counts": counts, "survivors": survivors,
             "commit": _commit()}
+
+
+#: pytest arguments of a recheck run (as mutmut's, see _config)
+_PYTEST_ARGS = ["-o", "addopts=", "-p", "no:cacheprovider", "-p", "no:xdist", "-q", "-x"]
+
+
+def _recheck(work: Path, tests: list[str], names: list[str],
+             budget: float = 1200.0) -> dict[str, str]:
+    """Run each named mutant against the whole test selection, in a fresh process.
+
+    mutmut runs a mutant only with the tests that called its function during its stats
+    run, and it records a call for the test that was running. A module-scoped fixture (a
+    map, a fit built once) or a cache (``SteadyStateMap``'s fast path, built on first use)
+    is built during the first test that needs it, so a mutant of the code that builds it
+    is run with that one test only, although every test of the module uses what it builds:
+    such mutants survive mutmut's run and are killed here. A worker ended by a signal
+    (``interrupted``) gets its verdict here too. The time limit is ten times the clean
+    run's (at least 60 s); a mutant that exceeds it hangs the tests: ``timeout`` (killed).
+    After ``budget`` seconds the rest keep mutmut's verdict.
+    """
+    mutants = work / "mutants"
+
+    def run(name: str, limit: float | None):
+        env = dict(_env(), MUTANT_UNDER_TEST=name)
+        return subprocess.run([sys.executable, "-m", "pytest", *_PYTEST_ARGS, *tests],
+                              cwd=mutants, env=env, capture_output=True, text=True,
+                              timeout=limit)
+
+    import time
+
+    t0 = time.monotonic()
+    clean = run("", None)
+    if clean.returncode != 0:
+        sys.stderr.write(clean.stdout[-3000:])
+        raise SystemExit("the clean recheck run failed")
+    limit = max(60.0, 10 * (time.monotonic() - t0))
+    out: dict[str, str] = {}
+    for name in names:
+        try:
+            code = run(name, limit).returncode
+        except subprocess.TimeoutExpired:
+            out[name] = "timeout"
+            continue
+        # the clean run passed: any failure (a test, an import, a collection) is the
+        # mutant's doing
+        out[name] = "survived" if code == 0 else "killed"
+        if time.monotonic() - t0 > budget:
+            break
+    return out
 
 
 def _commit() -> str:
