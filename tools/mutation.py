@@ -52,7 +52,10 @@ MODULES: dict[str, list[str]] = {
     # the equations against eq. 2.7's right-hand side and its finite differences
     "solve/equations.py": ["tests/test_mut_equations.py", *_TYRES_FAST],
     "kinematic/qkmap.py": ["tests/test_qkmap.py", "tests/test_kinematic_errors.py"],
-    "kinematic/inverse.py": ["tests/test_inverse.py", "tests/test_kinematic_errors.py"],
+    # without test_inverse.py's 19 x 25 round trip (a minute under mutmut; the small
+    # round trips of test_mut_inverse.py check the same identity)
+    "kinematic/inverse.py": ["tests/test_mut_inverse.py", "tests/test_inverse.py",
+                             "-k", "not round_trip_against_forward_model"],
 }
 
 #: The CI sample: the friction law and its power (the issue's first surviving mutation).

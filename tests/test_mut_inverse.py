@@ -1,0 +1,249 @@
+"""kinematic/inverse.py against references outside it (issue 24, mutation testing).
+
+References: the forward steady-state solver (eq. 3.1 for (V_F, V_S, r)), eq. 2.7's
+right-hand side (:func:`skidsteer.model.dynamics.body_accelerations`) and its central
+finite differences, the map's own ``twist`` (the interpolant being inverted) and MODEL.md's
+U.T.A.R. (M = 60 kg, mu0 = 0.61, g = 9.81, b = 0.5 m). Maps are built in each test (the
+paper's 11 x 11 grid, milliseconds), so nothing hides behind a module-scoped fixture.
+"""
+
+import numpy as np
+import pytest
+
+from skidsteer.base.errors import InputError
+from skidsteer.kinematic.inverse import (_bilinear_with_gradient, _inverse_system,
+                                         inverse_steady_state, map_inverse, spin_multiplier)
+from skidsteer.kinematic.qkmap import SteadyStateMap
+from skidsteer.model.dynamics import body_accelerations
+from skidsteer.model.robot import Robot
+from skidsteer.solve.steady import solve_steady_state
+
+
+def rhs(ch, V_F, V_S, r, v1, v2):
+    a = body_accelerations(ch, V_F, V_S, r, v1, v2)
+    return np.stack([ch.mass * a[0], ch.mass * a[1], ch.yaw_inertia * a[2]], axis=-1)
+
+
+def test_inverse_system_is_eq_2_7_and_its_finite_differences():
+    # residuals: eq. 3.1 = eq. 2.7's right-hand side; Jacobian by (v1, v2, V_S): central
+    # differences of that right-hand side (the slip s_i = v_i - (V_F - y_i r), eq. 2.3)
+    ch = Robot.preset("utar").chassis()
+    rng = np.random.default_rng(31)
+    V_F, r = rng.uniform(-0.4, 0.4, (2, 200))
+    q = rng.uniform(-0.6, 0.6, (200, 3))
+    R, J = _inverse_system(ch, V_F, r, q)
+    ref = rhs(ch, V_F, q[:, 2], r, q[:, 0], q[:, 1])
+    np.testing.assert_allclose(R, ref, rtol=1e-12, atol=1e-9)
+    h = 1e-7
+    fd = np.empty((200, 3, 3))
+    for j in range(3):
+        dq = np.zeros(3)
+        dq[j] = h
+        qp, qm = q + dq, q - dq
+        fd[..., j] = (rhs(ch, V_F, qp[:, 2], r, qp[:, 0], qp[:, 1])
+                      - rhs(ch, V_F, qm[:, 2], r, qm[:, 0], qm[:, 1])) / (2 * h)
+    # leave out points with a contact within 1e-4 m/s of the Coulomb kink (eq. 2.4)
+    from skidsteer.model.dynamics import contact_state
+    c = contact_state(ch, V_F, q[:, 2], r, q[:, 0], q[:, 1])
+    smooth = np.all(np.abs(c.speed - ch.friction * ch.load / ch.slip_stiffness) > 1e-4, -1)
+    assert smooth.sum() >= 180
+    scale = np.abs(fd).max()
+    assert np.all(np.abs(J - fd)[smooth] <= 1e-5 * scale), np.abs(J - fd)[smooth].max()
+
+
+@pytest.mark.parametrize("v", [0.1, 0.25, 0.4])
+def test_spin_multiplier_is_b_eq_over_the_track(v):
+    # eq. 3.2: b_eq = 2 v / f3(-v, v) from the forward solver; U.T.A.R.'s track b = 0.5 m
+    st = solve_steady_state("utar", -v, v)
+    assert spin_multiplier("utar", v) == pytest.approx(2 * v / float(st.yaw_rate) / 0.5,
+                                                       rel=1e-12)
+
+
+def test_round_trip_of_a_small_batch():
+    # the forward solver at the returned speeds gives back the request (eq. 3.1)
+    V_F = np.array([0.3, -0.2, 0.0, 0.4, 0.1])
+    r = np.array([0.2, 0.6, -0.8, -1.0, 0.0])
+    inv = inverse_steady_state("utar", V_F, r)
+    assert inv.converged.all() and inv.success and inv.status == 0
+    assert np.all(inv.residual <= 1e-12)
+    fwd = solve_steady_state("utar", inv.v1, inv.v2)
+    np.testing.assert_allclose(fwd.V_F, V_F, atol=1e-9)
+    np.testing.assert_allclose(fwd.yaw_rate, r, atol=1e-9)
+    np.testing.assert_allclose(fwd.V_S, inv.V_S, atol=1e-9)
+    assert inv.message == "all 5 requests feasible"
+    assert inv.method == "solve" and inv.v_max is None
+    assert not inv.saturated.any() and not inv.infeasible.any()
+
+
+def test_newton_converges_in_few_iterations_from_the_default_start():
+    # quadratic convergence from the equivalent drive's start (eq. 3.2): the scaled
+    # residual falls below 1e-12 in a handful of iterations; a start far off (the
+    # mirrored one, or a damped step) needs many more
+    inv = inverse_steady_state("utar", [0.3, 0.1, -0.2], [0.2, -0.5, 0.4])
+    assert inv.converged.all()
+    assert np.all(inv.iterations >= 1) and inv.iterations.max() <= 4
+
+
+def test_a_guess_that_is_the_answer_needs_no_iteration():
+    ref = inverse_steady_state("utar", [0.3, -0.1], [0.2, 0.5])
+    again = inverse_steady_state("utar", [0.3, -0.1], [0.2, 0.5],
+                                 guess=(ref.v1, ref.v2, ref.V_S))
+    assert again.converged.all() and np.all(again.iterations == 0)
+    np.testing.assert_array_equal(again.v1, ref.v1)
+    np.testing.assert_array_equal(again.v2, ref.v2)
+    # a scalar guess broadcasts against the request
+    one = inverse_steady_state("utar", 0.3, 0.2, guess=(float(ref.v1[0]), float(ref.v2[0]),
+                                                        float(ref.V_S[0])))
+    assert int(one.iterations) == 0 and float(one.v1) == ref.v1[0]
+
+
+def test_tolerance_and_iteration_limit_are_used():
+    # one Newton iteration from the default start is not enough for 1e-12, and a loose
+    # tolerance is met in fewer iterations than a tight one
+    one = inverse_steady_state("utar", 0.3, 0.6, max_iter=1)
+    full = inverse_steady_state("utar", 0.3, 0.6)
+    loose = inverse_steady_state("utar", 0.3, 0.6, tol=1e-3)
+    assert bool(full.converged) and float(full.residual) <= 1e-12
+    assert bool(loose.converged) and 1e-12 < float(loose.residual) <= 1e-3
+    assert int(loose.iterations) < int(full.iterations)
+    assert float(one.residual) > 1e-12
+
+
+def test_feasible_message_names_the_limit():
+    inv = inverse_steady_state("utar", [0.1, 0.2], [0.0, 0.1], v_max=0.8)
+    assert inv.message == "all 2 requests feasible within |v| <= 0.8 m/s"
+    assert inv.feasible.all() and inv.v_max == 0.8
+
+
+def test_infeasible_message_exactly():
+    # 1.5 rad/s at 0.2 m/s needs |v2 - v1| ~ 1.2 m/s (b_eq ~ 0.8 m, eq. 3.2): beyond 0.5
+    inv = inverse_steady_state("utar", [0.2, 0.2], [0.1, 1.5], v_max=0.5)
+    assert inv.message == ("1 of 2 requests infeasible: 1 need a side speed beyond "
+                           "v_max = 0.5 m/s; first at V_F=0.2 m/s, yaw_rate=1.5 rad/s")
+    sat = inverse_steady_state("utar", [0.2, 0.2], [0.1, 1.5], v_max=0.5, saturate=True)
+    assert sat.message == ("1 of 2 requests infeasible: 1 need a side speed beyond "
+                           "v_max = 0.5 m/s (scaled down: saturate=True); first at V_F=0.2 "
+                           "m/s, yaw_rate=1.5 rad/s")
+    # the saturated point's V_S is the forward model's at the scaled speeds
+    st = solve_steady_state("utar", sat.v1[1], sat.v2[1])
+    assert sat.V_S[1] == pytest.approx(float(st.V_S), abs=1e-12)
+    assert sat.V_S[0] == inv.V_S[0]
+
+
+def test_infeasibility_proof_at_the_friction_limit():
+    # M |r V_F| <= sum mu0 W_i = mu0 M g (eq. 3.1, eq. 2.4): at V_F = 0.5 m/s the limit is
+    # r = 0.61 * 9.81 / 0.5 = 11.968 rad/s (U.T.A.R., MODEL.md)
+    limit = 0.61 * 9.81 / 0.5
+    inv = inverse_steady_state("utar", [0.5, 0.1, -0.5], [1.0001 * limit, 0.2,
+                                                          1.0001 * limit])
+    assert inv.infeasible.tolist() == [True, False, True]
+    assert inv.converged.tolist() == [False, True, False]
+    assert inv.message == ("2 of 3 requests infeasible: 2 proven infeasible (the "
+                           "centripetal force M |yaw_rate V_F| exceeds the friction limit "
+                           "sum mu0 W_i: no steady state has this twist); first at V_F=0.5 "
+                           "m/s, yaw_rate=11.97 rad/s")
+
+
+def test_bad_parameters_exactly():
+    cases = [
+        (dict(tol=0.0), "tol: must be > 0 (got 0.0)"),
+        (dict(max_iter=0), "max_iter: must be a whole number >= 1 (got 0)"),
+        (dict(max_iter=2.5), "max_iter: must be a whole number >= 1 (got 2.5)"),
+        (dict(max_iter=True), "max_iter: must be a whole number >= 1 (got True)"),
+        (dict(guess=(0.1, 0.2, float("nan"))), "guess: must be finite"),
+        (dict(guess=([0.1, 0.2], [0.1, 0.2, 0.3], 0.0)),
+         "guess: must be three arrays (v1, v2, V_S) that broadcast against the request ()"),
+    ]
+    for kw, text in cases:
+        with pytest.raises(InputError) as e:
+            inverse_steady_state("utar", 0.1, 0.1, **kw)
+        assert str(e.value) == text
+    with pytest.raises(InputError) as e:
+        inverse_steady_state("utar", 0.1, 2e4)
+    assert str(e.value) == "yaw_rate: must be within +-10000 rad/s (got 20000.0)"
+    with pytest.raises(InputError) as e:
+        inverse_steady_state("utar", 0.1, [0.1, float("inf")])
+    assert str(e.value) == "yaw_rate: must be finite (no NaN or inf)"
+    with pytest.raises(InputError) as e:
+        inverse_steady_state("utar", [0.1, 0.2], [0.1, 0.2, 0.3])
+    assert str(e.value) == "yaw_rate: must broadcast against V_F (2,) (got (3,))"
+    with pytest.raises(InputError) as e:
+        inverse_steady_state("utar", 0.1, 0.1, saturate=True)
+    assert str(e.value) == "saturate: needs v_max"
+
+
+def paper_map():
+    return SteadyStateMap.build("utar")         # 11 x 11, -0.5..0.5 m/s (the paper's)
+
+
+def test_map_gradient_is_the_finite_difference_of_the_interpolant():
+    m = paper_map()
+    rng = np.random.default_rng(32)
+    q = rng.uniform(-0.45, 0.45, (100, 2))
+    # stay 1e-6 m/s away from grid lines, where the bilinear derivative jumps
+    q = np.where(np.abs((q / 0.1) - np.round(q / 0.1)) < 1e-4, q + 3e-3, q)
+    vals, grads = _bilinear_with_gradient(m, q)
+    twist = m.twist(q[:, 0], q[:, 1])
+    h = 1e-7
+    for k in range(3):
+        np.testing.assert_allclose(vals[k], twist[k], rtol=0, atol=1e-14)
+        d1 = (m.twist(q[:, 0] + h, q[:, 1])[k] - m.twist(q[:, 0] - h, q[:, 1])[k]) / (2 * h)
+        d2 = (m.twist(q[:, 0], q[:, 1] + h)[k] - m.twist(q[:, 0], q[:, 1] - h)[k]) / (2 * h)
+        np.testing.assert_allclose(grads[k][0], d1, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(grads[k][1], d2, rtol=0, atol=1e-6)
+
+
+def test_map_inverse_round_trip_small():
+    m = paper_map()
+    V_F = np.array([0.1, -0.2, 0.25, 0.0])
+    r = np.array([0.3, -0.4, 0.0, 0.6])
+    inv = map_inverse(m, V_F, r)
+    assert inv.converged.all() and inv.method == "map"
+    f1, f2, f3 = m.twist(inv.v1, inv.v2)
+    np.testing.assert_allclose(f1, V_F, atol=1e-10)
+    np.testing.assert_allclose(f3, r, atol=1e-10)
+    np.testing.assert_allclose(f2, inv.V_S, atol=1e-14)
+    assert np.all(inv.residual <= 1e-12)
+    assert inv.message == "all 4 requests feasible"
+    assert inv.iterations.max() <= 6 and np.all(inv.iterations[:2] >= 1)
+
+
+def test_map_inverse_guess_and_tolerance():
+    m = paper_map()
+    ref = map_inverse(m, [0.1, -0.2], [0.3, -0.4])
+    again = map_inverse(m, [0.1, -0.2], [0.3, -0.4], guess=(ref.v1, ref.v2))
+    assert np.all(again.iterations == 0) and again.converged.all()
+    loose = map_inverse(m, 0.1, 0.3, tol=1e-3)
+    assert bool(loose.converged) and float(loose.residual) <= 1e-3
+    assert int(loose.iterations) <= int(ref.iterations[0])
+    # the default start is the map's equivalent drive at spin (v1 = -v2 = -0.5 m/s):
+    # a pure spin request is met in one step on the spin diagonal
+    st = m.twist(-0.3, 0.3)
+    spin = map_inverse(m, float(st[0]), float(st[2]))
+    assert float(spin.v1) == pytest.approx(-0.3, abs=1e-9)
+    assert float(spin.v2) == pytest.approx(0.3, abs=1e-9)
+
+
+def test_map_inverse_residual_is_scaled_by_half_the_track():
+    # residual = max(|dV_F|, |d phi'| b/2) with b = 0.5 m (U.T.A.R.): a loose tolerance
+    # stops the iteration with that measure below it
+    m = paper_map()
+    inv = map_inverse(m, 0.2, 0.7, tol=1e-2, max_iter=50)
+    f = m.twist(float(inv.v1), float(inv.v2))
+    meas = max(abs(f[0] - 0.2), abs(f[2] - 0.7) * 0.25)
+    assert float(inv.residual) == pytest.approx(meas, rel=1e-9, abs=1e-15)
+
+
+def test_map_inverse_outside_the_map_message():
+    m = paper_map()
+    inv = map_inverse(m, [0.1, 0.45], [0.0, 1.5])
+    assert inv.converged.tolist() == [True, False]
+    assert inv.message == ("1 of 2 requests infeasible: 1 not solved (outside the map); "
+                           "first at V_F=0.45 m/s, yaw_rate=1.5 rad/s")
+
+
+def test_map_inverse_needs_two_by_two_points():
+    one = SteadyStateMap.build("utar", [0.0], [-0.1, 0.0, 0.1])
+    with pytest.raises(InputError) as e:
+        map_inverse(one, 0.0, 0.0)
+    assert str(e.value) == "map: needs at least 2 x 2 grid points to be inverted (got (1, 3))"
