@@ -183,6 +183,30 @@ def test_scales_are_weight_and_weight_times_mean_radius():
 
 def test_scaled_residual_is_the_largest_scaled_component():
     # max(max(|R_F|, |R_S|) / force scale, |R_M| / moment scale), per point
-    R = np.array([[3.0, -4.0, 1.0], [-5.0, 2.0, 0.0], [0.0, 0.0, -6.0], [1.0, 1.0, 1.0]])
+    R = np.array([[3.0, -4.0, 0.1], [-5.0, 2.0, 0.0], [0.0, 0.0, -6.0], [1.0, 1.0, 1.0]])
     got = _scaled(R, 2.0, 0.5)
     np.testing.assert_array_equal(got, [2.0, 2.5, 12.0, 2.0])
+
+
+def test_scales_of_a_fleet_are_per_robot():
+    # a stacked chassis (batch of two robots) has one force and one moment scale each:
+    # M g and M g L of each robot (MODEL.md's loads and contact points)
+    from skidsteer.model.chassis import Chassis
+    a = Robot.preset("utar")
+    b = a.replace(mass=90.0, track=0.7)
+    weight, moment = _scales(Chassis.stack([a.chassis(), b.chassis()]))
+    assert weight.shape == (2,) and moment.shape == (2,)
+    for k, rob in enumerate((a, b)):
+        p, w, t = rob.cog_position, rob.wheelbase, rob.track
+        radius = np.sqrt((((p * w) ** 2 + ((1 - p) * w) ** 2) / 2) + (t / 2) ** 2)
+        assert weight[k] == pytest.approx(rob.mass * rob.gravity, rel=1e-12)
+        assert moment[k] == pytest.approx(rob.mass * rob.gravity * radius, rel=1e-12)
+
+
+def test_residual_of_a_grid_of_states():
+    # a (6, 7) batch of states: the sums run over the contact points only (last axis)
+    ch = chassis("coulomb")
+    q = states(42, 18).reshape(5, 6, 7)
+    got = np.stack(steady_residual(ch, *q), axis=-1)
+    assert got.shape == (6, 7, 3)
+    np.testing.assert_allclose(got, rhs(ch, q), rtol=1e-12, atol=1e-9)

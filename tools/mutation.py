@@ -12,6 +12,7 @@ equivalent (``EQUIVALENT`` below) or "NOT EXPLAINED".
     python tools/mutation.py --ci                 # CI: the mutants of CI_SAMPLE (~1 min)
     python tools/mutation.py model/dynamics.py --only '*friction_power*'
     python tools/mutation.py --jobs 2             # mutmut's --max-children
+    python tools/mutation.py model/dynamics.py --survivors   # only the last run's survivors
 
 ``--ci`` and ``--only`` run the mutants whose names match (fnmatch) and fail (exit 1) if
 one of them survives and is not listed as equivalent; they do not write doc/mutation.md.
@@ -52,11 +53,19 @@ MODULES: dict[str, list[str]] = {
     # the equations against eq. 2.7's right-hand side and its finite differences
     "solve/equations.py": ["tests/test_mut_equations.py", *_TYRES_FAST],
     "kinematic/qkmap.py": ["tests/test_qkmap.py", "tests/test_kinematic_errors.py"],
-    # without test_inverse.py's 19 x 25 round trip (a minute under mutmut; the small
-    # round trips of test_mut_inverse.py check the same identity)
+    # without test_inverse.py's three slow tests (the 19 x 25 round trip and the two
+    # requests no start solves, seconds each: they would be run for most of the 1500
+    # mutants); test_mut_inverse.py checks the same identities and messages on small cases
     "kinematic/inverse.py": ["tests/test_mut_inverse.py", "tests/test_inverse.py",
-                             "-k", "not round_trip_against_forward_model"],
+                             "-k", "not round_trip_against_forward_model and not "
+                             "infeasibility_proof_threshold and not no_steady_state"],
 }
+
+#: Seconds _recheck may spend on a module's survivors (default RECHECK_DEFAULT): where no
+#: fixture or cache hides calls from mutmut (inverse.py's tests call it directly) a
+#: recheck only repeats mutmut's verdict, at the whole selection's cost per survivor.
+RECHECK_BUDGET = {"kinematic/inverse.py": 60.0}
+RECHECK_DEFAULT = 400.0
 
 #: The CI sample: the friction law and its power (the issue's first surviving mutation).
 CI_SAMPLE = ("model/dynamics.py", ["*.x_friction_power__mutmut_*",
@@ -134,6 +143,37 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
 }
 
 
+#: solve/equations.py: mutants no input can tell from the original
+EQUIVALENT.update({
+    ("solve/equations.py", "safe = np.where(ok, det, 1.0)", "safe = np.where(ok, det, 2.0)"):
+        "the divisor of a singular point (ok False); its solution is replaced by 0 on the "
+        "next line, so any nonzero divisor gives the same result",
+    ("solve/equations.py",
+     'xsol = np.einsum("...ij,...j->...i", inv, b) / safe[..., None]',
+     'xsol = np.einsum("...IJ,...J->...I", inv, b) / safe[..., None]'):
+        "einsum's subscripts are labels: I, J name the same contraction as i, j",
+    ("solve/equations.py", "return contact_partials_tyres(chassis, c)",
+     "return contact_partials_tyres(None, c)"):
+        "contact_partials_tyres reads only the contact state (its slips, gains and the law's "
+        "extra terms), never the chassis",
+    ("solve/equations.py", "sat = c.speed * chassis.slip_stiffness > muw",
+     "sat = c.speed * chassis.slip_stiffness >= muw"):
+        "differs only where C u equals mu0 W exactly, the kink of eq. 2.4, where the law has "
+        "no derivative and either one-sided one is a valid choice (the kink has measure zero; "
+        "the Jacobian tests leave out points within 1e-4 m/s of it)",
+    ("solve/equations.py", "u = np.where(sat, c.speed, 1.0)",
+     "u = np.where(sat, c.speed, 2.0)"):
+        "the placeholder speed of unsaturated contacts, where g is 0 by the next line's "
+        "np.where whatever u is (it only keeps the division finite)",
+    **{("solve/equations.py",
+        "vf, vs, r = (np.asarray(a, dtype=float) for a in (V_F, V_S, yaw_rate))",
+        f"vf, vs, r = (np.asarray(a, {m}) for a in (V_F, V_S, yaw_rate))"):
+       "the arrays only multiply the float mass into float Jacobian entries: the result is "
+       "float whatever dtype numpy picks for the input; a non-number was refused before"
+       for m in ("dtype=None", "")},
+})
+
+
 #: What to know about a module's result, printed under its heading in doc/mutation.md.
 NOTES: dict[str, str] = {
     "kinematic/qkmap.py": (
@@ -147,7 +187,9 @@ NOTES: dict[str, str] = {
     "kinematic/inverse.py": (
         "Not run to the end (machine time; being rewritten, issue 23)."),
     "solve/equations.py": (
-        "Not run (machine time; being rewritten, issue 23)."),
+        "Tests: tests/test_mut_equations.py checks every function against eq. 2.7's "
+        "right-hand side (model/dynamics.body_accelerations), its central finite "
+        "differences, numpy.linalg.solve and MODEL.md's geometry."),
     "calibration/fits.py": (
         "The full run was stopped at 513 of 843 mutants (machine time): 384 killed, 129 "
         "survived, before tests/test_fits.py's last additions and the function-scoped "
@@ -297,7 +339,8 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
         again = [n for n, st in statuses.items() if st == "survived"
                  or st.startswith("suspicious") or st == "interrupted"]
         if again:
-            statuses.update(_recheck(work, tests, again))
+            statuses.update(_recheck(work, tests, again,
+                                     RECHECK_BUDGET.get(module, RECHECK_DEFAULT)))
         counts: dict[str, int] = {}
         survivors = []
         for name, code in sorted(codes.items(), key=lambda kv: _order(kv[0])):
@@ -308,7 +351,38 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
                 why = _why(module, diff)
                 survivors.append((name, st, diff, why))
     return {"module": module, "tests": tests, "counts": counts, "survivors": survivors,
-            "commit": _commit()}
+            "commit": _commit(), "source": _source_hash(module)}
+
+
+def _source_hash(module: str) -> str:
+    """sha1 of the module's text: mutmut's mutant names are only stable while it holds."""
+    import hashlib
+
+    return hashlib.sha1((ROOT / "src" / "skidsteer" / module).read_bytes()).hexdigest()
+
+
+def rerun_survivors(module: str, path: Path, *, jobs: int) -> dict:
+    """Run again only the survivors of the last full run of ``module`` (after adding
+    tests); the killed stay killed (tests were only added). Refused if the module's source
+    changed since that run (mutant names would no longer match)."""
+    store = path.with_suffix(".json")
+    old = json.loads(store.read_text()).get(module) if store.exists() else None
+    if not old or old.get("source") != _source_hash(module):
+        raise SystemExit(f"{module}: no full run of the current source to re-run; run "
+                         f"`python tools/mutation.py {module}`")
+    names = [s[0] for s in old["survivors"]]
+    r = run_module(module, jobs=jobs, names=names) if names else {
+        "counts": {}, "survivors": []}
+    counts = dict(old["counts"])
+    for s in old["survivors"]:
+        counts[s[1]] -= 1
+    for st, n in r["counts"].items():
+        counts[st] = counts.get(st, 0) + n
+    counts = {k: v for k, v in counts.items() if v}
+    commit = old.get("commit", "?")
+    now = _commit()
+    return {**old, "counts": counts, "survivors": r["survivors"],
+            "commit": commit if now == commit else f"{commit}, survivors {now}"}
 
 
 #: pytest arguments of a recheck run (as mutmut's, see _config)
@@ -425,6 +499,8 @@ def main(argv=None) -> int:
     ap.add_argument("--ci", action="store_true", help="run the CI sample (CI_SAMPLE)")
     ap.add_argument("--only", action="append", default=[],
                     help="run only the mutants matching this fnmatch pattern (repeatable)")
+    ap.add_argument("--survivors", action="store_true",
+                    help="run only the survivors of the last full run (after adding tests)")
     ap.add_argument("--doc", default=str(ROOT / "doc" / "mutation.md"))
     args = ap.parse_args(argv)
     unknown = [m for m in args.modules if m not in MODULES]
@@ -443,7 +519,10 @@ def main(argv=None) -> int:
         return 1 if bad else 0
     results = []
     for module in args.modules or list(MODULES):
-        r = run_module(module, jobs=args.jobs)
+        if args.survivors:
+            r = rerun_survivors(module, Path(args.doc), jobs=args.jobs)
+        else:
+            r = run_module(module, jobs=args.jobs)
         print(f"{module}: {killed(r)} of {total(r)} killed, "
               f"{len(r['survivors'])} survivors", flush=True)
         results.append(r)

@@ -1,0 +1,345 @@
+"""kinematic/qkmap.py on every query path against an independent interpolator (issue 24).
+
+The reference is scipy's ``RegularGridInterpolator`` on the map's own nodes
+(tests/helpers.py ``reference_twist``: MODEL.md section 3 interpolates bilinearly between
+the grid's steady states). Each test builds its own small map from arrays (no module-scoped
+fixture: a mutant of the code that builds or caches a map is then run with every test that
+uses it). The grid is deliberately lopsided (different sizes, steps and ranges on the two
+axes) so that a mix-up of the axes shows. Paths: Python floats (the cached fast path and
+the scalar path), small arrays (numpy) and the compiled kernel (forced with a low
+``AUTO_MIN``).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from helpers import reference_twist
+from skidsteer.base.errors import InputError, SolverError
+from skidsteer.kinematic.qkmap import SteadyStateMap
+
+V1 = np.round(np.linspace(-0.3, 0.6, 10), 12)        # step 0.1, 10 nodes
+V2 = np.round(np.linspace(-0.4, 0.4, 5), 12)         # step 0.2, 5 nodes
+
+
+def values(seed=41):
+    """Smooth, distinct node values of the three quantities (m/s, m/s, rad/s)."""
+    A, B = np.meshgrid(V1, V2, indexing="ij")
+    rng = np.random.default_rng(seed)
+    return (0.5 * (A + B) + 0.01 * rng.normal(size=A.shape),
+            0.02 * A * B + 0.001 * rng.normal(size=A.shape),
+            (B - A) / 0.8 + 0.05 * rng.normal(size=A.shape))
+
+
+def lopsided(converged=None, **kw):
+    f, s, r = values()
+    conv = np.ones(f.shape, bool) if converged is None else converged
+    return SteadyStateMap(V1, V2, f, s, r, conv, **kw)
+
+
+def queries(n, seed=42):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(V1[0], V1[-1], n), rng.uniform(V2[0], V2[-1], n)
+
+
+@pytest.fixture
+def kernel(monkeypatch):
+    """Send every array query to the compiled kernel (the auto threshold set to 1)."""
+    pytest.importorskip("numba")
+    from skidsteer.solve import backend
+
+    monkeypatch.setitem(backend.AUTO_MIN, "queries", 1)
+
+
+def test_scalar_paths_are_bilinear():
+    # floats: the fast path (built on first use, then cached); ints and bounds="clip":
+    # the checked scalar path; both against the independent interpolator
+    m = lopsided()
+    v1, v2 = queries(60)
+    want = reference_twist(m, v1, v2)
+    for k in range(60):
+        for got in (m.twist(float(v1[k]), float(v2[k])),
+                    m.twist(float(v1[k]), float(v2[k])),                 # cached
+                    m.twist(float(v1[k]), float(v2[k]), bounds="clip"),
+                    m(float(v1[k]), float(v2[k]))):
+            assert len(got) == 3
+            for g, w in zip(got, want):
+                assert g == pytest.approx(w[k], abs=1e-13)
+    # nodes and the far edges of both axes are exact
+    f, s, r = values()
+    for i, j in ((0, 0), (9, 4), (9, 0), (0, 4), (3, 2)):
+        got = m.twist(float(V1[i]), float(V2[j]))
+        assert got == pytest.approx((f[i, j], s[i, j], r[i, j]), abs=1e-14)
+    assert m.twist(0, 0) == pytest.approx(m.twist(0.0, 0.0), abs=1e-15)   # ints
+
+
+def test_array_paths_are_bilinear(kernel):
+    m = lopsided()
+    v1, v2 = queries(500)
+    want = reference_twist(m, v1, v2)
+    got = m.twist(v1, v2)
+    for g, w in zip(got, want):
+        assert g.shape == (500,)
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-13)
+    # a (20, 25) batch keeps its shape
+    got = m.twist(v1.reshape(20, 25), v2.reshape(20, 25))
+    for g, w in zip(got, want):
+        assert g.shape == (20, 25)
+        np.testing.assert_allclose(g.ravel(), w, rtol=0, atol=1e-13)
+
+
+def test_numpy_array_path_is_bilinear():
+    m = lopsided()
+    v1, v2 = queries(300, seed=43)
+    want = reference_twist(m, v1, v2)
+    for g, w in zip(m.twist(v1, v2), want):
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-13)
+    f, s, r = values()
+    A, B = np.meshgrid(V1, V2, indexing="ij")
+    got = m.twist(A, B)                                  # every node, both edges
+    for g, w in zip(got, (f, s, r)):
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-14)
+
+
+@pytest.mark.parametrize("path", ["scalar", "numpy", "kernel"])
+def test_clip_holds_the_edge_value(path, request):
+    if path == "kernel":
+        request.getfixturevalue("kernel")
+    m = lopsided()
+    q1 = np.array([-0.9, 0.7, 0.1, 2.0, -0.31])
+    q2 = np.array([0.0, -0.5, 0.9, 3.0, 0.1])
+    want = reference_twist(m, np.clip(q1, -0.3, 0.6), np.clip(q2, -0.4, 0.4))
+    if path == "scalar":
+        got = [m.twist(float(a), float(b), bounds="clip") for a, b in zip(q1, q2)]
+        got = tuple(np.array(g) for g in zip(*got))
+    else:
+        got = m.twist(q1, q2, bounds="clip")
+    for g, w in zip(got, want):
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("path", ["float", "scalar", "numpy", "kernel"])
+def test_outside_is_refused_on_each_axis(path, request):
+    if path == "kernel":
+        request.getfixturevalue("kernel")
+    m = lopsided()
+    cases = [((0.61, 0.0), "v1: is outside the map's grid [-0.3, 0.6] m/s (use bounds='clip' "
+              "to hold the edge value) (got 0.61)"),
+             ((-0.31, 0.0), "v1: is outside the map's grid [-0.3, 0.6] m/s (use "
+              "bounds='clip' to hold the edge value) (got -0.31)"),
+             ((0.0, 0.41), "v2: is outside the map's grid [-0.4, 0.4] m/s (use bounds='clip' "
+              "to hold the edge value) (got 0.41)"),
+             ((0.0, -0.41), "v2: is outside the map's grid [-0.4, 0.4] m/s (use "
+              "bounds='clip' to hold the edge value) (got -0.41)")]
+    for (a, b), text in cases:
+        with pytest.raises(InputError) as e:
+            if path == "float":
+                m.twist(a, b)
+            elif path == "scalar":
+                m._twist_scalar(a, b, "error", True)
+            else:
+                m.twist(np.array([0.0, a]), np.array([0.0, b]))
+        assert str(e.value) == text
+    # a rounding error past an edge (relative 1e-9 of the larger bound) is on the grid
+    for a, b in ((0.6 + 5e-10, 0.0), (-0.3 - 5e-10, 0.4 + 3e-10)):
+        if path in ("float", "scalar"):
+            got = m.twist(a, b) if path == "float" else m._twist_scalar(a, b, "error", True)
+        else:
+            got = tuple(g[0] for g in m.twist(np.array([a]), np.array([b])))
+        want = reference_twist(m, min(max(a, -0.3), 0.6), min(max(b, -0.4), 0.4))
+        for g, w in zip(got, want):
+            assert float(g) == pytest.approx(float(w[0]), abs=1e-9)
+    for bad, field in ((float("nan"), "v1"), (float("inf"), "v1")):
+        with pytest.raises(InputError) as e:
+            if path in ("float", "scalar"):
+                m.twist(bad, 0.0, bounds="clip")
+            else:
+                m.twist(np.array([0.0, bad]), np.zeros(2), bounds="clip")
+        assert str(e.value).startswith(f"{field}: must be finite")
+
+
+def holes():
+    conv = np.ones((10, 5), bool)
+    conv[2, 3] = False                         # node (v1, v2) = (-0.1, 0.2)
+    return lopsided(converged=conv)
+
+
+@pytest.mark.parametrize("path", ["float", "scalar", "numpy", "kernel"])
+def test_a_hole_is_nan_or_an_error(path, request):
+    if path == "kernel":
+        request.getfixturevalue("kernel")
+    m = holes()
+    near = [(-0.15, 0.1), (-0.05, 0.3), (-0.1, 0.2), (-0.15, 0.3)]   # cells at the node
+    far = [(0.3, -0.3), (0.55, 0.35), (-0.25, -0.1)]
+    want_far = reference_twist(m, *np.array(far).T)
+    if path in ("float", "scalar"):
+        def one(a, b, strict):
+            if path == "float":
+                return m.twist(a, b, strict=strict)
+            return m._twist_scalar(a, b, "error", strict)
+        for a, b in near:
+            got = one(a, b, False)
+            assert all(np.isnan(g) for g in got)
+            with pytest.raises(SolverError) as e:
+                one(a, b, True)
+            assert str(e.value) == (f"the map has no converged steady state next to "
+                                    f"v1={a:.4g}, v2={b:.4g} m/s")
+        for k, (a, b) in enumerate(far):
+            for g, w in zip(one(a, b, True), want_far):
+                assert g == pytest.approx(w[k], abs=1e-13)
+        return
+    q1, q2 = np.array([a for a, _ in far + near]), np.array([b for _, b in far + near])
+    got = m.twist(q1, q2, strict=False)
+    for g, w in zip(got, want_far):
+        np.testing.assert_allclose(g[:3], w, rtol=0, atol=1e-13)
+        assert np.all(np.isnan(g[3:]))
+    with pytest.raises(SolverError) as e:
+        m.twist(q1, q2)
+    assert str(e.value) == ("the map has no converged steady state next to v1=-0.15, "
+                            "v2=0.1 m/s")
+
+
+def test_summary_counts_holes_and_unstable_points():
+    m = lopsided()
+    assert m.success and m.n_unstable == 0
+    assert m.message == "converged at all 50 grid points"
+    stable = np.ones((10, 5), bool)
+    stable[4, 1] = stable[7, 0] = False
+    conv = np.ones((10, 5), bool)
+    conv[2, 3] = conv[7, 0] = False
+    u = lopsided(converged=conv, stable=stable)
+    assert not u.success and u.n_unstable == 1
+    assert u.message == ("steady state did not converge at 2 of 50 grid points (first at "
+                         "v1=-0.1, v2=0.2 m/s); they are marked converged=0 and left empty; "
+                         "1 grid points are unstable states (first at v1=0.1, v2=-0.2 m/s), "
+                         "marked stable=0")
+    s = lopsided(stable=stable)
+    assert s.message == ("converged at all 50 grid points; 2 grid points are unstable "
+                         "states (first at v1=0.1, v2=-0.2 m/s), marked stable=0")
+
+
+def test_render_table_csv_and_json():
+    m = lopsided()
+    text = m.render()
+    assert text.splitlines()[0] == "yaw_rate [rad/s] of map, rows v1 [m/s], columns v2 [m/s]"
+    assert text.splitlines()[1:] == m.table().splitlines()
+    assert m.render("table", "V_S").splitlines()[0] == ("V_S [m/s] of map, rows v1 [m/s], "
+                                                        "columns v2 [m/s]")
+    rows = m.table("V_F", decimals=3).splitlines()
+    # paper's Table 1 layout: v1 from the top (largest) down, v2 from the left up
+    assert rows[0].split() == ["v1\\v2"] + [f"{v:.3f}" for v in V2]
+    assert rows[1].split()[0] == "0.600" and rows[-1].split()[0] == "-0.300"
+    f, _, _ = values()
+    assert rows[-1].split()[1:] == [f"{x:.3f}" for x in f[0]]
+    assert m.render("csv") == m.to_csv_text()
+    doc = json.loads(m.render("json"))
+    assert doc == m.to_dict()
+    assert np.allclose(np.array(doc["yaw_rate"], dtype=float), values()[2], atol=0)
+    assert m.rows()[0][:5] == pytest.approx((-0.3, -0.4, f[0, 0], values()[1][0, 0],
+                                             values()[2][0, 0]))
+    with pytest.raises(InputError) as e:
+        m.grid("speed")
+    assert str(e.value) == "quantity: must be one of V_F, V_S, yaw_rate (got 'speed')"
+    np.testing.assert_array_equal(m.grid("V_S"), values()[1])
+
+
+def test_render_names_the_robot():
+    m = SteadyStateMap.build("utar", V1, V2)
+    assert m.render().splitlines()[0] == ("yaw_rate [rad/s] of U.T.A.R., rows v1 [m/s], "
+                                          "columns v2 [m/s]")
+
+
+def test_arrays_are_read_only_copies():
+    f, s, r = values()
+    m = SteadyStateMap(V1, V2, f, s, r, np.ones((10, 5), bool), residual=np.zeros((10, 5)),
+                       stable=np.ones((10, 5), int))
+    f[0, 0] = 99.0                               # the caller's array, changed afterwards
+    assert m.V_F[0, 0] != 99.0
+    for name in ("V_F", "V_S", "yaw_rate", "converged", "residual", "stable"):
+        assert not getattr(m, name).flags.writeable
+    assert m.converged.dtype == bool and m.stable.dtype == bool
+    assert m.residual.dtype == float
+    with pytest.raises(InputError) as e:
+        SteadyStateMap(V1, V2, f, s, r, np.ones((10, 5), bool), stable=np.ones((5, 10), bool))
+    assert str(e.value) == "stable: must have shape (len(v1), len(v2)) = (10, 5) (got (5, 10))"
+    # NaN is allowed where the point did not converge
+    conv = np.ones((10, 5), bool)
+    conv[1, 1] = False
+    f2 = f.copy()
+    f2[1, 1] = np.nan
+    assert not SteadyStateMap(V1, V2, f2, s, r, conv).success
+
+
+def test_build_matches_the_steady_solver_and_its_stability():
+    import skidsteer as ss
+
+    m = SteadyStateMap.build("utar", V1, V2)
+    A, B = np.meshgrid(V1, V2, indexing="ij")
+    st = ss.solve_steady_state("utar", A, B)
+    for name in ("V_F", "V_S", "yaw_rate"):
+        np.testing.assert_allclose(getattr(m, name), getattr(st, name), rtol=0, atol=1e-14)
+    assert m.success and m.method == "solve" and m.robot.name == "U.T.A.R."
+    assert m.stable is not None and m.stable.all() and m.residual.max() <= 1e-9
+    assert m.interpolation_error == {}
+    assert not m.V_F.flags.writeable
+    e = SteadyStateMap.build("utar", V1, V2, estimate_error=True).interpolation_error
+    assert set(e) == {"V_F", "V_S", "yaw_rate"} and all(v > 0 for v in e.values())
+
+
+def test_measure_error_against_the_direct_solver():
+    # the largest |interpolated - direct| over nodes, cell centres and edge midpoints,
+    # direct from the steady solver and interpolated by the independent interpolator
+    from helpers import reference_map_error
+
+    m = SteadyStateMap.build("utar", V1, V2)
+    got = m.measure_error()
+    want = reference_map_error(m, "utar")
+    for name in ("V_F", "V_S", "yaw_rate"):
+        assert got[name] == pytest.approx(want[name], rel=1e-9, abs=1e-15)
+    assert m.measure_error("utar") == got
+
+
+def test_simulate_uses_the_interpolated_twist_and_bounds():
+    # constant inputs: the kinematic model turns at the interpolated yaw rate (section 3)
+    m = lopsided()
+    run = m.simulate((0.25, 0.1), 1.0, dt=0.01)
+    want = reference_twist(m, 0.25, 0.1)
+    assert run.yaw_rate[-1] == pytest.approx(float(want[2][0]), abs=1e-12)
+    with pytest.raises(InputError):
+        m.simulate((0.9, 0.1), 0.1)
+    clipped = m.simulate((0.9, 0.1), 0.1, bounds="clip")
+    assert clipped.yaw_rate[-1] == pytest.approx(float(reference_twist(m, 0.6, 0.1)[2][0]),
+                                                 abs=1e-12)
+
+
+def test_inverse_method_is_the_map_inverse():
+    m = lopsided()
+    inv = m.inverse(0.1, 0.05)
+    assert inv.method == "map" and bool(inv.converged)
+    got = reference_twist(m, float(inv.v1), float(inv.v2))
+    assert float(got[0][0]) == pytest.approx(0.1, abs=1e-10)
+    assert float(got[2][0]) == pytest.approx(0.05, abs=1e-10)
+
+
+def test_load_gives_a_csv_map_its_robot(tmp_path):
+    m = SteadyStateMap.build("utar", V1, V2)
+    p = m.save(tmp_path / "m.csv")
+    bare = SteadyStateMap.load(p)
+    assert bare.robot is None
+    withr = SteadyStateMap.load(p, robot="utar")
+    assert withr.robot.name == "U.T.A.R."
+    np.testing.assert_allclose(withr.yaw_rate, m.yaw_rate, atol=1e-12)
+    j = SteadyStateMap.load(m.save(tmp_path / "m.json"), robot="husky")
+    assert j.robot.name == "U.T.A.R."             # the JSON's own robot is kept
+
+
+def test_one_point_axis():
+    # a single v1 value: the map interpolates along v2 only
+    f, s, r = (a[3:4] for a in values())
+    m = SteadyStateMap(V1[3:4], V2, f, s, r, np.ones((1, 5), bool))
+    want = np.interp(0.1, V2, r[0])
+    assert m.twist(0.0, 0.1)[2] == pytest.approx(want, abs=1e-14)
+    assert float(m.twist(np.array([0.0]), np.array([0.1]))[2][0]) == pytest.approx(want,
+                                                                                   abs=1e-14)
+    assert m.twist(0.0, 0.1, bounds="clip")[2] == pytest.approx(want, abs=1e-14)
