@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-pytest.importorskip("rosbags")
-
-from skidsteer.calibration.bags import guess_wheel_joints, parse_joint_list, read_bag  # noqa: E402
-from skidsteer.base.errors import InputError  # noqa: E402
-from skidsteer.calibration.logs import load_log, load_timeseries  # noqa: E402
+# rosbags is needed to write the bags (write_bag) and to read them; the joint-name helpers
+# (test_joint_guessing_and_parsing) run without it, so the skip is per test, not per module
+from skidsteer.calibration.bags import guess_wheel_joints, parse_joint_list, read_bag
+from skidsteer.base.errors import InputError
+from skidsteer.calibration.logs import load_log, load_timeseries
 
 RADIUS = 0.1651                         # Husky wheel radius, m (presets.PRESET_WHEEL_RADIUS)
 TIMES = [0.0, 3.0, 6.0, 9.0, 12.0]
@@ -39,6 +39,7 @@ def write_bag(path, tr, *, ros1=False, storage="sqlite3", gt="odom", twist=True,
               gt_every=2, noise=0.0, seed=0, zero_stamps=False, topics=None,
               extra_topics=(), t_offset=1000.0):
     """Write JointState (wheel rad/s) and ground truth (Odometry or PoseStamped) of a run."""
+    pytest.importorskip("rosbags")
     from rosbags.typesys import Stores, get_typestore
 
     ts = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
@@ -213,6 +214,7 @@ def test_bag_errors(tmp_path, run):
 
 
 def test_no_overlap_and_no_ground_truth(tmp_path, run):
+    pytest.importorskip("rosbags")
     from rosbags.rosbag2 import Writer
     from rosbags.typesys import Stores, get_typestore
 

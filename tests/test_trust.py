@@ -25,8 +25,6 @@ import pytest
 from helpers import GOOD_ROBOT
 from skidsteer.base.errors import InputError
 
-yaml = pytest.importorskip("yaml")
-
 STEADY_CSV = "v_left,v_right,v_x,v_y,yaw_rate\n" + "".join(
     f"{a},{b},{(a + b) / 2 * 0.98},0.0,{(b - a) / 0.9}\n"
     for a, b in ((0.2, 0.4), (0.4, 0.2), (-0.3, 0.3), (0.3, -0.3), (0.5, 0.5), (0.1, 0.6),
@@ -196,6 +194,7 @@ def test_names_parse_back_exactly(name, tmp_path):
     from skidsteer.export.ros2 import ros2_control_params, ros2_control_yaml
     from skidsteer.kinematic.qkmap import SteadyStateMap
 
+    yaml = pytest.importorskip("yaml")     # PyYAML reads the ROS 2 file back (this test only)
     rob = Robot.preset("utar").replace(name=name)
     opts = dict(wheel_radius=0.1, left_wheels=[name + "L"], right_wheels=[name + "R"])
     # ROS 2 YAML (the robot name is in a comment, the joint names are values)

@@ -46,7 +46,8 @@ _TYRES_FAST = ["tests/test_tyres.py", "-k",
 MODULES: dict[str, list[str]] = {
     "model/dynamics.py": ["tests/test_dynamics.py", *_TYRES_FAST],
     "export/fitdoc.py": ["tests/test_fitdoc.py", "tests/test_export.py"],
-    "export/ros2.py": ["tests/test_ros2_export.py", "tests/test_export.py"],
+    "export/ros2.py": ["tests/test_ros2_export.py", "tests/test_export.py",
+                       "tests/test_mut_ros2.py"],
     "calibration/fits.py": ["tests/test_fits.py", "tests/test_fit_uncertainty.py",
                             "tests/test_calibrate.py"],
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
@@ -67,9 +68,12 @@ MODULES: dict[str, list[str]] = {
 RECHECK_BUDGET = {"kinematic/inverse.py": 60.0}
 RECHECK_DEFAULT = 400.0
 
-#: The CI sample: the friction law and its power (the issue's first surviving mutation).
-CI_SAMPLE = ("model/dynamics.py", ["*.x_friction_power__mutmut_*",
-                                   "*.x_friction_gain__mutmut_*"])
+#: The CI sample, (module, mutant patterns) each: the friction law and its power (the
+#: issue's first surviving mutation) and the steady solver's residual scales (the issue's
+#: "doubling the moment tolerance scale" mutation).
+CI_SAMPLE = [("model/dynamics.py", ["*.x_friction_power__mutmut_*",
+                                    "*.x_friction_gain__mutmut_*"]),
+             ("solve/equations.py", ["*.x__scales__mutmut_*", "*.x__scaled__mutmut_*"])]
 
 #: Surviving mutants that are equivalent (no test can tell them from the original), keyed
 #: by (module, the line removed, the line put in), stripped. Keyed by text, not by
@@ -171,6 +175,34 @@ EQUIVALENT.update({
        "the arrays only multiply the float mass into float Jacobian entries: the result is "
        "float whatever dtype numpy picks for the input; a non-number was refused before"
        for m in ("dtype=None", "")},
+})
+
+
+#: export/ros2.py: the preset is looked up twice (by the name given, then by the robot's
+#: name), so weakening the first lookup finds the same preset by the second
+_PRESET_AGAIN = ("a preset name loads the preset robot, whose name _preset_of then finds "
+                 "in PRESETS (its second lookup): the same key as the first lookup gives")
+_PRESET_LINE = ("if isinstance(spec, str) and shipped_name(spec, PRESETS, fold_case=True) "
+                "is not None:")
+EQUIVALENT.update({
+    **{("export/ros2.py", _PRESET_LINE, m): _PRESET_AGAIN for m in (
+        "if isinstance(spec, str) and shipped_name(None, PRESETS, fold_case=True) is not None:",
+        "if isinstance(spec, str) and shipped_name(spec, PRESETS, fold_case=None) is not None:",
+        "if isinstance(spec, str) and shipped_name(spec, PRESETS, ) is not None:",
+        "if isinstance(spec, str) and shipped_name(spec, PRESETS, fold_case=False) is not None:")},
+    ("export/ros2.py", "rob.name, _preset_of(robot, rob),", "rob.name, _preset_of(None, rob),"):
+        "Robot.load(robot) of a preset name gives the preset robot, found again by its name; "
+        "of a file or a Robot, the name lookup is all _preset_of does anyway",
+    ("export/ros2.py", "wheel_radius = preset_wheel_radius(m.preset) if m.preset else None",
+     "wheel_radius = preset_wheel_radius(m.preset) if (m.preset) or True else None"):
+        "preset_wheel_radius(None) looks up 'none', which is no preset: None, as the else",
+    ("export/ros2.py", "preset_wheel_joints(m.preset) if m.preset else None)",
+     "preset_wheel_joints(m.preset) if (m.preset) or True else None)"):
+        "preset_wheel_joints(None) looks up 'none', which is no preset: None, as the else",
+    ("export/ros2.py", "if abs(gl - gr) > 1e-6 * max(gl, gr):",
+     "if abs(gl - gr) >= 1e-6 * max(gl, gr):"):
+        "differs only when |g_l - g_r| is exactly 1e-6 max(g_l, g_r) in floating point, a "
+        "note on a difference that is, by the rule, negligible either way",
 })
 
 
@@ -343,7 +375,7 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
                                      RECHECK_BUDGET.get(module, RECHECK_DEFAULT)))
         counts: dict[str, int] = {}
         survivors = []
-        for name, code in sorted(codes.items(), key=lambda kv: _order(kv[0])):
+        for name in sorted(codes, key=_order):
             st = statuses[name]
             counts[st] = counts.get(st, 0) + 1
             if st in ("survived", "no tests") or st.startswith("suspicious"):
@@ -507,16 +539,19 @@ def main(argv=None) -> int:
     if unknown:
         ap.error(f"unknown module {unknown[0]!r}; known: {', '.join(MODULES)}")
     if args.ci or args.only:
-        module, names = CI_SAMPLE if args.ci else ((args.modules or [None])[0], args.only)
-        if module is None:
+        samples = CI_SAMPLE if args.ci else [((args.modules or [None])[0], args.only)]
+        if samples[0][0] is None:
             ap.error("--only needs a module")
-        r = run_module(module, jobs=args.jobs, names=names)
-        bad = [s for s in r["survivors"] if not s[3]]
-        print(f"{module}: {killed(r)} of {total(r)} selected mutants killed; "
-              f"{len(r['survivors']) - len(bad)} equivalent, {len(bad)} unexplained")
-        for name, st, diff, _ in bad:
-            print(f"{name} ({st}):\n{diff}")
-        return 1 if bad else 0
+        failed = False
+        for module, names in samples:
+            r = run_module(module, jobs=args.jobs, names=names)
+            bad = [s for s in r["survivors"] if not s[3]]
+            print(f"{module}: {killed(r)} of {total(r)} selected mutants killed; "
+                  f"{len(r['survivors']) - len(bad)} equivalent, {len(bad)} unexplained")
+            for name, st, diff, _ in bad:
+                print(f"{name} ({st}):\n{diff}")
+            failed |= bool(bad)
+        return 1 if failed else 0
     results = []
     for module in args.modules or list(MODULES):
         if args.survivors:
