@@ -54,12 +54,10 @@ MODULES: dict[str, list[str]] = {
     # the equations against eq. 2.7's right-hand side and its finite differences
     "solve/equations.py": ["tests/test_mut_equations.py", *_TYRES_FAST],
     "kinematic/qkmap.py": ["tests/test_qkmap.py", "tests/test_kinematic_errors.py"],
-    # without test_inverse.py's three slow tests (the 19 x 25 round trip and the two
-    # requests no start solves, seconds each: they would be run for most of the 1500
-    # mutants); test_mut_inverse.py checks the same identities and messages on small cases
+    # without test_inverse.py's request that no start solves (seconds: every start and
+    # continuation is tried; it would run for most of the 1500 mutants)
     "kinematic/inverse.py": ["tests/test_mut_inverse.py", "tests/test_inverse.py",
-                             "-k", "not round_trip_against_forward_model and not "
-                             "infeasibility_proof_threshold and not no_steady_state"],
+                             "-k", "not infeasibility_proof_threshold"],
 }
 
 #: Seconds _recheck may spend on a module's survivors (default RECHECK_DEFAULT): where no

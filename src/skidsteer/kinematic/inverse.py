@@ -234,6 +234,8 @@ def inverse_steady_state(robot, V_F, yaw_rate, *, v_max: float | None = None,
     for start in _starts(chassis, flat, fa, fr, user, size, shape, neighbours):
         _attempt(flat, fa, fr, start, ~ok & ~proven, q, res, its, ok, fscale, mscale, tol,
                  max_iter)
+        if not np.any(~ok & ~proven):
+            break       # every request solved or proven: the next starts would not be tried
     # continuation from the forward map: from a neighbour's own twist to the request in
     # four stages, each solved from the last (follows the branch through folds)
     for start, twist in neighbours:
