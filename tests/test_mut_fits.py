@@ -132,7 +132,10 @@ def test_plain_icr_fit_matches_scipy():
     # b_icr's sigma lies between |s_l - s_r| and s_l + s_r (any correlation of the two)
     sl, sr = u["y_icr_left"], u["y_icr_right"]
     assert abs(sl - sr) <= u["b_icr"] <= sl + sr
-    assert u["b_icr"] != pytest.approx(math.hypot(sl, sr), rel=1e-3)   # correlated
+    # var(y_l - y_r) = var_l + var_r - 2 cov(l, r); the two centres are positively
+    # correlated on this design (tests/test_fit_uncertainty.py, over 80 repeats: > 0.2), so
+    # the sigma is below the uncorrelated sqrt(var_l + var_r) (measured 0.83 of it here)
+    assert u["b_icr"] < 0.95 * math.hypot(sl, sr)
     # the fit's prediction is the model's twist
     pr = model_twist("icr", p, vl, vr)
     np.testing.assert_allclose(f.prediction.v_y, pr.v_y, rtol=1e-14)

@@ -48,12 +48,19 @@ MODULES: dict[str, list[str]] = {
     "export/fitdoc.py": ["tests/test_fitdoc.py", "tests/test_export.py"],
     "export/ros2.py": ["tests/test_ros2_export.py", "tests/test_export.py",
                        "tests/test_mut_ros2.py"],
-    "calibration/fits.py": ["tests/test_fits.py", "tests/test_fit_uncertainty.py",
-                            "tests/test_calibrate.py"],
+    # without the tests of seconds each that reach fits.py only through other modules
+    # (the command line, calibration/dynamic.py's fits) or repeat the fits 80 times (the
+    # spread over repeats, tests/test_fit_uncertainty.py: in the full suite; single-fit
+    # versions of its checks are in test_mut_fits.py)
+    "calibration/fits.py": ["tests/test_mut_fits.py", "tests/test_fits.py",
+                            "tests/test_fit_uncertainty.py", "tests/test_calibrate.py",
+                            "-k", "not cli and not dynamic and not spread_over_repeats and "
+                            "not covariance_of_the_two_centres and not uncertainty_coverage"],
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
     # the equations against eq. 2.7's right-hand side and its finite differences
     "solve/equations.py": ["tests/test_mut_equations.py", *_TYRES_FAST],
-    "kinematic/qkmap.py": ["tests/test_qkmap.py", "tests/test_kinematic_errors.py"],
+    "kinematic/qkmap.py": ["tests/test_mut_qkmap.py", "tests/test_qkmap.py",
+                           "tests/test_kinematic_errors.py"],
     # without test_inverse.py's request that no start solves (seconds: every start and
     # continuation is tried; it would run for most of the 1500 mutants)
     "kinematic/inverse.py": ["tests/test_mut_inverse.py", "tests/test_inverse.py",
