@@ -357,6 +357,7 @@ def _key(module: str, diff: str) -> tuple[str, str, str]:
 def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dict:
     """Mutate one module; returns {'module', 'counts', 'survivors': [(name, diff, why)]}."""
     tests = MODULES[module]
+    commit, source = _commit(), _source_hash(module)     # of the checkout copied below
     with tempfile.TemporaryDirectory(prefix="skidsteer-mutation-") as tmp:
         work = Path(tmp)
         _copy_checkout(work)
@@ -388,7 +389,7 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
                 why = _why(module, diff)
                 survivors.append((name, st, diff, why))
     return {"module": module, "tests": tests, "counts": counts, "survivors": survivors,
-            "commit": _commit(), "source": _source_hash(module)}
+            "commit": commit, "source": source}
 
 
 def _source_hash(module: str) -> str:
