@@ -138,6 +138,9 @@ def test_infeasibility_proof_at_the_friction_limit():
                                                           1.0001 * limit])
     assert inv.infeasible.tolist() == [True, False, True]
     assert inv.converged.tolist() == [False, True, False]
+    # a proven request is not searched at all
+    assert inv.iterations.dtype.kind == "i" and inv.iterations.tolist()[::2] == [0, 0]
+    assert inv.iterations[1] >= 1
     assert inv.message == ("2 of 3 requests infeasible: 2 proven infeasible (the "
                            "centripetal force M |yaw_rate V_F| exceeds the friction limit "
                            "sum mu0 W_i: no steady state has this twist); first at V_F=0.5 "
@@ -247,3 +250,102 @@ def test_map_inverse_needs_two_by_two_points():
     with pytest.raises(InputError) as e:
         map_inverse(one, 0.0, 0.0)
     assert str(e.value) == "map: needs at least 2 x 2 grid points to be inverted (got (1, 3))"
+
+
+def test_map_inverse_reaches_every_edge_of_the_grid():
+    # requests made from the map's own twist at speeds 0.03 m/s inside each edge of the
+    # paper's grid [-0.5, 0.5]^2: the inverse gives those speeds back (the search is kept
+    # on the grid, not on a smaller box)
+    m = paper_map()
+    for want in ((-0.47, 0.1), (0.47, -0.1), (0.1, -0.47), (-0.1, 0.47)):
+        f = m.twist(*want)
+        inv = map_inverse(m, float(f[0]), float(f[2]))
+        assert bool(inv.converged), want
+        assert (float(inv.v1), float(inv.v2)) == pytest.approx(want, abs=1e-9)
+
+
+def test_map_inverse_of_a_two_by_two_map():
+    two = SteadyStateMap.build("utar", [-0.5, 0.5], [-0.5, 0.5])
+    f = two.twist(0.2, 0.3)
+    inv = map_inverse(two, float(f[0]), float(f[2]))
+    assert bool(inv.converged)
+    assert (float(inv.v1), float(inv.v2)) == pytest.approx((0.2, 0.3), abs=1e-9)
+    for v1, v2 in (([-0.5, 0.5], [0.0]), ([0.0], [-0.5, 0.5])):
+        thin = SteadyStateMap.build("utar", v1, v2)
+        with pytest.raises(InputError) as e:
+            map_inverse(thin, 0.0, 0.0)
+        assert str(e.value) == ("map: needs at least 2 x 2 grid points to be inverted (got "
+                                f"({len(v1)}, {len(v2)}))")
+
+
+def test_map_inverse_spin_request_from_the_default_start():
+    # the default start is the map's equivalent drive at its largest spin point (eq. 3.2:
+    # v1, v2 = V_F -+ b_eq r / 2): a spin request is met within two iterations (measured
+    # 2; a start with v1 = v2 needs more)
+    m = paper_map()
+    st = m.twist(-0.3, 0.3)
+    inv = map_inverse(m, float(st[0]), float(st[2]))
+    assert int(inv.iterations) <= 2
+    assert (float(inv.v1), float(inv.v2)) == pytest.approx((-0.3, 0.3), abs=1e-9)
+
+
+def test_map_inverse_guess_broadcasts_against_the_request():
+    m = paper_map()
+    V_F = np.array([[0.1, -0.2, 0.0], [0.2, 0.05, -0.1]])
+    r = np.array([[0.3, -0.4, 0.2], [0.0, 0.1, -0.6]])
+    ref = map_inverse(m, V_F, r)
+    got = map_inverse(m, V_F, r, guess=(0.0, 0.0))           # one start for all
+    assert got.v1.shape == (2, 3) and got.converged.all()
+    np.testing.assert_allclose(got.v1, ref.v1, atol=1e-9)
+    np.testing.assert_allclose(got.v2, ref.v2, atol=1e-9)
+    with pytest.raises(InputError) as e:
+        map_inverse(m, 0.1, 0.1, tol=0.0)
+    assert str(e.value) == "tol: must be > 0 (got 0.0)"
+    with pytest.raises(InputError) as e:
+        map_inverse(m, 0.1, 0.1, v_max=0.0)
+    assert str(e.value) == "v_max: must be > 0 (got 0.0)"
+
+
+def test_map_inverse_of_a_flat_map_is_not_solved():
+    # a map of zeros has a singular interpolant (J = 0): no Newton step, reported, no error
+    m = paper_map()
+    z = np.zeros((11, 11))
+    flat = SteadyStateMap(m.v1, m.v2, z, z, z, np.ones((11, 11), bool))
+    inv = map_inverse(flat, 0.1, 0.1)
+    assert not bool(inv.converged) and np.isnan(inv.v1)
+    assert inv.message == ("1 of 1 requests infeasible: 1 not solved (no steady state with "
+                           "this twist found; not proven infeasible); first at V_F=0.1 m/s, "
+                           "yaw_rate=0.1 rad/s")
+
+
+def test_map_inverse_without_a_robot_scales_the_yaw_residual_by_half_a_metre():
+    # a map without a robot uses b = 1 m: residual = max(|dV_F|, |d phi'| * 0.5)
+    m = paper_map()
+    bare = SteadyStateMap(m.v1, m.v2, m.V_F, m.V_S, m.yaw_rate, m.converged)
+    inv = map_inverse(bare, 0.2, 0.7, tol=1e-2)
+    f = bare.twist(float(inv.v1), float(inv.v2))
+    meas = max(abs(f[0] - 0.2), abs(f[2] - 0.7) * 0.5)
+    assert float(inv.residual) == pytest.approx(meas, rel=1e-9, abs=1e-15)
+    sat = map_inverse(bare, [0.0, 0.1], [0.0, 0.6], v_max=0.3, saturate=True)
+    assert sat.saturated.tolist() == [False, True]
+    assert sat.V_S[1] == pytest.approx(float(bare.twist(sat.v1[1], sat.v2[1])[1]), abs=1e-15)
+
+
+def test_a_fleet_is_inverted_robot_by_robot():
+    # a stacked chassis (two robots, one request each): each answer is that robot's own
+    # inverse, and the infeasibility proof uses each robot's own friction limit
+    from skidsteer.model.chassis import Chassis
+
+    a = Robot.preset("utar")
+    b = a.replace(friction=0.3, track=0.6)
+    fleet = Chassis.stack([a.chassis(), b.chassis()])
+    inv = inverse_steady_state(fleet, [0.3, 0.3], [0.4, 0.4])
+    for k, rob in enumerate((a, b)):
+        one = inverse_steady_state(rob, 0.3, 0.4)
+        assert inv.v1[k] == pytest.approx(float(one.v1), abs=1e-9)
+        assert inv.v2[k] == pytest.approx(float(one.v2), abs=1e-9)
+    # 0.3 * 9.81 / 0.5 = 5.886 rad/s is beyond robot b's limit, within robot a's
+    # (0.61 * 9.81 / 0.5 = 11.97 rad/s): proven for b only
+    lim = 0.3 * 9.81 / 0.5
+    both = inverse_steady_state(fleet, [0.5, 0.5], [1.01 * lim, 1.01 * lim], max_iter=1)
+    assert both.infeasible.tolist() == [False, True]

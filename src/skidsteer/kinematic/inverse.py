@@ -122,9 +122,14 @@ def spin_multiplier(robot, spin_speed: float = 0.25) -> float:
 
     chassis = as_chassis(robot)
     spin_speed = check_finite("spin_speed", spin_speed, positive=True)
+    return float(np.squeeze(_spin_chi(chassis, spin_speed)))
+
+
+def _spin_chi(chassis, spin_speed: float = 0.25) -> np.ndarray:
+    """:func:`spin_multiplier` of each robot of a chassis (shape ``chassis.batch_shape``)."""
     st = solve_steady_state(chassis, -spin_speed, spin_speed).check()
     track = 2.0 * np.abs(chassis.y).mean(-1)
-    return float(np.squeeze(2.0 * spin_speed / st.yaw_rate / track))
+    return 2.0 * spin_speed / st.yaw_rate / track
 
 
 def _inverse_system(chassis, V_F, r, q):
@@ -288,7 +293,7 @@ def _starts(chassis, flat, a, r, user, size, shape, neighbours):
     ``(V_F, yaw_rate)`` (size, 2), for the continuation."""
     if user is not None:
         yield _Start(user.reshape(size, 3), np.ones(size, dtype=bool))
-    chi = spin_multiplier(chassis)
+    chi = _spin_chi(chassis)         # one per robot of a fleet
     track = 2.0 * np.abs(chassis.y).mean(-1)
     half = np.broadcast_to(0.5 * chi * track, shape).reshape(size) * r
     g1, g2 = a - half, a + half
