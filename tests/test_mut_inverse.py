@@ -349,3 +349,81 @@ def test_a_fleet_is_inverted_robot_by_robot():
     lim = 0.3 * 9.81 / 0.5
     both = inverse_steady_state(fleet, [0.5, 0.5], [1.01 * lim, 1.01 * lim], max_iter=1)
     assert both.infeasible.tolist() == [False, True]
+
+
+def test_request_messages_exactly():
+    m = paper_map()
+    cases = [(lambda: inverse_steady_state("utar", "x", 0.1),
+              "V_F: must be numbers (m/s), not strings (got 'x')"),
+             (lambda: inverse_steady_state("utar", 0.1, "0.1"),
+              "yaw_rate: must be numbers (rad/s), not strings (got '0.1')"),
+             (lambda: map_inverse(m, [0.1, 0.1], [0.1, -2e4]),
+              "yaw_rate: must be within +-10000 rad/s (got -20000.0)"),
+             (lambda: spin_multiplier("utar", 0.0), "spin_speed: must be > 0 (got 0.0)"),
+             (lambda: spin_multiplier("utar", -0.1), "spin_speed: must be > 0 (got -0.1)")]
+    for call, text in cases:
+        with pytest.raises(InputError) as e:
+            call()
+        assert str(e.value) == text
+    # the limit itself is accepted (MAX_YAW_RATE = 1e4 rad/s): outside the map, reported
+    edge = map_inverse(m, 0.1, 1e4)
+    assert not bool(edge.converged) and "outside the map" in edge.message
+
+
+def test_not_found_and_proven_in_one_message():
+    # one Newton iteration per start cannot solve 0.6 rad/s to 1e-12, and 12 rad/s at
+    # 0.5 m/s is beyond friction (0.61 * 9.81 / 0.5 = 11.97 rad/s): both reasons, in order
+    inv = inverse_steady_state("utar", [0.3, 0.5], [0.6, 12.0], max_iter=1)
+    assert inv.converged.tolist() == [False, False]
+    assert inv.infeasible.tolist() == [False, True]
+    assert inv.infeasible.dtype == bool and inv.saturated.dtype == bool
+    assert inv.message == (
+        "2 of 2 requests infeasible: 1 proven infeasible (the centripetal force M |yaw_rate "
+        "V_F| exceeds the friction limit sum mu0 W_i: no steady state has this twist), 1 not "
+        "solved (no steady state with this twist found; not proven infeasible); first at "
+        "V_F=0.3 m/s, yaw_rate=0.6 rad/s")
+
+
+def test_result_carries_the_request_and_a_limit_met_exactly():
+    V_F, r = np.array([0.3, -0.1]), np.array([0.2, 0.5])
+    inv = inverse_steady_state("utar", V_F, r)
+    np.testing.assert_array_equal(inv.V_F, V_F)
+    np.testing.assert_array_equal(inv.yaw_rate, r)
+    peak = float(np.max(np.maximum(np.abs(inv.v1), np.abs(inv.v2))))
+    # a speed equal to v_max is within it; one a hair (1e-11) above is not
+    at = inverse_steady_state("utar", V_F, r, v_max=peak)
+    assert at.feasible.all()
+    above = inverse_steady_state("utar", V_F, r, v_max=peak * (1 - 1e-11))
+    assert not above.feasible.all() and above.converged.all()
+    mi = map_inverse(paper_map(), V_F, r, v_max=0.3, saturate=True)
+    assert mi.saturated.dtype == bool and mi.infeasible.dtype == bool
+    assert not mi.infeasible.any()
+    assert all(isinstance(float(x), float) for x in mi.V_S)
+    np.testing.assert_array_equal(mi.V_F, V_F)
+
+
+def test_map_inverse_leaving_through_each_edge_is_outside():
+    # requests whose side speeds (about V_F -+ b_eq r / 2, b_eq ~ 0.8 m, eq. 3.2) pass one
+    # edge of the paper's grid [-0.5, 0.5]^2 each: v2 high, v1 high, v1 low, v2 low
+    m = paper_map()
+    for V_F, r in ((0.45, 0.5), (0.45, -0.5), (-0.45, 0.5), (-0.45, -0.5)):
+        inv = map_inverse(m, [0.0, V_F], [0.0, r])
+        assert inv.converged.tolist() == [True, False], (V_F, r)
+        assert "1 not solved (outside the map)" in inv.message, (V_F, r)
+
+
+def test_fleet_with_one_request_and_a_request_batch_with_one_guess():
+    from skidsteer.model.chassis import Chassis
+
+    a = Robot.preset("utar")
+    fleet = Chassis.stack([a.chassis(), a.replace(friction=0.3).chassis()])
+    inv = inverse_steady_state(fleet, 0.3, 0.4)         # one request, two robots
+    assert inv.v1.shape == (2,) and inv.converged.all()
+    one = inverse_steady_state(a.replace(friction=0.3), 0.3, 0.4)
+    assert inv.v2[1] == pytest.approx(float(one.v2), abs=1e-9)
+    ref = inverse_steady_state("utar", [0.3, -0.1, 0.2], [0.2, 0.5, -0.3])
+    g = inverse_steady_state("utar", [0.3, -0.1, 0.2], [0.2, 0.5, -0.3],
+                             guess=(0.2, 0.3, 0.0))     # one start for the three requests
+    assert g.converged.all()
+    np.testing.assert_allclose(g.v1, ref.v1, atol=1e-9)
+    np.testing.assert_allclose(g.v2, ref.v2, atol=1e-9)

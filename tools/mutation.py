@@ -71,7 +71,7 @@ MODULES: dict[str, list[str]] = {
 #: fixture or cache hides calls from mutmut (inverse.py's tests call it directly) a
 #: recheck only repeats mutmut's verdict, at the whole selection's cost per survivor.
 RECHECK_BUDGET = {"kinematic/inverse.py": 60.0}
-RECHECK_DEFAULT = 400.0
+RECHECK_DEFAULT = 180.0
 
 #: The CI sample, (module, mutant patterns) each: the friction law and its power (the
 #: issue's first surviving mutation) and the steady solver's residual scales (the issue's
@@ -211,6 +211,149 @@ EQUIVALENT.update({
 })
 
 
+#: How an explanation of a survivor that is not equivalent begins (a known gap).
+GAP = "Not killed:"
+
+#: kinematic/inverse.py
+_FLAT = ("the function is only called with flat (k,) arrays (inverse_steady_state reshapes "
+         "every batch to its size), for which axis +1 and -1 are the same axis")
+_LATER = (GAP + " this code runs only for a request the equivalent-drive start does not "
+          "solve (the forward-map starts and their continuation); the one such request found "
+          "(the forward point v1 = -0.5, v2 = 3.5 m/s) takes 6 s per run, too slow for the "
+          "selection (tests/test_inverse.py's not-found request is left out for that reason)")
+_LS = (GAP + " the line search's constants and bookkeeping: every request of the tests is "
+       "solved by full Newton steps or stops at its first failed step, so a weaker or "
+       "stronger Armijo test, or another halving, changes nothing the tests see")
+_SAME_FLOAT = "the array is float already (a float copy of float values)"
+_MAP_START = (GAP + " map_inverse's default start (the map's equivalent drive at its largest "
+              "spin point): from a worse start Newton with the line search reaches the same "
+              "root on the tests' requests; only the iteration count could tell, and the "
+              "spin request's (at most 2) is pinned")
+_ONE_ROBOT = ("for one robot the contact arrays are 1-D, so the mean over axis None is the "
+              "mean over axis -1; spin_multiplier returns a float, so it takes one robot")
+_LINES_INVERSE: dict[tuple[str, str], str] = {
+    ("kinematic/inverse.py", "track = 2.0 * np.abs(chassis.y).mean(-1)"): _ONE_ROBOT,
+    ("kinematic/inverse.py", "q = np.array(q, dtype=float)"): _SAME_FLOAT,
+    ("kinematic/inverse.py", "qq = np.array(qq, dtype=float)"): _SAME_FLOAT,
+    ("kinematic/inverse.py", "cols.append(np.stack([dF.sum(-1), dS.sum(-1), (x * dS - y * "
+     "dF).sum(-1)], axis=-1))"): _FLAT,
+    ("kinematic/inverse.py", "yield _Start(np.stack([g1, g2, np.where(st.converged, st.V_S, "
+     "0.0)], axis=-1),"): (GAP + " the start's lateral speed: with 0, 1 or the forward "
+                           "model's V_S Newton reaches the same root in the same few "
+                           "iterations on every request of the tests (axis +1: " + _FLAT + ")"),
+    ("kinematic/inverse.py", "n = 41"): _LATER,
+    ("kinematic/inverse.py", "span = float(min(MAX_SPEED, 2.5 * np.max(np.abs(a) + "
+     "np.abs(half)) + 0.5))"): _LATER,
+    ("kinematic/inverse.py", "axis = np.linspace(-span, span, n)"): _LATER,
+    ("kinematic/inverse.py", 'V1, V2 = (x.ravel() for x in np.meshgrid(axis, axis, '
+     'indexing="ij"))'): _LATER,
+    ("kinematic/inverse.py", "if chassis.batch_shape == ():"): _LATER,
+    ("kinematic/inverse.py", "hb = float(np.mean(track)) / 2"): _LATER,
+    ("kinematic/inverse.py", "keep = fw.converged & (fw.stable if fw.stable is not None "
+     "else True)"): _LATER,
+    ("kinematic/inverse.py", "pts = np.stack([fw.V_F[keep], fw.yaw_rate[keep] * hb], "
+     "axis=-1)"): _LATER,
+    ("kinematic/inverse.py", "if pts.shape[0] == 0:"): _LATER,
+    ("kinematic/inverse.py", "kmax = min(8, pts.shape[0])"): _LATER,
+    ("kinematic/inverse.py", "_, nearest = tree.query(np.stack([a, r * hb], axis=-1), "
+     "k=kmax)"): _LATER,
+    ("kinematic/inverse.py", "start = _Start(np.stack([fv1[kk], fv2[kk], fvs[kk]], "
+     "axis=-1),"): _LATER,
+    ("kinematic/inverse.py", "neighbours.append((start, np.stack([fvf[kk], fyr[kk]], "
+     "axis=-1)))"): _LATER,
+    ("kinematic/inverse.py", "better = okn | (rn < res[idx])"): _LATER,
+    ("kinematic/inverse.py", "its[idx] += itn"): _LATER,
+    ("kinematic/inverse.py", "idx = np.flatnonzero(~ok & ~proven)"): _LATER,
+    ("kinematic/inverse.py", "if idx.size == 0:"): _LATER,
+    ("kinematic/inverse.py", "break"): _LATER,
+    ("kinematic/inverse.py", "for t in (0.25, 0.5, 0.75, 1.0):"): _LATER,
+    ("kinematic/inverse.py", "ta = (1 - t) * twist[idx, 0] + t * fa[idx]"): _LATER,
+    ("kinematic/inverse.py", "tr = (1 - t) * twist[idx, 1] + t * fr[idx]"): _LATER,
+    ("kinematic/inverse.py", "qn, rn, itn, okn = _newton_inverse(_take(flat, idx), ta, tr, "
+     "qc, fscale[idx],"): _LATER,
+    ("kinematic/inverse.py", "qc = np.where(okn[:, None], qn, qc)"): _LATER,
+    ("kinematic/inverse.py", "done &= okn"): _LATER,
+    ("kinematic/inverse.py", "better = done & (rn < res[idx])"): _LATER,
+    ("kinematic/inverse.py", "q[idx[better]], res[idx[better]] = qn[better], rn[better]"):
+        _LATER,
+    ("kinematic/inverse.py", "ok[idx[done]] = True"): _LATER,
+    ("kinematic/inverse.py", "qc = start.q[idx].copy()"): _LATER,
+    ("kinematic/inverse.py", "done = np.ones(idx.size, dtype=bool)"): _LATER,
+    ("kinematic/inverse.py", "if not np.any(~ok & ~proven):"): _LATER,
+    ("kinematic/inverse.py", "acc = ~accepted & np.isfinite(r_try) & (r_try <= (1 - 1e-4 * "
+     "alpha) * res)"): _LS,
+    ("kinematic/inverse.py", "alpha = np.where(accepted, alpha, 0.5 * alpha)"): _LS,
+    ("kinematic/inverse.py", "active &= accepted | ~work          # no descent: stop working "
+     "on the point"): _LS,
+    ("kinematic/inverse.py", "step = np.where((work & good)[..., None], step, 0.0)"):
+        ("a step of a point not worked on (converged or stopped) or without a Newton step "
+         "is discarded: the trial of such a point is reset to q (accepted) or its residual "
+         "does not fall (singular, flat interpolant), so q stays"),
+    ("kinematic/inverse.py", "q_try = np.where(accepted[..., None], q, q_try)"):
+        ("an accepted point's trial is never taken (acc requires ~accepted), so what q_try "
+         "holds for it is unused"),
+    ("kinematic/inverse.py", "return _damped_newton(system, solve, q, tol, max_iter, 30)"):
+        _LS,
+    ("kinematic/inverse.py", "work = active & (res > tol)"):
+        "differs only when a scaled residual equals tol exactly (measure zero)",
+    ("kinematic/inverse.py", "return q, res, its, res <= tol"):
+        "differs only when a scaled residual equals tol exactly (measure zero)",
+    ("kinematic/inverse.py", "proven = mass * np.abs(fr * fa) > muw * (1 + 1e-12)"):
+        (GAP + " the proof's rounding margin (relative 1e-12): a request within 1e-12 of "
+         "the friction limit is not proven and then goes through every start (seconds)"),
+    ("kinematic/inverse.py", "k = np.where(saturated, v_max / np.where(saturated, peak, "
+     "1.0), 1.0)"): "the inner placeholder is used only where not saturated, and the outer "
+                    "np.where puts 1.0 there whatever it is",
+    ("kinematic/inverse.py", "st = solve_steady_state(chassis, np.where(saturated, v1, 0.0),"):
+        "the speeds of points not saturated are solved and discarded (np.where(saturated, "
+        "st.V_S, vs) keeps vs there)",
+    ("kinematic/inverse.py", "np.where(saturated, v2, 0.0))"):
+        "the speeds of points not saturated are solved and discarded (np.where(saturated, "
+        "st.V_S, vs) keeps vs there)",
+    ("kinematic/inverse.py", 'vs = np.where(saturated, chassis.twist(v1, v2, bounds="clip")'
+     '[1], vs)'): ("the saturated speeds are scaled down from a solution on the grid, so "
+                   "they are on the grid: bounds='error' would not refuse them"),
+    ("kinematic/inverse.py", "return self.map.twist(v1, v2, **kw)"):
+        ("the only keyword passed is bounds='clip', for saturated speeds scaled down from a "
+         "solution on the grid, hence on it: the default bounds='error' gives the same"),
+    ("kinematic/inverse.py", "idx = tuple(np.argwhere(bad)[0]) if bad.ndim else ()"):
+        "for a 0-d request np.argwhere gives one empty index: tuple() of it is () as well",
+    **{("kinematic/inverse.py", line): _MAP_START for line in (
+        "s = min(hi2, -lo1, -lo2, hi1)", "if s > 0:",
+        "f3 = m.twist(-s, s, strict=False)[2]",
+        "b_eq = float(2 * s / f3) if np.isfinite(f3) and f3 != 0 else 2 * half_track",
+        "b_eq = 2 * half_track",
+        "q = np.stack([a - 0.5 * b_eq * r, a + 0.5 * b_eq * r], axis=-1)")},
+    ("kinematic/inverse.py", "size = int(np.prod(shape, dtype=np.int64))"):
+        "np.prod of a shape (Python ints) is an integer with any dtype numpy picks",
+    ("kinematic/inverse.py", "good = np.abs(det) > 1e-300"):
+        GAP + " differs only for a determinant between 1e-300 and the mutant's bound",
+    ("kinematic/inverse.py", "sd = np.where(good, det, 1.0)"):
+        "the divisor where there is no Newton step (good False): that step is set to 0 "
+        "(np.where((work & good)...)), so any nonzero divisor gives the same",
+    ("kinematic/inverse.py", "saturate: bool = False, tol: float = 1e-12, max_iter: int = 60,"):
+        _LS,
+    ("kinematic/inverse.py", "saturate: bool = False, tol: float = 1e-12, max_iter: int = 50,"):
+        _LS,
+    ("kinematic/inverse.py", "q, res, its, ok = _damped_newton(system, solve, project(q), "
+     "tol, max_iter, 40, project)"): _LS,
+}
+_GUESS_DTYPE = ("the guess is stacked with the float request, so the start is float "
+                "whatever dtype numpy picks for the guess")
+EQUIVALENT.update({
+    **{("kinematic/inverse.py",
+        "user = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) for g in guess],",
+        f"user = np.stack(np.broadcast_arrays(*[np.asarray(g, {m}) for g in guess],"):
+       _GUESS_DTYPE for m in ("dtype=None", "")},
+    **{("kinematic/inverse.py",
+        "q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) for g in guess[:2]], a),",
+        f"q = np.stack(np.broadcast_arrays(*[np.asarray(g, {m}) for g in guess[:{k}]], a),"):
+       (_GUESS_DTYPE if k == 2 else "a third entry of the guess lands before the request "
+        "and is cut by [..., :2] with it")
+       for m, k in (("dtype=None", 2), ("", 2), ("dtype=float", 3))},
+})
+
+
 #: What to know about a module's result, printed under its heading in doc/mutation.md.
 NOTES: dict[str, str] = {
     "kinematic/qkmap.py": (
@@ -341,6 +484,9 @@ EQUIVALENT_LINES: dict[tuple[str, str], str] = {
 }
 
 
+EQUIVALENT_LINES.update(_LINES_INVERSE)
+
+
 def _why(module: str, diff: str) -> str | None:
     key = _key(module, diff)
     return EQUIVALENT.get(key) or EQUIVALENT_LINES.get((module, key[1]))
@@ -399,28 +545,62 @@ def _source_hash(module: str) -> str:
     return hashlib.sha1((ROOT / "src" / "skidsteer" / module).read_bytes()).hexdigest()
 
 
+def _function_sources(text: str) -> dict[str, str]:
+    """mutmut's name of each top-level function and method (``x_name``,
+    ``xǁClassǁname``) -> its source text."""
+    import ast
+
+    out = {}
+    for node in ast.parse(text).body:
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            out[f"x_{node.name}"] = ast.get_source_segment(text, node)
+        elif isinstance(node, ast.ClassDef):
+            for sub in node.body:
+                if isinstance(sub, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    out[f"x\u01c1{node.name}\u01c1{sub.name}"] = ast.get_source_segment(text,
+                                                                                   sub)
+    return out
+
+
 def rerun_survivors(module: str, path: Path, *, jobs: int) -> dict:
     """Run again only the survivors of the last full run of ``module`` (after adding
-    tests); the killed stay killed (tests were only added). Refused if the module's source
-    changed since that run (mutant names would no longer match)."""
+    tests); the killed stay killed (tests were only added). mutmut numbers the mutants of
+    each function on its own, so a survivor is re-run when its function's text is the
+    same as in the commit of the full run; a survivor of a function changed since keeps
+    its verdict (and a new function's mutants are not counted: run the module again)."""
     store = path.with_suffix(".json")
     old = json.loads(store.read_text()).get(module) if store.exists() else None
-    if not old or old.get("source") != _source_hash(module):
-        raise SystemExit(f"{module}: no full run of the current source to re-run; run "
+    if not old:
+        raise SystemExit(f"{module}: no full run to re-run; run "
                          f"`python tools/mutation.py {module}`")
-    names = [s[0] for s in old["survivors"]]
+    rel = f"src/skidsteer/{module}"
+    base = str(old.get("commit", "")).split(",")[0].rstrip("+")
+    then = subprocess.run(["git", "show", f"{base}:{rel}"], cwd=ROOT, capture_output=True,
+                          text=True)
+    if then.returncode != 0:
+        raise SystemExit(f"{module}: the full run's commit {base!r} is not in this repository")
+    before, now_src = _function_sources(then.stdout), _function_sources(
+        (ROOT / rel).read_text())
+
+    def same(name: str) -> bool:
+        fn = re.sub(r"__mutmut_\d+$", "", name.split(".")[-1])
+        return fn in before and before.get(fn) == now_src.get(fn)
+
+    names = [s[0] for s in old["survivors"] if same(s[0])]
+    kept = [tuple(s) for s in old["survivors"] if not same(s[0])]
     r = run_module(module, jobs=jobs, names=names) if names else {
         "counts": {}, "survivors": []}
     counts = dict(old["counts"])
     for s in old["survivors"]:
-        counts[s[1]] -= 1
+        if same(s[0]):
+            counts[s[1]] -= 1
     for st, n in r["counts"].items():
         counts[st] = counts.get(st, 0) + n
     counts = {k: v for k, v in counts.items() if v}
-    commit = old.get("commit", "?")
     now = _commit()
-    return {**old, "counts": counts, "survivors": r["survivors"],
-            "commit": commit if now == commit else f"{commit}, survivors {now}"}
+    return {**old, "counts": counts, "survivors": sorted(
+        [*r["survivors"], *kept], key=lambda s: _order(s[0])),
+        "commit": f"{old.get('commit', '?')}, survivors {now}"}
 
 
 #: pytest arguments of a recheck run (as mutmut's, see _config)
@@ -505,17 +685,22 @@ def write_doc(results: list[dict], path: Path) -> None:
            "with why no test can tell it from the original. The score is killed / total: an "
            "equivalent survivor still counts against it. `commit` is the checkout the run "
            "used (`+`: with uncommitted changes; `?`: not recorded).", "",
-           "| module | tests run | killed | total | score | survivors explained | commit |",
-           "|---|---|---:|---:|---:|---:|---|"]
+           "A survivor is either *equivalent* (its explanation says why no test can tell it) "
+           "or a *known gap* (explained as `Not killed:`, with the test it would need), or "
+           "unexplained.", "",
+           "| module | tests run | killed | total | score | equivalent | known gaps "
+           "| unexplained | commit |",
+           "|---|---|---:|---:|---:|---:|---:|---:|---|"]
     for r in results:
         if not r.get("counts"):
             continue
-        n_sv = len(r["survivors"])
-        n_ok = sum(1 for s in r["survivors"] if s[3])
+        n_gap = sum(1 for s in r["survivors"] if s[3] and s[3].startswith(GAP))
+        n_eq = sum(1 for s in r["survivors"] if s[3] and not s[3].startswith(GAP))
+        n_bad = sum(1 for s in r["survivors"] if not s[3])
         score = killed(r) / total(r) if total(r) else float("nan")
         shown = " ".join(repr(t) if " " in t else t for t in r["tests"]).replace("tests/", "")
         out.append(f"| `{r['module']}` | `{shown}`"
-                   f" | {killed(r)} | {total(r)} | {score:.1%} | {n_ok} of {n_sv} "
+                   f" | {killed(r)} | {total(r)} | {score:.1%} | {n_eq} | {n_gap} | {n_bad} "
                    f"| {r.get('commit', '?')} |")
     for r in results:
         out += ["", f"## `{r['module']}`", ""]
