@@ -52,11 +52,20 @@ def kernel(monkeypatch):
     monkeypatch.setitem(backend.AUTO_MIN, "queries", 1)
 
 
-def test_scalar_paths_are_bilinear():
-    # floats: the fast path (built on first use, then cached); ints and bounds="clip":
-    # the checked scalar path; both against the independent interpolator
-    m = lopsided()
-    v1, v2 = queries(60)
+def near_the_hole(v1, v2):
+    """Queries in the four cells at holes()'s node (v1, v2) = (-0.1, 0.2) m/s."""
+    return (v1 >= -0.2) & (v1 <= 0.0) & (v2 >= 0.0) & (v2 <= 0.4)
+
+
+@pytest.mark.parametrize("kind", ["full", "holes"])
+def test_scalar_paths_are_bilinear(kind):
+    # floats: the fast path (built on first use, then cached; a map with a hole has its
+    # own); ints and bounds="clip": the checked scalar path; against the independent
+    # interpolator, away from the hole's cells
+    m = lopsided() if kind == "full" else holes()
+    v1, v2 = queries(80)
+    keep = ~near_the_hole(v1, v2) if kind == "holes" else np.ones(80, bool)
+    v1, v2 = v1[keep][:60], v2[keep][:60]
     want = reference_twist(m, v1, v2)
     for k in range(60):
         for got in (m.twist(float(v1[k]), float(v2[k])),
@@ -68,7 +77,7 @@ def test_scalar_paths_are_bilinear():
                 assert g == pytest.approx(w[k], abs=1e-13)
     # nodes and the far edges of both axes are exact
     f, s, r = values()
-    for i, j in ((0, 0), (9, 4), (9, 0), (0, 4), (3, 2)):
+    for i, j in ((0, 0), (9, 4), (9, 0), (0, 4), (5, 1), (8, 3)):
         got = m.twist(float(V1[i]), float(V2[j]))
         assert got == pytest.approx((f[i, j], s[i, j], r[i, j]), abs=1e-14)
     assert m.twist(0, 0) == pytest.approx(m.twist(0.0, 0.0), abs=1e-15)   # ints
@@ -119,11 +128,12 @@ def test_clip_holds_the_edge_value(path, request):
         np.testing.assert_allclose(g, w, rtol=0, atol=1e-13)
 
 
-@pytest.mark.parametrize("path", ["float", "scalar", "numpy", "kernel"])
+@pytest.mark.parametrize("path", ["float", "float-holes", "scalar", "numpy", "kernel"])
 def test_outside_is_refused_on_each_axis(path, request):
     if path == "kernel":
         request.getfixturevalue("kernel")
-    m = lopsided()
+    m = holes() if path == "float-holes" else lopsided()
+    path = path.split("-")[0]
     cases = [((0.61, 0.0), "v1: is outside the map's grid [-0.3, 0.6] m/s (use bounds='clip' "
               "to hold the edge value) (got 0.61)"),
              ((-0.31, 0.0), "v1: is outside the map's grid [-0.3, 0.6] m/s (use "
@@ -343,3 +353,51 @@ def test_one_point_axis():
     assert float(m.twist(np.array([0.0]), np.array([0.1]))[2][0]) == pytest.approx(want,
                                                                                    abs=1e-14)
     assert m.twist(0.0, 0.1, bounds="clip")[2] == pytest.approx(want, abs=1e-14)
+
+
+def test_the_first_query_outside_is_named():
+    # an array query: the value reported is the first one outside, not one on the edge
+    m = lopsided()
+    with pytest.raises(InputError) as e:
+        m.twist(np.array([-0.3, 0.6, 0.7]), np.zeros(3))
+    assert str(e.value).endswith("(got 0.7)")
+    with pytest.raises(InputError) as e:
+        m.twist(np.zeros(3), np.array([0.4, -0.4, -0.5]))
+    assert str(e.value).endswith("(got -0.5)")
+
+
+def test_two_point_axes_on_every_path(request):
+    # a 2 x 2 map is one cell: bilinear between its four corners on every path
+    f, s, r = (a[np.ix_([0, 9], [0, 4])] for a in values())
+    m = SteadyStateMap(V1[[0, 9]], V2[[0, 4]], f, s, r, np.ones((2, 2), bool))
+    q1, q2 = np.array([-0.3, 0.6, 0.15, 0.5]), np.array([-0.4, 0.4, 0.0, -0.3])
+    want = reference_twist(m, q1, q2)
+    got = m.twist(q1, q2)
+    for g, w in zip(got, want):
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-14)
+    for k in range(4):
+        for g, w in zip(m.twist(float(q1[k]), float(q2[k]), bounds="clip"), want):
+            assert g == pytest.approx(w[k], abs=1e-14)
+        for g, w in zip(m.twist(float(q1[k]), float(q2[k])), want):
+            assert g == pytest.approx(w[k], abs=1e-14)
+
+
+def test_measure_error_of_small_maps_and_holes():
+    # a 2 x 2 map can be measured; a map with a hole is measured where it has a twist;
+    # a map with no converged point has nothing to measure (NaN)
+    two = SteadyStateMap.build("utar", [-0.5, 0.5], [-0.5, 0.5])
+    e = two.measure_error()
+    assert all(np.isfinite(v) and v > 0 for v in e.values())
+    h = holes()
+    got = h.measure_error("utar")
+    assert all(np.isfinite(v) for v in got.values())
+    f, s, r = values()
+    none = SteadyStateMap(V1, V2, f, s, r, np.zeros((10, 5), bool))
+    assert all(np.isnan(v) for v in none.measure_error("utar").values())
+
+
+def test_call_and_inverse_pass_their_keywords():
+    m = lopsided()
+    assert m(0.9, 0.0, bounds="clip") == pytest.approx(m.twist(0.6, 0.0), abs=1e-15)
+    inv = m.inverse(0.1, 0.05, v_max=0.01)
+    assert inv.v_max == 0.01 and not bool(inv.feasible)

@@ -486,6 +486,52 @@ EQUIVALENT_LINES: dict[tuple[str, str], str] = {
 
 EQUIVALENT_LINES.update(_LINES_INVERSE)
 
+#: kinematic/qkmap.py
+_CACHE = ("a cache of the map's own arrays under another name (or none): the value is "
+          "rebuilt on each call, the same")
+_FALLBACK = ("a narrower fast path: a query it no longer takes falls through to the checked "
+             "path, which does the same arithmetic (the same bits, _make_fast's docstring) "
+             "and the same checks")
+_UNREACHABLE_NAN = ("unreachable: twist refuses NaN and inf before (check_speed_pair, with "
+                    "its own message), so no non-finite query gets here")
+_ONE_POINT = ("only for a one-point axis (n = 1), where index -1 and the fraction's value "
+              "select the same single node")
+_EDGE_EQ = "differs only for a query exactly at the tolerance's bound (measure zero)"
+EQUIVALENT_LINES.update({
+    ("kinematic/qkmap.py", 'cache = self.__dict__.get("_lists")'): _CACHE,
+    ("kinematic/qkmap.py", 'object.__setattr__(self, "_lists", cache)'): _CACHE,
+    ("kinematic/qkmap.py", 'cache = self.__dict__.get("_table")'): _CACHE,
+    ("kinematic/qkmap.py", 'object.__setattr__(self, "_table", cache)'): _CACHE,
+    ("kinematic/qkmap.py", 'object.__setattr__(self, "_fast", None)'): _CACHE,
+    ("kinematic/qkmap.py", "fast = fast_all"): _FALLBACK,
+    ("kinematic/qkmap.py", 'raise InputError(f"v{axis + 1}", "must be finite")'):
+        _UNREACHABLE_NAN,
+    ("kinematic/qkmap.py", "q = np.asarray(q, dtype=float)"):
+        "the query came through check_speed_pair, which returns float arrays",
+    ("kinematic/qkmap.py", "q1 = np.ascontiguousarray(v1, dtype=float).reshape(-1)"):
+        "the query came through check_speed_pair, which returns float arrays",
+    ("kinematic/qkmap.py", "q2 = np.ascontiguousarray(v2, dtype=float).reshape(-1)"):
+        "the query came through check_speed_pair, which returns float arrays",
+    ("kinematic/qkmap.py", "np.array(self.converged, dtype=bool),"):
+        "converged is a bool array already (__post_init__)",
+    ("kinematic/qkmap.py", 'V1, V2 = np.meshgrid(a1, a2, indexing="ij", copy=False)   # the '
+     'solver copies'): "copies of the same values: the solver reads them only",
+    ("kinematic/qkmap.py", 'object.__setattr__(m, "interpolation_error", '
+     'm.measure_error(rob))'): "measure_error(None) uses the map's robot, which is rob",
+    ("kinematic/qkmap.py", "i1 = i + 1 if i + 1 < n1 else n1 - 1"): _ONE_POINT,
+    ("kinematic/qkmap.py", "j1 = j + 1 if j + 1 < n2 else n2 - 1"): _ONE_POINT,
+    ("kinematic/qkmap.py", "return 0, 0.0"): _ONE_POINT,
+    ("kinematic/qkmap.py", "if q < lo - tol or q > hi + tol:"): _EDGE_EQ,
+    ("kinematic/qkmap.py", "if np.any(q < lo - tol) or np.any(q > hi + tol):"): _EDGE_EQ,
+    ("kinematic/qkmap.py", "if i > m1:"): "i == m1 is set to m1 either way",
+    ("kinematic/qkmap.py", "if j > m2:"): "j == m2 is set to m2 either way",
+})
+_FAST_GUARD = "if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN"
+EQUIVALENT.update({
+    ("kinematic/qkmap.py", _FAST_GUARD, _FAST_GUARD.replace(a, b, 1)): _FALLBACK
+    for a, b in (("lo1 <= v1", "lo1 < v1"), ("v1 <= hi1", "v1 < hi1"),
+                 ("lo2 <= v2", "lo2 < v2"), ("v2 <= hi2", "v2 < hi2"))})
+
 
 def _why(module: str, diff: str) -> str | None:
     key = _key(module, diff)
