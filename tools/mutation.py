@@ -546,7 +546,8 @@ def _key(module: str, diff: str) -> tuple[str, str, str]:
     return module, minus, plus
 
 
-def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dict:
+def run_module(module: str, *, jobs: int, names: list[str] | None = None,
+               known: dict[str, str] | None = None, recheck: float | None = None) -> dict:
     """Mutate one module; returns {'module', 'counts', 'survivors': [(name, diff, why)]}."""
     tests = MODULES[module]
     commit, source = _commit(), _source_hash(module)     # of the checkout copied below
@@ -569,15 +570,16 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None) -> dic
         again = [n for n, st in statuses.items() if st == "survived"
                  or st.startswith("suspicious") or st == "interrupted"]
         if again:
-            statuses.update(_recheck(work, tests, again,
-                                     RECHECK_BUDGET.get(module, RECHECK_DEFAULT)))
+            budget = RECHECK_BUDGET.get(module, RECHECK_DEFAULT) if recheck is None \
+                else recheck
+            statuses.update(_recheck(work, tests, again, budget))
         counts: dict[str, int] = {}
         survivors = []
         for name in sorted(codes, key=_order):
             st = statuses[name]
             counts[st] = counts.get(st, 0) + 1
             if st in ("survived", "no tests") or st.startswith("suspicious"):
-                diff = _diff(work, name)
+                diff = (known or {}).get(name) or _diff(work, name)
                 why = _why(module, diff)
                 survivors.append((name, st, diff, why))
     return {"module": module, "tests": tests, "counts": counts, "survivors": survivors,
@@ -634,7 +636,9 @@ def rerun_survivors(module: str, path: Path, *, jobs: int) -> dict:
 
     names = [s[0] for s in old["survivors"] if same(s[0])]
     kept = [tuple(s) for s in old["survivors"] if not same(s[0])]
-    r = run_module(module, jobs=jobs, names=names) if names else {
+    # the diffs are known from the full run; the recheck there already had its turn
+    r = run_module(module, jobs=jobs, names=names, recheck=45.0,
+                   known={s[0]: s[2] for s in old["survivors"]}) if names else {
         "counts": {}, "survivors": []}
     counts = dict(old["counts"])
     for s in old["survivors"]:
