@@ -93,7 +93,12 @@ CASES = {
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_message_exactly(case):
+def test_message_exactly(case, monkeypatch):
+    # the "-kernel" cases query 5000 points: with the auto threshold at 4096 they reach the
+    # compiled path whatever the tuned default (AUTO_MIN["queries"])
+    from skidsteer.solve import backend
+
+    monkeypatch.setitem(backend.AUTO_MIN, "queries", 4096)
     call, kind, message = CASES[case]
     with pytest.raises(kind) as e:
         call()

@@ -21,9 +21,13 @@ def test_exact_at_grid_points(qk):
     assert qk.twist(0.3, -0.2)[2] == pytest.approx(float(st.yaw_rate), abs=1e-12)
 
 
-def test_twist_is_bilinear_interpolation_of_the_nodes(qk):
+def test_twist_is_bilinear_interpolation_of_the_nodes(qk, monkeypatch):
     # against scipy's RegularGridInterpolator on the same nodes (tests/helpers.py), on the
-    # scalar path, the numpy array path and the compiled path (>= 4096 queries)
+    # scalar path, the numpy array path and the compiled path (>= 4096 queries here: the
+    # auto threshold is set to that, whatever the tuned default, so the path is reached)
+    from skidsteer.solve import backend
+
+    monkeypatch.setitem(backend.AUTO_MIN, "queries", 4096)
     rng = np.random.default_rng(4)
     for n in (1, 200, 5000):
         v1, v2 = rng.uniform(-0.5, 0.5, (2, n))
@@ -53,9 +57,13 @@ def test_between_points_within_stated_error(qk):
         assert np.abs(g - getattr(st, name)).max() <= 1.5 * bound[name] + 1e-12
 
 
-def test_bounds_tolerance_is_relative_1e_9(qk):
+def test_bounds_tolerance_is_relative_1e_9(qk, monkeypatch):
     # the grid is [-0.5, 0.5] m/s: a query a rounding error past the edge (1e-12) is the
-    # edge, one 1e-6 m/s past it is outside, on every path (scalar, array, compiled)
+    # edge, one 1e-6 m/s past it is outside, on every path (scalar, array, compiled: 5000
+    # queries with the auto threshold set to 4096)
+    from skidsteer.solve import backend
+
+    monkeypatch.setitem(backend.AUTO_MIN, "queries", 4096)
     edge = 0.5
     for q in (edge + 1e-12, -edge - 1e-12):
         assert qk.twist(q, 0.0)[2] == pytest.approx(qk.twist(np.sign(q) * edge, 0.0)[2])

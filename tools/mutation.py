@@ -357,24 +357,32 @@ EQUIVALENT.update({
 #: What to know about a module's result, printed under its heading in doc/mutation.md.
 NOTES: dict[str, str] = {
     "kinematic/qkmap.py": (
-        "Being rewritten (issue 23): re-run after the rewrite. Most survivors are in the "
-        "compiled fast paths (`_make_fast`, `_twist_kernel`: a mutant there is compiled by "
-        "numba in the worker) and in code the tests reach only through module-scoped "
-        "fixtures (`qk`, `fine_map`): mutmut records a fixture's calls for the first test "
-        "that builds it only, so a mutant of `build` or `measure_error` runs too few tests. "
-        "`suspicious (-15)`: the worker was ended by a signal (mutmut's timeout), counted "
-        "as not killed."),
+        "Full run, then its survivors re-run (`--survivors`) after tests/test_mut_qkmap.py's "
+        "last additions. The query paths are being tuned (issue 23): re-run after that "
+        "merge. Each query path (the cached float fast path, the scalar path, numpy, the "
+        "compiled kernel forced by a low AUTO_MIN) is held against scipy's "
+        "RegularGridInterpolator on fresh maps."),
     "kinematic/inverse.py": (
-        "Not run to the end (machine time; being rewritten, issue 23)."),
+        "Full run at cd98305, then its survivors re-run (`--survivors`) after "
+        "tests/test_mut_inverse.py's last additions. Two fixes came after the full run "
+        "(fleets: `_spin_chi`; see CHANGELOG): the survivors of the two functions they "
+        "changed (`spin_multiplier`, `_starts`) keep the full run's verdict, and the new "
+        "`_spin_chi`'s mutants are not counted until the next full run. The known gaps are "
+        "the forward-map starts and their continuation (a request only they solve takes "
+        "seconds) and the line search's constants."),
     "solve/equations.py": (
         "Tests: tests/test_mut_equations.py checks every function against eq. 2.7's "
         "right-hand side (model/dynamics.body_accelerations), its central finite "
         "differences, numpy.linalg.solve and MODEL.md's geometry."),
     "calibration/fits.py": (
-        "The full run was stopped at 513 of 843 mutants (machine time): 384 killed, 129 "
-        "survived, before tests/test_fits.py's last additions and the function-scoped "
-        "repeats of tests/test_fit_uncertainty.py. Re-run with `python tools/mutation.py "
-        "calibration/fits.py`."),
+        "Tests: tests/test_mut_fits.py (closed forms of plain least squares, scipy's "
+        "least_squares on the ICR equations, exact messages, to_dict). The selection "
+        "leaves out the tests that reach fits.py only through the command line or the "
+        "dynamic fit, and the 80-repeat spread tests (run in the full suite)."),
+    "export/ros2.py": (
+        "Full run at 070b66f; the 23 survivors it left unexplained are killed by "
+        "tests/test_mut_ros2.py or explained, not yet re-run (the module changed since: "
+        "`--survivors` needs its full run's functions unchanged)."),
 }
 
 
