@@ -401,3 +401,91 @@ def test_call_and_inverse_pass_their_keywords():
     assert m(0.9, 0.0, bounds="clip") == pytest.approx(m.twist(0.6, 0.0), abs=1e-15)
     inv = m.inverse(0.1, 0.05, v_max=0.01)
     assert inv.v_max == 0.01 and not bool(inv.feasible)
+
+
+def zeros_map(v1, v2):
+    z = np.zeros((len(v1), len(v2)))
+    return SteadyStateMap(np.asarray(v1, float), np.asarray(v2, float), z, z, z,
+                          np.ones(z.shape, bool))
+
+
+@pytest.mark.parametrize("path", ["float", "numpy"])
+def test_bounds_tolerance_scales_with_the_largest_bound(path):
+    # tol = 1e-9 max(1, |lo|, |hi|) m/s (_bounds_tol): 1e-9 on [-0.5, 0.5], 3e-9 on
+    # [-3, 2] and on [-2, 3]
+    def ask(m, a, b):
+        if path == "float":
+            return m.twist(a, b)
+        return m.twist(np.array([a]), np.array([b]))
+    small = zeros_map([-0.5, 0.0, 0.5], [-0.5, 0.5])
+    ask(small, 0.5 + 7e-10, 0.0)
+    with pytest.raises(InputError):
+        ask(small, 0.5 + 1.5e-9, 0.0)
+    wide = zeros_map(np.arange(-3.0, 2.5), [-3.0, 2.0])
+    ask(wide, 2.0 + 2.5e-9, 2.0 + 2.5e-9)
+    with pytest.raises(InputError):
+        ask(wide, 2.0 + 3.5e-9, 0.0)
+    other = zeros_map(np.arange(-2.0, 3.5), [-2.0, 3.0])
+    ask(other, -2.0 - 2.5e-9, -2.0 - 2.5e-9)
+
+
+def test_axis_rules_exactly():
+    z = np.zeros((2, 2))
+    c = np.ones((2, 2), bool)
+    cases = [(lambda: SteadyStateMap([0.5, -0.5], [0.0, 1.0], z, z, z, c),
+              "v1: must be strictly increasing (got [0.5, -0.5])"),
+             (lambda: SteadyStateMap([0.0, 1.0], [0.1, 0.1], z, z, z, c),
+              "v2: must be strictly increasing (got [0.1, 0.1])"),
+             (lambda: zeros_map(np.linspace(0.6, 0.0, 7), [0.0, 1.0]),
+              "v1: must be strictly increasing (got [0.6, 0.5, 0.4, 0.3, 0.2])"),
+             (lambda: SteadyStateMap.build("utar", [0.2, 0.1], [0.0, 0.1]),
+              "v1: must be strictly increasing (got [0.2, 0.1])"),
+             (lambda: SteadyStateMap.build("utar", [0.0, 0.1], [0.2, 0.1]),
+              "v2: must be strictly increasing (got [0.2, 0.1])")]
+    for call, text in cases:
+        with pytest.raises(InputError) as e:
+            call()
+        assert str(e.value) == text
+    # evenly spaced within 1e-6 of the step (+1e-12 m/s): 5e-8 off a 0.1 step is a grid,
+    # 2e-7 off is not; the 7-value axis's message lists its first five values
+    zeros_map([0.0, 0.1, 0.2 + 5e-8, 0.3], [0.0, 1.0])
+    with pytest.raises(InputError) as e:
+        zeros_map([0.0, 0.1, 0.2 + 2e-7, 0.3, 0.4, 0.5, 0.6], [0.0, 1.0])
+    assert str(e.value) == ("v1: must be evenly spaced (a regular grid) (got [0.0, 0.1, "
+                            "0.20000020000000002, 0.3, 0.4])")
+    # lists are accepted and kept as arrays
+    m = SteadyStateMap(list(V1), list(V2), *values(), np.ones((10, 5), bool))
+    assert isinstance(m.v1, np.ndarray) and isinstance(m.v2, np.ndarray)
+
+
+def test_converged_given_as_numbers_and_arrays_owned_by_the_caller():
+    f, s, r = values()
+    conv = np.ones((10, 5), int)
+    conv[2, 3] = 0
+    res = np.zeros((10, 5))
+    m = SteadyStateMap(V1, V2, f, s, r, conv, residual=res)
+    assert m.converged.dtype == bool and not m.success
+    assert m.message.startswith("steady state did not converge at 1 of 50 grid points")
+    res[0, 0] = 5.0                        # the caller's array, changed afterwards
+    assert m.residual[0, 0] == 0.0
+    assert len(m.twist(-0.15, 0.1, strict=False)) == 3
+    assert len(m._twist_scalar(-0.15, 0.1, "error", False)) == 3
+
+
+def test_build_defaults_and_by_simulation():
+    d = SteadyStateMap.build()              # U.T.A.R. on the paper's grid (Table 1)
+    assert d.robot.name == "U.T.A.R." and d.v1.size == 11 and d.method == "solve"
+    s = SteadyStateMap.build("utar", [-0.2, 0.2], [-0.2, 0.2], method="simulate")
+    assert s.method == "simulate" and s.stable is not None and s.stable.all()
+    ref = SteadyStateMap.build("utar", [-0.2, 0.2], [-0.2, 0.2])
+    np.testing.assert_allclose(s.yaw_rate, ref.yaw_rate, atol=1e-6)    # the paper's method
+
+
+def test_render_json_layout_and_simulate_options():
+    m = lopsided()
+    text = m.render("json")
+    assert text.splitlines()[1].startswith(' "') and not text.splitlines()[1].startswith('  ')
+    assert m.to_dict()["version"] == 1
+    run = m.simulate((0.25, 0.1), 1.0, dt=0.05, pose0=(1.0, 2.0, 0.5))
+    assert len(run.t) == 21 and run.x[0] == 1.0 and run.y[0] == 2.0
+    assert len(m.simulate((0.25, 0.1), 1.0).t) == 101
