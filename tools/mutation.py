@@ -534,6 +534,77 @@ EQUIVALENT_LINES.update({
     ("kinematic/qkmap.py", "if i > m1:"): "i == m1 is set to m1 either way",
     ("kinematic/qkmap.py", "if j > m2:"): "j == m2 is set to m2 either way",
 })
+_PATH = ("which query path answers (the cached float fast path, the scalar path, numpy, "
+         "the compiled kernel): every path gives the same bits and the same errors (each is "
+         "held against the independent interpolator in tests/test_mut_qkmap.py), so "
+         "sending a query to another path changes no result, only its speed")
+_UNUSED_CHECK = ("_twist_kernel calls _cell only to raise the numpy path's error: a query "
+                 "for which this condition becomes true but _cell finds on the grid (or "
+                 "'clip') is returned from, and the kernel's result is the same")
+EQUIVALENT_LINES.update({
+    **{("kinematic/qkmap.py", line): _PATH for line in (
+        'if type(v1) is float and type(v2) is float and bounds == "error":',
+        "fast = self._fast", "out = fast(v1, v2)",
+        "elif fast is False and self._make_fast() is not None:", "out = self._fast(v1, v2)",
+        "if type(v1) in (float, int) and type(v2) in (float, int) \\",
+        "and abs(v1) <= MAX_SPEED and abs(v2) <= MAX_SPEED:    # False for NaN",
+        'if bounds in ("error", "clip"):',
+        'if choose_backend("auto", v1.size, "queries") == "numba":')},
+    ("kinematic/qkmap.py", "if not (math.isfinite(qmin) and math.isfinite(qmax)) or ("):
+        _UNREACHABLE_NAN,
+    ("kinematic/qkmap.py", 'bounds == "error" and (qmin < lo - tol or qmax > hi + tol)):'):
+        _UNUSED_CHECK,
+    ("kinematic/qkmap.py", "k = int(np.flatnonzero(np.isnan(out[0]))[0])"):
+        "the kernel sets all three quantities NaN at the same queries: the first NaN of "
+        "V_S is the first of V_F",
+    ("kinematic/qkmap.py", 'raise InputError(name, "must be finite")'):
+        "unreachable: check_speeds (called first) refuses NaN and inf with its own message",
+    ("kinematic/qkmap.py", "owned = _OWNED.get()        # build's own arrays: read-only, "
+     "not copied"): "only whether build's own arrays are copied (a copy of the same values)",
+    ("kinematic/qkmap.py", "token = _OWNED.set(True)        # st's arrays are the map's "
+     "alone"): "only whether build's own arrays are copied (a copy of the same values)",
+    ("kinematic/qkmap.py", "every = bool(conv.all())"):
+        "a shortcut: with every False the finiteness check runs on x[conv], which is x "
+        "when every point converged",
+    ("kinematic/qkmap.py", "if not np.isfinite(x if every else x[conv]).all():"):
+        "a shortcut: x[conv] is x when every point converged",
+    ("kinematic/qkmap.py", "i = np.clip(np.floor(pos).astype(int), 0, n - 2)"):
+        ("the query is clipped to [lo, hi] first, so pos >= 0 (the lower bound is idle), "
+         "and at pos = n - 1 an index n - 1 with fraction 0 (no upper bound) picks the "
+         "same node as n - 2 with fraction 1"),
+    ("kinematic/qkmap.py", "i = min(max(math.floor(pos), 0), n - 2)"):
+        ("at pos = n - 1 an index n - 1 with fraction 0 picks the same node as n - 2 with "
+         "fraction 1 (the neighbour index is held at n - 1)"),
+    ("kinematic/qkmap.py", "q = lo if q < lo else (hi if q > hi else q)"):
+        "at q == lo (or hi) both branches give lo (hi)",
+    ("kinematic/qkmap.py", "if n1 < 2 or n2 < 2:"):
+        ("for a one-point axis the fast path's index is -1 and its neighbour 0: Python's "
+         "negative indexing lands on the same node with weights 0 and 1 (the same value), "
+         "and a two-point axis without a fast path falls back to the scalar path"),
+    ("kinematic/qkmap.py", "bad = None if cell_ok.all() else set(np.flatnonzero("
+     "~cell_ok.ravel()).tolist())"):
+        "with every cell converged, the hole-aware fast path with an empty set of bad cells "
+        "gives what fast_all gives",
+    ("kinematic/qkmap.py", 'return (float("nan"),) * 3'): None,
+    ("kinematic/qkmap.py", 'out[name] = float(d[ok].max()) if ok.any() else float("nan")'):
+        None,
+    ("kinematic/qkmap.py", 'unit = QUANTITIES[quantity][0] if quantity in QUANTITIES '
+     'else ""'): "unreachable: table() refuses a quantity that is not in QUANTITIES",
+    ("kinematic/qkmap.py", "if st.stable is None:      # every state of a map carries its "
+     "local stability"): None,
+})
+EQUIVALENT_LINES = {k: v for k, v in EQUIVALENT_LINES.items() if v}
+EQUIVALENT.update({
+    ("kinematic/qkmap.py", 'return (float("nan"),) * 3', 'return (float("NAN"),) * 3'):
+        'float() reads "NAN" as "nan": the same NaN',
+    ("kinematic/qkmap.py", 'out[name] = float(d[ok].max()) if ok.any() else float("nan")',
+     'out[name] = float(d[ok].max()) if ok.any() else float("NAN")'):
+        'float() reads "NAN" as "nan": the same NaN',
+    ("kinematic/qkmap.py", "if st.stable is None:      # every state of a map carries its "
+     "local stability", "if st.stable is not None:      # every state of a map carries its "
+     "local stability"): "attach_stability recomputes the stability the solver attached: "
+                         "the same flags",
+})
 _FAST_GUARD = "if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN"
 EQUIVALENT.update({
     ("kinematic/qkmap.py", _FAST_GUARD, _FAST_GUARD.replace(a, b, 1)): _FALLBACK
