@@ -489,3 +489,9 @@ def test_render_json_layout_and_simulate_options():
     run = m.simulate((0.25, 0.1), 1.0, dt=0.05, pose0=(1.0, 2.0, 0.5))
     assert len(run.t) == 21 and run.x[0] == 1.0 and run.y[0] == 2.0
     assert len(m.simulate((0.25, 0.1), 1.0).t) == 101
+
+
+def test_table_leaves_a_hole_empty():
+    # the hole at node (v1, v2) = (-0.1, 0.2) is printed "n/c" (format_table gets the flags)
+    row = [ln for ln in holes().table().splitlines() if ln.split()[0] == "-0.10"][0]
+    assert row.split()[4] == "n/c" and "n/c" not in lopsided().table()

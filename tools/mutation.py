@@ -593,6 +593,39 @@ EQUIVALENT_LINES.update({
     ("kinematic/qkmap.py", "if st.stable is None:      # every state of a map carries its "
      "local stability"): None,
 })
+    ("kinematic/qkmap.py", "return float((a[-1] - a[0]) / (a.size - 1)) if a.size > 1 "
+     "else 1.0"): None,
+    ("kinematic/qkmap.py", "j1 = np.minimum(j + 1, self.v2.size - 1)"): None,
+    ("kinematic/qkmap.py", "k = np.argwhere(bad)[0] if bad.ndim else ()"):
+        "for a 0-d query np.argwhere gives one empty index, the same () as the else",
+})
+EQUIVALENT.update({
+    **{("kinematic/qkmap.py", "return float((a[-1] - a[0]) / (a.size - 1)) if a.size > 1 "
+        "else 1.0", m): ("the step of a one-point axis is never used: every path returns "
+                         "its single node before dividing by the step")
+       for m in ("return float((a[-1] - a[0]) / (a.size - 1)) if (a.size > 1) or True "
+                 "else 1.0",
+                 "return float((a[-1] - a[0]) / (a.size - 1)) if a.size >= 1 else 1.0",
+                 "return float((a[-1] - a[0]) / (a.size - 1)) if a.size > 1 else 2.0")},
+    ("kinematic/qkmap.py", "j1 = np.minimum(j + 1, self.v2.size - 1)",
+     "j1 = np.minimum(j + 1, self.v2.size + 1)"):
+        "j is at most n2 - 2 (_cell), so j + 1 is below either bound",
+    **{("kinematic/qkmap.py", "bad = q[(q < lo - tol) | (q > hi + tol)].ravel()[0]", m):
+       "differs only for a query exactly at the tolerance's bound (measure zero)"
+       for m in ("bad = q[(q <= lo - tol) | (q > hi + tol)].ravel()[0]",
+                 "bad = q[(q < lo - tol) | (q >= hi + tol)].ravel()[0]")},
+    ("kinematic/qkmap.py", "arr = (np.asarray if owned else np.array)(getattr(self, name), "
+     "dtype=kind)", "arr = (np.asarray if (owned) and False else np.array)(getattr(self, "
+     "name), dtype=kind)"): "only whether build's own arrays are copied (a copy of the same "
+                            "values)",
+    ("kinematic/qkmap.py", 'def build(cls, robot="utar", v1=None, v2=None, *, method: str = '
+     '"solve",', 'def build(cls, robot="UTAR", v1=None, v2=None, *, method: str = "solve",'):
+        "preset names are read without regard to case: 'UTAR' is the preset 'utar'",
+    ("kinematic/qkmap.py", "st = attach_stability(rob.chassis(), st, repair=False)",
+     "st = attach_stability(rob.chassis(), st, repair=True)"):
+        GAP + " only for maps by simulation, whose states the tests find stable: nothing "
+        "to repair",
+})
 EQUIVALENT_LINES = {k: v for k, v in EQUIVALENT_LINES.items() if v}
 EQUIVALENT.update({
     ("kinematic/qkmap.py", 'return (float("nan"),) * 3', 'return (float("NAN"),) * 3'):
