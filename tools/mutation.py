@@ -592,7 +592,6 @@ EQUIVALENT_LINES.update({
      'else ""'): "unreachable: table() refuses a quantity that is not in QUANTITIES",
     ("kinematic/qkmap.py", "if st.stable is None:      # every state of a map carries its "
      "local stability"): None,
-})
     ("kinematic/qkmap.py", "return float((a[-1] - a[0]) / (a.size - 1)) if a.size > 1 "
      "else 1.0"): None,
     ("kinematic/qkmap.py", "j1 = np.minimum(j + 1, self.v2.size - 1)"): None,
