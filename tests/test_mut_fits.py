@@ -264,3 +264,35 @@ def test_to_dict_writes_non_finite_as_null_and_numpy_as_plain():
     assert type(d["info"]["n"]) is int and type(d["info"]["flag"]) is bool
     assert type(d["parameters"]["b_eq"]) is float
     json.dumps(d, allow_nan=False)
+
+
+def test_b_eq_below_the_search_bound_is_held_at_it():
+    # a yaw rate (v_r - v_l) / 5e-4 m wants b_eq = 5e-4 m, below the search's lower bound
+    # 1e-3 m: the fit stops there and reports it held (no uncertainty); side speeds of
+    # +-0.1 m/s keep the yaw rate within the input limit (1e4 rad/s)
+    rng = np.random.default_rng(13)
+    vl, vr = rng.uniform(-0.1, 0.1, (2, 40))
+    w = SteadyWindows(vl, vr, (vl + vr) / 2, 0 * vl, (vr - vl) / 5e-4)
+    f = fit_equivalent(w, robust=False)
+    assert f.parameters["b_eq"] == pytest.approx(1e-3, rel=1e-6)
+    assert "b_eq" not in f.uncertainty and f.fixed == {"b_eq": f.parameters["b_eq"]}
+    assert f.message.endswith("; at a bound of the search (held): b_eq")
+    assert f.parameters["forward_gain"] == pytest.approx(1.0, rel=1e-9)
+
+
+def test_linear_fit_succeeds_and_a_dynamic_result_predicts_with_its_robot():
+    from skidsteer.calibration.fits import FitResult
+    from skidsteer.calibration.prediction import Prediction
+    from skidsteer.solve.steady import solve_steady_state
+
+    assert fit_linear(icr_windows(14, n=60)).success
+    rob = Robot.preset("utar")
+    z = np.zeros(1)
+    f = FitResult("dynamic", {"friction": 0.4}, {}, {}, {},
+                  Prediction("dynamic", z, z, z, np.ones(1, bool)), {}, 1, 0, 0, True, True,
+                  "ok", info={"robot": rob})
+    p = f.predict([-0.2, 0.3], [0.2, 0.1])
+    st = solve_steady_state(rob.replace(friction=0.4), [-0.2, 0.3], [0.2, 0.1])
+    np.testing.assert_allclose(p.yaw_rate, st.yaw_rate, atol=1e-12)
+    one = f.predict(-0.2, 0.2)                    # scalars: one window
+    assert one.yaw_rate.shape == (1,)

@@ -493,6 +493,50 @@ EQUIVALENT_LINES: dict[tuple[str, str], str] = {
 
 
 EQUIVALENT_LINES.update(_LINES_INVERSE)
+_ONE_COLUMN = "X has one column (one parameter): the slice :2 is the slice :1"
+_SPREAD = (GAP + " a covariance entry of the derived sigma: held by the spread over 80 "
+           "seeded repeats (tests/test_fit_uncertainty.py), which the selection leaves out "
+           "for time (seconds per mutant); the single-fit bounds of test_mut_fits.py do not "
+           "pin the entry")
+EQUIVALENT_LINES.update({
+    ("calibration/fits.py", "if np.max(np.abs(d)) < 1e-3:"):
+        "differs only for a largest |v_right - v_left| of exactly 1e-3 m/s",
+    ("calibration/fits.py", "g0 = float(s @ w.v_x / (s @ s)) if s @ s > 0 else 1.0"): _START,
+    ("calibration/fits.py", "fit = robust_least_squares(resid, [half, -half, 0.0], "
+     "robust=robust,"): _START,
+    ("calibration/fits.py", "yaw = robust_least_squares(lambda X: (w.yaw_rate - d / "
+     "X[:, :1])[:, None, :], [b0],"): _ONE_COLUMN,
+    ("calibration/fits.py", "fwd = robust_least_squares(lambda X: (w.v_x - X[:, :1] * "
+     "s)[:, None, :], [g0],"): _ONE_COLUMN,
+    ("calibration/fits.py", "both = RobustFit(x=np.r_[yaw.x, fwd.x], x_ls=np.r_[yaw.x_ls, "
+     "fwd.x_ls],"): _UNUSED,
+    ("calibration/fits.py", "sigma=np.r_[fwd.sigma, yaw.sigma], z=np.r_[fwd.z, yaw.z],"):
+        _UNUSED,
+    ("calibration/fits.py", "outlier=yaw.outlier | fwd.outlier, jac=np.zeros((0, 2)),"):
+        _UNUSED,
+    ("calibration/fits.py", "outlier=np.any([f.outlier for f in fits], axis=0), "
+     "jac=np.zeros((0, 6)),"): _UNUSED,
+    ("calibration/fits.py", "derived = {\"b_icr\": (yl - yr, math.sqrt(max(c[0, 0] + c[1, 1] "
+     "- 2 * c[0, 1], 0.0)))}"): _SPREAD,
+    ("calibration/fits.py", "x0 = np.linalg.lstsq(X, y, rcond=None)[0]"): _START,
+    ("calibration/fits.py", "X = np.stack([w.v_left, w.v_right], axis=-1)              # "
+     "(N, 2)"): "the stacked arrays are 1-D, so axis -1 and +1 are the same axis",
+    ("calibration/fits.py", "vl, vr = (np.atleast_1d(np.asarray(a, dtype=float)) for a in "
+     "(v_left, v_right))"):
+        "the side speeds are combined with float parameters: the twist is float anyway",
+    ("calibration/fits.py", "success=all(f.success for f in fits), message=fits[0].message,"):
+        None,
+})
+EQUIVALENT.update({
+    ("calibration/fits.py", "success=all(f.success for f in fits), message=fits[0].message,",
+     "success=all(f.success for f in fits), message=fits[1].message,"):
+        GAP + " which row's solver message the linear fit reports: the rows end with the "
+                "same termination text on every data set of the tests",
+    ("calibration/fits.py", "success=all(f.success for f in fits), message=fits[0].message,",
+     "success=all(f.success for f in fits), message=fits[2].message,"):
+        GAP + " which row's solver message the linear fit reports: the rows end with the "
+                "same termination text on every data set of the tests",
+})
 
 #: kinematic/qkmap.py
 _CACHE = ("a cache of the map's own arrays under another name (or none): the value is "
