@@ -171,7 +171,7 @@ def test_model_twist_closed_forms():
     assert str(err.value).startswith("model: is not a calibration model (got 'spline')")
 
 
-def test_dynamic_model_twist_is_the_fitted_robot_steady_state():
+def test_model_twist_of_a_robot_is_its_fitted_steady_state():
     # the dynamic model's twist: the steady state of the robot with the fitted parameters
     from skidsteer.solve.steady import solve_steady_state
 
@@ -280,7 +280,7 @@ def test_b_eq_below_the_search_bound_is_held_at_it():
     assert f.parameters["forward_gain"] == pytest.approx(1.0, rel=1e-9)
 
 
-def test_linear_fit_succeeds_and_a_dynamic_result_predicts_with_its_robot():
+def test_linear_fit_succeeds_and_a_robot_result_predicts_with_its_robot():
     from skidsteer.calibration.fits import FitResult
     from skidsteer.calibration.prediction import Prediction
     from skidsteer.solve.steady import solve_steady_state

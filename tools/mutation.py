@@ -527,6 +527,37 @@ EQUIVALENT_LINES.update({
     ("calibration/fits.py", "success=all(f.success for f in fits), message=fits[0].message,"):
         None,
 })
+_VIA_DYNAMIC = (GAP + " reached only through the dynamic fit (calibration/dynamic.py, "
+                "which passes a robot), whose tests take seconds each and are left out of "
+                "the selection")
+EQUIVALENT_LINES.update({
+    ("calibration/fits.py", 'inf["robot"] = robot'): _VIA_DYNAMIC,
+    ("calibration/fits.py", "pred = model_twist(model, params, w.v_left, w.v_right, robot)"):
+        _VIA_DYNAMIC,
+    ("calibration/fits.py", "ok = fit.success if success is None else success"): _VIA_DYNAMIC,
+    ("calibration/fits.py", "fixed=None, robust=True, info=None, robot=None, success=None,"):
+        "every caller passes robust= itself: the default is never used",
+    ("calibration/fits.py", "unc.pop(k, None)"):
+        "a parameter at a bound has an uncertainty entry (every fitted name gets one two "
+        "lines above), so pop finds it and the default is not needed",
+    ("calibration/fits.py", "unc = {k: float(math.sqrt(fit.cov[i, i])) if fit.cov[i, i] >= 0 "
+     "else math.inf"): GAP + " a negative variance (a broken covariance) or exactly 0: "
+                       "robust_least_squares gives neither on the tests' data",
+    ("calibration/fits.py", "n_downweighted=int(np.count_nonzero(fit.weight < 0.5)),"):
+        "differs only for a robust weight of exactly 0.5 (measure zero)",
+    ("calibration/fits.py", "if len(mov) < need:"): None,
+    ("calibration/fits.py", "nfev=yaw.nfev + fwd.nfev, at_bound=np.r_[yaw.at_bound, "
+     "fwd.at_bound])"): None,
+    ("calibration/fits.py", "success=yaw.success and fwd.success, message=yaw.message,"):
+        GAP + " both row fits succeed on every data set of the tests",
+})
+EQUIVALENT.update({
+    ("calibration/fits.py", "nfev=yaw.nfev + fwd.nfev, at_bound=np.r_[yaw.at_bound, "
+     "fwd.at_bound])", m): _UNUSED for m in (
+        "nfev=None, at_bound=np.r_[yaw.at_bound, fwd.at_bound])",
+        "nfev=yaw.nfev - fwd.nfev, at_bound=np.r_[yaw.at_bound, fwd.at_bound])")},
+)
+EQUIVALENT_LINES = {k: v for k, v in EQUIVALENT_LINES.items() if v}
 EQUIVALENT.update({
     ("calibration/fits.py", "success=all(f.success for f in fits), message=fits[0].message,",
      "success=all(f.success for f in fits), message=fits[1].message,"):
