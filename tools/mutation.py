@@ -733,7 +733,8 @@ def _key(module: str, diff: str) -> tuple[str, str, str]:
 
 
 def run_module(module: str, *, jobs: int, names: list[str] | None = None,
-               known: dict[str, str] | None = None, recheck: float | None = None) -> dict:
+               known: dict[str, str] | None = None, recheck: float | None = None,
+               verify: dict[str, str] | None = None) -> dict:
     """Mutate one module; returns {'module', 'counts', 'survivors': [(name, diff, why)]}."""
     tests = MODULES[module]
     commit, source = _commit(), _source_hash(module)     # of the checkout copied below
@@ -750,6 +751,12 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None,
         if names is not None:
             codes = {k: v for k, v in codes.items()
                      if any(fnmatch.fnmatch(k, n) for n in names)}
+        mismatched = []
+        for name, old_diff in (verify or {}).items():
+            # a mutant of a function changed since: the same mutant only if the same diff
+            if name in codes and _diff(work, name) != old_diff:
+                codes.pop(name)
+                mismatched.append(name)
         # a second look, with every test of the selection, at the mutants mutmut did not
         # count as killed: see _recheck
         statuses = {name: _status(code) for name, code in codes.items()}
@@ -769,7 +776,7 @@ def run_module(module: str, *, jobs: int, names: list[str] | None = None,
                 why = _why(module, diff)
                 survivors.append((name, st, diff, why))
     return {"module": module, "tests": tests, "counts": counts, "survivors": survivors,
-            "commit": commit, "source": source}
+            "commit": commit, "source": source, "mismatched": mismatched}
 
 
 def _source_hash(module: str) -> str:
@@ -820,15 +827,19 @@ def rerun_survivors(module: str, path: Path, *, jobs: int) -> dict:
         fn = re.sub(r"__mutmut_\d+$", "", name.split(".")[-1])
         return fn in before and before.get(fn) == now_src.get(fn)
 
-    names = [s[0] for s in old["survivors"] if same(s[0])]
-    kept = [tuple(s) for s in old["survivors"] if not same(s[0])]
+    # survivors of changed functions are run too, and kept only if their diff is the
+    # full run's (mutmut numbers by position: an edit elsewhere in the function renumbers)
+    names = [s[0] for s in old["survivors"]]
+    verify = {s[0]: s[2] for s in old["survivors"] if not same(s[0])}
     # the diffs are known from the full run; the recheck there already had its turn
-    r = run_module(module, jobs=jobs, names=names, recheck=45.0,
+    r = run_module(module, jobs=jobs, names=names, recheck=45.0, verify=verify,
                    known={s[0]: s[2] for s in old["survivors"]}) if names else {
-        "counts": {}, "survivors": []}
+        "counts": {}, "survivors": [], "mismatched": []}
+    bad = set(r["mismatched"])
+    kept = [tuple(s) for s in old["survivors"] if s[0] in bad]
     counts = dict(old["counts"])
     for s in old["survivors"]:
-        if same(s[0]):
+        if s[0] not in bad:
             counts[s[1]] -= 1
     for st, n in r["counts"].items():
         counts[st] = counts.get(st, 0) + n
