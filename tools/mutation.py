@@ -557,6 +557,36 @@ EQUIVALENT.update({
         "nfev=None, at_bound=np.r_[yaw.at_bound, fwd.at_bound])",
         "nfev=yaw.nfev - fwd.nfev, at_bound=np.r_[yaw.at_bound, fwd.at_bound])")},
 )
+EQUIVALENT_LINES.update({
+    ("kinematic/inverse.py", "i = np.clip(np.floor(p1).astype(int), 0, m.v1.size - 2)"):
+        "q is projected onto the grid before it is evaluated, so p1 >= 0: the lower bound "
+        "is idle",
+    ("kinematic/inverse.py", "j = np.clip(np.floor(p2).astype(int), 0, m.v2.size - 2)"):
+        "q is projected onto the grid before it is evaluated, so p2 >= 0: the lower bound "
+        "is idle",
+    ("kinematic/inverse.py", "within = np.ones(a.shape, dtype=bool) if v_max is None else "
+     "peak <= v_max * (1 + 1e-12)"): None,
+    ("kinematic/inverse.py", "q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) "
+     "for g in guess[:2]], a),"): None,
+    ("kinematic/inverse.py", "axis=-1)[..., :2].copy()"):
+        _MAP_START.replace("map_inverse's default start (the map's equivalent drive at its "
+                           "largest spin point)", "the layout of a guess stacked along "
+                           "another axis"),
+})
+EQUIVALENT.update({
+    ("kinematic/inverse.py", "within = np.ones(a.shape, dtype=bool) if v_max is None else "
+     "peak <= v_max * (1 + 1e-12)", "within = np.ones(a.shape, dtype=bool) if v_max is None "
+     "else peak < v_max * (1 + 1e-12)"):
+        "differs only for a peak speed of exactly v_max (1 + 1e-12) (measure zero)",
+    **{("kinematic/inverse.py", "q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) "
+        "for g in guess[:2]], a),", m):
+       ("without the request the start has the guess's shape, and the first Newton step "
+        "broadcasts it against the request: the same iterates")
+       for m in ("q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) for g in "
+                 "guess[:2]], None),",
+                 "q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) for g in "
+                 "guess[:2]], ),")},
+})
 EQUIVALENT_LINES = {k: v for k, v in EQUIVALENT_LINES.items() if v}
 EQUIVALENT.update({
     ("calibration/fits.py", "success=all(f.success for f in fits), message=fits[0].message,",
