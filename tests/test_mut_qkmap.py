@@ -180,7 +180,7 @@ def test_a_hole_is_nan_or_an_error(path, request):
     if path == "kernel":
         request.getfixturevalue("kernel")
     m = holes()
-    near = [(-0.15, 0.1), (-0.05, 0.3), (-0.1, 0.2), (-0.15, 0.3)]   # cells at the node
+    near = [(-0.15, 0.1), (-0.05, 0.3), (-0.1, 0.2), (-0.15, 0.3), (-0.05, 0.1)]   # 4 cells
     far = [(0.3, -0.3), (0.55, 0.35), (-0.25, -0.1)]
     want_far = reference_twist(m, *np.array(far).T)
     if path in ("float", "scalar"):

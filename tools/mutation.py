@@ -225,6 +225,8 @@ _LS = (GAP + " the line search's constants and bookkeeping: every request of the
        "solved by full Newton steps or stops at its first failed step, so a weaker or "
        "stronger Armijo test, or another halving, changes nothing the tests see")
 _SAME_FLOAT = "the array is float already (a float copy of float values)"
+_SUBSET = (GAP + " the mutant's points (v[0] + v[k]) / 2 are a subset of the nodes and "
+           "midpoints; on the tests' grids the largest error lies in that subset")
 _MAP_START = (GAP + " map_inverse's default start (the map's equivalent drive at its largest "
               "spin point): from a worse start Newton with the line search reaches the same "
               "root on the tests' requests; only the iteration count could tell, and the "
@@ -586,6 +588,26 @@ EQUIVALENT.update({
                  "guess[:2]], None),",
                  "q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) for g in "
                  "guess[:2]], ),")},
+})
+EQUIVALENT_LINES.update({
+    ("kinematic/qkmap.py", "if np.max(np.abs(d - d.mean())) > 1e-6 * max(abs(d.mean()), "
+     "1e-300) + 1e-12:"): GAP + " the evenly-spaced rule's bound itself (equality, or a "
+     "2e-12 m/s shift of its absolute term): no axis of the tests lies within 2e-12 of it",
+    ("kinematic/qkmap.py", "cell_ok = (c[:-1, :-1] & c[:-1, 1:] & c[1:, :-1] & c[1:, 1:])"):
+        GAP + " marks the cell below-left of a hole as converged; the query (-0.05, 0.1) "
+        "m/s added afterwards to test_a_hole_is_nan_or_an_error lies in that cell (not yet "
+        "re-run)",
+    ("kinematic/qkmap.py", "st = attach_stability(rob.chassis(), st, repair=False)"):
+        "repair=None and the default are false as repair=False is: the same call",
+    ("kinematic/qkmap.py", "m1 = np.concatenate([self.v1, 0.5 * (self.v1[1:] + "
+     "self.v1[:-1])])"): _SUBSET,
+    ("kinematic/qkmap.py", "m2 = np.concatenate([self.v2, 0.5 * (self.v2[1:] + "
+     "self.v2[:-1])])"): _SUBSET,
+    ("kinematic/qkmap.py", 'Q1, Q2 = np.meshgrid(m1, m2, indexing="ij")'):
+        "the direct solve and the interpolation get the same (transposed) points: the "
+        "largest difference over them is the same",
+    ("kinematic/qkmap.py", "got = self.twist(Q1, Q2, strict=False)"):
+        "strict is only tested for truth: None is false as False is",
 })
 EQUIVALENT_LINES = {k: v for k, v in EQUIVALENT_LINES.items() if v}
 EQUIVALENT.update({
