@@ -598,7 +598,9 @@ EQUIVALENT_LINES.update({
         "m/s added afterwards to test_a_hole_is_nan_or_an_error lies in that cell (not yet "
         "re-run)",
     ("kinematic/qkmap.py", "st = attach_stability(rob.chassis(), st, repair=False)"):
-        "repair=None and the default are false as repair=False is: the same call",
+        (GAP + " repair=None is false as False is (the same call); the default "
+         "repair=True repairs unstable points, and the maps by simulation of the tests "
+         "have none"),
     ("kinematic/qkmap.py", "m1 = np.concatenate([self.v1, 0.5 * (self.v1[1:] + "
      "self.v1[:-1])])"): _SUBSET,
     ("kinematic/qkmap.py", "m2 = np.concatenate([self.v2, 0.5 * (self.v2[1:] + "
