@@ -296,3 +296,12 @@ def test_linear_fit_succeeds_and_a_robot_result_predicts_with_its_robot():
     np.testing.assert_allclose(p.yaw_rate, st.yaw_rate, atol=1e-12)
     one = f.predict(-0.2, 0.2)                    # scalars: one window
     assert one.yaw_rate.shape == (1,)
+
+
+def test_exactly_the_needed_number_of_moving_windows_is_enough():
+    # fit_icr and fit_linear need 3 moving windows, fit_equivalent 2: that many suffice
+    vl, vr = np.array([0.2, -0.3, 0.5]), np.array([0.4, 0.3, -0.1])
+    w = SteadyWindows(vl, vr, (vl + vr) / 2, 0 * vl, (vr - vl) / 0.8)
+    assert fit_linear(w, robust=False).n_windows == 3
+    assert fit_icr(w, robust=False).n_windows == 3
+    assert fit_equivalent(w.subset(np.array([0, 1])), robust=False).n_windows == 2

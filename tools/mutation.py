@@ -550,6 +550,11 @@ EQUIVALENT_LINES.update({
     ("calibration/fits.py", "if len(mov) < need:"): None,
     ("calibration/fits.py", "nfev=yaw.nfev + fwd.nfev, at_bound=np.r_[yaw.at_bound, "
      "fwd.at_bound])"): None,
+    ("calibration/fits.py", '", ".join(hit)'):
+        GAP + " the separator of two parameters held at bounds at once; no test holds two",
+    ("calibration/fits.py", "success=bool(ok and pred.n_failed == 0),"):
+        GAP + " a fit whose solver fails or whose prediction fails somewhere: neither "
+        "happens on the tests' data (the dynamic fit's failing windows are left out)",
     ("calibration/fits.py", "success=yaw.success and fwd.success, message=yaw.message,"):
         GAP + " both row fits succeed on every data set of the tests",
 })
