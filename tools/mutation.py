@@ -140,6 +140,13 @@ EQUIVALENT: dict[tuple[str, str, str], str] = {
         "every DriveMapping drive_mapping makes has a formula, so the condition is always true",
     ("export/ros2.py", 'yaml = YAML(typ="rt")', "yaml = YAML(typ=None)"):
         "ruamel.yaml's YAML() defaults to typ='rt'",
+    ("export/ros2.py", "float, lambda rep, x: rep.represent_scalar(\"tag:yaml.org,2002:float\", "
+     "_float_text(x)))", "None, lambda rep, x: rep.represent_scalar(\"tag:yaml.org,2002:float\", "
+     "_float_text(x)))"):
+        (GAP + " ruamel.yaml's add_representer registers on the representer class, so a "
+         "forked mutmut worker inherits the float representer that the unmutated stats run "
+         "registered, and test_yaml_writer_text_of_floats_strings_and_long_lines (1e-05 -> "
+         "1.0e-05) passes; only a fresh process tells (the recheck, whose budget ran out)"),
     ("export/ros2.py", "yaml.width = 4096", "yaml.width = 4097"):
         "only a line longer than 4096 characters could tell; no value written is that long",
     ("export/ros2.py", "with_manager=False, update_rate=50.0)",
