@@ -80,6 +80,9 @@ CI_SAMPLE = [("model/dynamics.py", ["*.x_friction_power__mutmut_*",
                                     "*.x_friction_gain__mutmut_*"]),
              ("solve/equations.py", ["*.x__scales__mutmut_*", "*.x__scaled__mutmut_*"])]
 
+#: How an explanation of a survivor that is not equivalent begins (a known gap).
+GAP = "Not killed:"
+
 #: Surviving mutants that are equivalent (no test can tell them from the original), keyed
 #: by (module, the line removed, the line put in), stripped. Keyed by text, not by
 #: mutmut's mutant number, so an unrelated edit elsewhere does not unhook them.
@@ -217,9 +220,6 @@ EQUIVALENT.update({
         "note on a difference that is, by the rule, negligible either way",
 })
 
-
-#: How an explanation of a survivor that is not equivalent begins (a known gap).
-GAP = "Not killed:"
 
 #: kinematic/inverse.py
 _FLAT = ("the function is only called with flat (k,) arrays (inverse_steady_state reshapes "
