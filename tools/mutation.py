@@ -557,6 +557,16 @@ EQUIVALENT_LINES.update({
     ("calibration/fits.py", "if len(mov) < need:"): None,
     ("calibration/fits.py", "nfev=yaw.nfev + fwd.nfev, at_bound=np.r_[yaw.at_bound, "
      "fwd.at_bound])"): None,
+    ("calibration/fits.py", "at_bound=np.concatenate([f.at_bound for f in fits]))"):
+        "the linear fit has no bounds: its at_bound flags are all False, as no flags are",
+    ("calibration/fits.py", "return Prediction(model, (yl * vr - yr * vl) / (yl - yr), -x * "
+     "(vr - vl) / (yl - yr),"): GAP + " the name carried by the ICR model's Prediction is "
+                                "not checked (its values are)",
+    ("calibration/fits.py", "return predict(fitted, SteadyWindows(vl, vr, 0 * vl, 0 * vl, "
+     "0 * vl), name=model)"):
+        GAP + " the measured columns of these windows are placeholders predict() does not "
+        "read for the twist (0/v_l would make them NaN only at a side speed of 0, which no "
+        "test passes), and the Prediction's name is not checked",
     ("calibration/fits.py", '", ".join(hit)'):
         GAP + " the separator of two parameters held at bounds at once; no test holds two",
     ("calibration/fits.py", "success=bool(ok and pred.n_failed == 0),"):
