@@ -9,7 +9,7 @@ equivalent (``EQUIVALENT`` below) or "NOT EXPLAINED".
 
     python tools/mutation.py                      # every module (about 30 min on 1 core)
     python tools/mutation.py model/dynamics.py    # one module
-    python tools/mutation.py --ci                 # CI: the mutants of CI_SAMPLE (~1 min)
+    python tools/mutation.py --ci                 # CI: the mutants of CI_SAMPLE (~2 min)
     python tools/mutation.py model/dynamics.py --only '*friction_power*'
     python tools/mutation.py --jobs 2             # mutmut's --max-children
     python tools/mutation.py model/dynamics.py --survivors   # only the last run's survivors
@@ -384,14 +384,15 @@ NOTES: dict[str, str] = {
         "right-hand side (model/dynamics.body_accelerations), its central finite "
         "differences, numpy.linalg.solve and MODEL.md's geometry."),
     "calibration/fits.py": (
+        "Full run, then its survivors re-run (`--survivors`) after test_mut_fits.py's last "
+        "additions (calibration/ is being retyped: re-run after that merge). "
         "Tests: tests/test_mut_fits.py (closed forms of plain least squares, scipy's "
         "least_squares on the ICR equations, exact messages, to_dict). The selection "
         "leaves out the tests that reach fits.py only through the command line or the "
         "dynamic fit, and the 80-repeat spread tests (run in the full suite)."),
     "export/ros2.py": (
-        "Full run at 070b66f; the 23 survivors it left unexplained are killed by "
-        "tests/test_mut_ros2.py or explained, not yet re-run (the module changed since: "
-        "`--survivors` needs its full run's functions unchanged)."),
+        "Full run at 070b66f, then its survivors re-run (`--survivors`, functions unchanged "
+        "since or the same diff) with tests/test_mut_ros2.py."),
 }
 
 
