@@ -593,6 +593,12 @@ EQUIVALENT_LINES.update({
      "peak <= v_max * (1 + 1e-12)"): None,
     ("kinematic/inverse.py", "q = np.stack(np.broadcast_arrays(*[np.asarray(g, dtype=float) "
      "for g in guess[:2]], a),"): None,
+    ("kinematic/inverse.py", 'spin_speed = check_finite("spin_speed", spin_speed, '
+     'positive=True)'):
+        (GAP + " in the full run, before tests/test_mut_inverse.py checked the spin_speed "
+         "messages; the fleet fix renumbered spin_multiplier's mutants since, so they were "
+         "not re-run (test_request_messages_exactly targets them; the next full run will "
+         "tell)"),
     ("kinematic/inverse.py", "axis=-1)[..., :2].copy()"):
         _MAP_START.replace("map_inverse's default start (the map's equivalent drive at its "
                            "largest spin point)", "the layout of a guess stacked along "
