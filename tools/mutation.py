@@ -928,7 +928,7 @@ def rerun_survivors(module: str, path: Path, *, jobs: int) -> dict:
         counts[st] = counts.get(st, 0) + n
     counts = {k: v for k, v in counts.items() if v}
     now = _commit()
-    return {**old, "counts": counts, "survivors": sorted(
+    return {**old, "tests": MODULES[module], "counts": counts, "survivors": sorted(
         [*r["survivors"], *kept], key=lambda s: _order(s[0])),
         "commit": f"{old.get('commit', '?')}, survivors {now}"}
 
