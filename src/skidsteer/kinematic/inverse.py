@@ -123,9 +123,14 @@ def spin_multiplier(robot, spin_speed: float = 0.25) -> float:
 
     chassis = as_chassis(robot)
     spin_speed = check_finite("spin_speed", spin_speed, positive=True)
+    return float(np.squeeze(_spin_chi(chassis, spin_speed)))
+
+
+def _spin_chi(chassis, spin_speed: float = 0.25) -> np.ndarray:
+    """:func:`spin_multiplier` of each robot of a chassis (shape ``chassis.batch_shape``)."""
     st = solve_steady_state(chassis, -spin_speed, spin_speed).check()
     track = 2.0 * np.abs(chassis.y).mean(-1)
-    return float(np.squeeze(2.0 * spin_speed / st.yaw_rate / track))
+    return 2.0 * spin_speed / st.yaw_rate / track
 
 
 def _inverse_system(chassis, V_F, r, q):
@@ -234,6 +239,8 @@ def inverse_steady_state(robot, V_F, yaw_rate, *, v_max: float | None = None,
     for start in _starts(chassis, flat, fa, fr, user, size, shape, neighbours):
         _attempt(flat, fa, fr, start, ~ok & ~proven, q, res, its, ok, fscale, mscale, tol,
                  max_iter)
+        if not np.any(~ok & ~proven):
+            break       # every request solved or proven: the next starts would not be tried
     # continuation from the forward map: from a neighbour's own twist to the request in
     # four stages, each solved from the last (follows the branch through folds)
     for start, twist in neighbours:
@@ -286,7 +293,7 @@ def _starts(chassis, flat, a, r, user, size, shape, neighbours):
     ``(V_F, yaw_rate)`` (size, 2), for the continuation."""
     if user is not None:
         yield _Start(user.reshape(size, 3), np.ones(size, dtype=bool))
-    chi = spin_multiplier(chassis)
+    chi = _spin_chi(chassis)         # one per robot of a fleet
     track = 2.0 * np.abs(chassis.y).mean(-1)
     half = np.broadcast_to(0.5 * chi * track, shape).reshape(size) * r
     g1, g2 = a - half, a + half
