@@ -71,7 +71,7 @@ def test_uncertainty_is_sampling_plus_drift_or_model_form(simulated):
     _, _, fits = simulated
     widened = 0
     for f in fits:
-        parts = f.info["uncertainty_parts"]
+        parts = f.uncertainty_parts
         assert set(parts) == set(f.uncertainty)
         for k, p in parts.items():
             assert p["drift"] >= 0 and p["model_form"] >= 0

@@ -11,8 +11,9 @@ import pytest
 
 from skidsteer.model.dynamics import body_accelerations, contact_state
 from skidsteer.model.robot import Robot
-from skidsteer.solve.equations import (_scaled, _scales, _solve3, contact_partials,
-                                       dynamic_jacobian, steady_jacobian, steady_residual)
+from skidsteer.solve.equations import (contact_partials, dynamic_jacobian, steady_jacobian,
+                                       steady_residual)
+from skidsteer.solve.internal import scaled as _scaled, scales as _scales, solve3 as _solve3
 
 #: a Coulomb robot, one of another tyre law, one with load transfer (as in test_tyres.py)
 KINDS = {

@@ -73,7 +73,8 @@ def test_a_parameter_at_a_bound_is_held():
     assert "y_icr_left" not in f.uncertainty and "y_icr_right" in f.uncertainty
     assert f.fixed == {"y_icr_left": f.parameters["y_icr_left"]}
     assert f.message.endswith("; at a bound of the search (held): y_icr_left")
-    assert f.info == {"at_bound": {"y_icr_left": {"value": f.parameters["y_icr_left"]}}}
+    assert f.at_bound == {"y_icr_left": {"value": f.parameters["y_icr_left"]}}
+    assert f.info == {}
 
 
 def test_plain_linear_fit_is_ordinary_regression():

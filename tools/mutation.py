@@ -59,6 +59,8 @@ MODULES: dict[str, list[str]] = {
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
     # the equations against eq. 2.7's right-hand side and its finite differences
     "solve/equations.py": ["tests/test_mut_equations.py", *_TYRES_FAST],
+    # the residual scales and the 3x3 solve (moved from equations.py into solve/internal.py)
+    "solve/internal.py": ["tests/test_mut_equations.py", "tests/test_steady.py"],
     "kinematic/qkmap.py": ["tests/test_mut_qkmap.py", "tests/test_qkmap.py",
                            "tests/test_kinematic_errors.py"],
     # without test_inverse.py's request that no start solves (seconds: every start and
@@ -78,7 +80,7 @@ RECHECK_DEFAULT = 180.0
 #: "doubling the moment tolerance scale" mutation).
 CI_SAMPLE = [("model/dynamics.py", ["*.x_friction_power__mutmut_*",
                                     "*.x_friction_gain__mutmut_*"]),
-             ("solve/equations.py", ["*.x__scales__mutmut_*", "*.x__scaled__mutmut_*"])]
+             ("solve/internal.py", ["*.x_scales__mutmut_*", "*.x_scaled__mutmut_*"])]
 
 #: How an explanation of a survivor that is not equivalent begins (a known gap).
 GAP = "Not killed:"
