@@ -427,3 +427,13 @@ def test_fleet_with_one_request_and_a_request_batch_with_one_guess():
     assert g.converged.all()
     np.testing.assert_allclose(g.v1, ref.v1, atol=1e-9)
     np.testing.assert_allclose(g.v2, ref.v2, atol=1e-9)
+
+
+def test_a_yaw_rate_whose_start_exceeds_the_speed_check_is_judged_not_refused():
+    # yaw_rate 1e4 rad/s passes its own check (base.errors.MAX_YAW_RATE) but the
+    # equivalent-drive start r chi b / 2 lies beyond the +-1000 m/s speed check: the request
+    # is answered (here proven infeasible: M |r V_F| = 1000 M N > sum mu0 W_i, eq. 3.1 with
+    # eq. 2.4's bound), not refused with an error about v1, a field the user never gave
+    inv = inverse_steady_state("utar", 0.1, 1e4)
+    assert not inv.converged and bool(inv.infeasible)
+    assert "proven infeasible" in inv.message

@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model.dynamics import contact_state
-from ..base.errors import InputError, check_finite
+from ..base.errors import MAX_SPEED, InputError, check_finite
 from ..solve._arith import bilinear_cell3, bilinear_slopes
 from ..solve.equations import contact_partials, steady_jacobian
 from ..solve.internal import broadcast_flat, scaled, scales, solve3, take_robots
@@ -297,13 +297,14 @@ def _starts(chassis, flat, a, r, user, size, shape, neighbours):
     track = 2.0 * np.abs(chassis.y).mean(-1)
     half = np.broadcast_to(0.5 * chi * track, shape).reshape(size) * r
     g1, g2 = a - half, a + half
+    # a request whose equivalent-drive start lies beyond the speed check (a huge yaw rate)
+    # gets no such start: its side speeds would not be a valid input of the forward solve
+    inside = (np.abs(g1) <= MAX_SPEED) & (np.abs(g2) <= MAX_SPEED)
+    g1, g2 = np.where(inside, g1, 0.0), np.where(inside, g2, 0.0)
     st = solve_steady_state(flat, g1, g2)
-    yield _Start(np.stack([g1, g2, np.where(st.converged, st.V_S, 0.0)], axis=-1),
-                 np.ones(size, dtype=bool))
+    yield _Start(np.stack([g1, g2, np.where(st.converged, st.V_S, 0.0)], axis=-1), inside)
     # continuation from a forward map: the nearest grid points in (V_F, r b/2) space
     from scipy.spatial import cKDTree
-
-    from ..base.errors import MAX_SPEED
 
     n = 41
     span = float(min(MAX_SPEED, 2.5 * np.max(np.abs(a) + np.abs(half)) + 0.5))
