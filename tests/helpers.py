@@ -76,3 +76,15 @@ def reference_map_error(qmap, robot):
     assert st.success, st.message
     return {k: float(np.abs(g - getattr(st, k)).max())
             for k, g in zip(("V_F", "V_S", "yaw_rate"), reference_twist(qmap, Q1, Q2))}
+
+
+def raises_exactly(call, message):
+    """Call ``call()``: it must raise skidsteer's InputError whose text is ``message``,
+    exactly (the tests of each module's message table)."""
+    import pytest
+
+    from skidsteer.base.errors import InputError
+
+    with pytest.raises(InputError) as e:
+        call()
+    assert str(e.value) == message

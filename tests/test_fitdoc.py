@@ -5,6 +5,8 @@ import math
 
 import pytest
 
+from helpers import raises_exactly
+
 from skidsteer.base.errors import InputError
 from skidsteer.export.fitdoc import (CheckedFit, _limited, fit_param, fit_robot, fit_track,
                                      fit_wheels, linear_coefficients, read_fit_document,
@@ -79,10 +81,7 @@ CASES = {
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_error_message_exactly(case):
-    call, message = CASES[case]
-    with pytest.raises(InputError) as e:
-        call()
-    assert str(e.value) == message
+    raises_exactly(*CASES[case])
 
 
 def test_a_file_that_is_not_an_object(tmp_path):

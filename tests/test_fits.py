@@ -6,7 +6,8 @@ import json
 import numpy as np
 import pytest
 
-from skidsteer.base.errors import InputError
+from helpers import raises_exactly
+
 from skidsteer.calibration.fits import fit_equivalent, fit_icr, fit_linear, model_twist
 from skidsteer.calibration.internal import clean_json
 from skidsteer.calibration.windows import SteadyWindows
@@ -44,10 +45,7 @@ CASES = {
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_error_message_exactly(case):
-    call, message = CASES[case]
-    with pytest.raises(InputError) as e:
-        call()
-    assert str(e.value) == message
+    raises_exactly(*CASES[case])
 
 
 def test_model_twists_are_their_equations():

@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from skidsteer import __version__
+from helpers import raises_exactly
+
 from skidsteer.base.errors import InputError
 from skidsteer.export.ros2 import (_float_text, _names, _plain, drive_mapping,
                                    ros2_control_params, ros2_control_yaml, to_yaml)
@@ -64,10 +66,7 @@ CASES = {
 
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_error_message_exactly(case):
-    call, message = CASES[case]
-    with pytest.raises(InputError) as e:
-        call()
-    assert str(e.value) == message
+    raises_exactly(*CASES[case])
 
 
 def test_yaml_of_a_fit_byte_for_byte():

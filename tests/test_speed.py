@@ -78,6 +78,13 @@ def test_unconverged_point_goes_to_numpy_and_is_reported(utar):
     assert a.residual[0] <= 1e-12 and b.residual[0] <= 1e-12
 
 
+def _no_fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
+    """The numpy solver's fallback disabled: every point it is given stays unconverged."""
+    k = v1.shape[0]
+    return (np.full((k, 3), np.nan), np.full(k, np.inf), np.zeros(k, int),
+            np.zeros(k, bool))
+
+
 @needs_numba
 def test_unconverged_point_is_reported_alike_by_both_backends(utar, monkeypatch):
     # with the numpy solver's fallback disabled the hard point above stays unconverged; the
@@ -85,12 +92,7 @@ def test_unconverged_point_is_reported_alike_by_both_backends(utar, monkeypatch)
     # reached, the message, an error on check()
     import skidsteer.solve.steady as steady
 
-    def no_fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
-        k = v1.shape[0]
-        return (np.full((k, 3), np.nan), np.full(k, np.inf), np.zeros(k, int),
-                np.zeros(k, bool))
-
-    monkeypatch.setattr(steady, "_fallback", no_fallback)
+    monkeypatch.setattr(steady, "_fallback", _no_fallback)
     ax = np.linspace(-2.0, 2.0, 1000)
     v1, v2 = np.array([ax[50], 0.1]), np.array([ax[576], 0.2])
     a = solve_steady_state(utar, v1, v2, backend="numba")
@@ -112,12 +114,7 @@ UNCONVERGED = ("did not converge at 1 of 2 points (a numerical failure: a steady
 def test_unconverged_message_is_the_same_on_both_backends(utar, monkeypatch):
     import skidsteer.solve.steady as steady
 
-    def no_fallback(ch, v1, v2, fscale, mscale, crit, max_iter):
-        k = v1.shape[0]
-        return (np.full((k, 3), np.nan), np.full(k, np.inf), np.zeros(k, int),
-                np.zeros(k, bool))
-
-    monkeypatch.setattr(steady, "_fallback", no_fallback)
+    monkeypatch.setattr(steady, "_fallback", _no_fallback)
     ax = np.linspace(-2.0, 2.0, 1000)
     a = solve_steady_state(utar, [ax[50], 0.1], [ax[576], 0.2], backend="numba")
     assert a.message == UNCONVERGED

@@ -367,7 +367,7 @@ def _checked_models(models, no_twist: bool, rob) -> tuple:
     (``no_twist``); ``dynamic`` only with a robot."""
     if no_twist:
         # without a pose there is no v_x, v_y to fit: the icr, linear and dynamic models
-        # would fit the placeholders (v_x = gain * mean side speed, v_y = 0)
+        # would fit the stand-in columns (v_x = gain * mean side speed, v_y = 0)
         models = tuple(m for m in models if m == ModelKind.EQUIVALENT)
         if not models:
             raise InputError("model", "must be 'equivalent' for a gyro log without a pose "

@@ -115,7 +115,7 @@ PRESETS: dict[str, tuple[dict[str, Any], str]] = {
         "(no COG is published). J = 0.4916 kg m^2: a uniform plate of the published "
         "footprint, 0.6096 x 0.3048 m (an estimate). Loads: the equal-stiffness "
         "distribution. cog_height 0.2393 m: from the Gazebo description "
-        "(ROS/osr_gazebo/urdf/osr.urdf.xacro), whose placeholder masses sum to 42 kg "
+        "(ROS/osr_gazebo/urdf/osr.urdf.xacro), whose stand-in link masses sum to 42 kg "
         "(an estimate). Numbers and sources: preset_sources.toml. " + _ASSUMED,
     ),
     "bunker": (
