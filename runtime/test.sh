@@ -15,7 +15,10 @@
 #   8. Cortex-M4F (arm-none-eabi-gcc -Os): compile and link runtime + U.T.A.R. map, sizes;
 #      instruction counts per call under qemu-arm (runtime/m4_icount.sh)
 # Steps 7 and 8 are skipped (said so) when their toolchain is missing; REQUIRE_CROSS=1 makes
-# that a failure. Output goes to $BUILD (default runtime/build). Closing line
+# that a failure. STEPS (default "1 2 3 4 5 6 7 8") runs only the steps it lists (step 1
+# always runs: the others read its output); the Python test suite runs STEPS="1 5 6", the
+# steps no other test of tests/test_runtime.py makes, and CI runs them all.
+# Output goes to $BUILD (default runtime/build). Closing line
 # "N passed, N failed", counting the programs and checks run here.
 set -uo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
@@ -41,6 +44,8 @@ run() {
   local name="$1"; shift
   if "$@" >"$BUILD/$name.log" 2>&1; then ok "$name"; else bad "$name"; tail -25 "$BUILD/$name.log"; fi
 }
+STEPS="${STEPS:-1 2 3 4 5 6 7 8}"
+want() { case " $STEPS " in *" $1 "*) return 0 ;; *) echo "skip step $1 (not in STEPS)"; return 1 ;; esac; }
 real_flag() { [ "$1" = float ] && echo "-DSS_REAL_FLOAT"; }
 
 # 1. vectors and the test maps' headers, written by the Python package
@@ -59,7 +64,8 @@ SAN="-O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-r
 for real in double float; do
   V="$BUILD/vec-$real"
   for mode in native sanitize; do
-    if [ "$mode" = native ]; then OPT="-O2"; else OPT="$SAN"; fi
+    if [ "$mode" = native ]; then step=2; OPT="-O2"; else step=3; OPT="$SAN"; fi
+    want $step >/dev/null || continue
     tag="$mode-$real"
     # shellcheck disable=SC2046,SC2086
     if $CC -std=c99 $STRICT $OPT $(real_flag $real) -c "$SRC/skidsteer.c" -o "$BUILD/ss-$tag.o" \
@@ -79,7 +85,7 @@ for real in double float; do
 done
 
 # 4. the worst-case operation counts of skidsteer.h
-for real in double float; do
+want 4 && for real in double float; do
   cflag=""; [ "$real" = float ] && cflag="-DCOUNT_FLOAT"
   # shellcheck disable=SC2086
   if $CXX -std=c++17 $WARN -O1 $cflag -I"$SRC" -I"$BUILD/vec-$real" "$HERE/tests/count_ops.cpp" \
@@ -92,6 +98,7 @@ for real in double float; do
 done
 
 # 5. the build contract
+if want 5; then
 # 5a. the implementation refuses fast-math builds (its NaN/inf checks would vanish)
 for flag in -ffast-math -ffinite-math-only; do
   if $CC -std=c99 -O2 $flag -c "$SRC/skidsteer.c" -o "$BUILD/fastmath.o" >"$BUILD/fastmath.log" 2>&1; then
@@ -174,11 +181,13 @@ if "$PYTHON" "$HERE/tests/adapt_ref.py" "$BUILD/adapt" >"$BUILD/adapt-gen.log" 2
 else
   bad "adapt vectors"; tail -5 "$BUILD/adapt-gen.log"
 fi
+fi  # step 5
 
 # 6. the examples, compiled against the generated folder; the controller sketch against the
 #    runtime and the ros2_control stand-in headers only (runtime/tests/ros2_control_standin)
 G="$BUILD/gen-double"
-if $CC -std=c99 $WARN -O2 -I"$G" "$HERE/examples/odometry.c" "$G/skidsteer.c" -lm \
+if ! want 6; then :
+elif $CC -std=c99 $WARN -O2 -I"$G" "$HERE/examples/odometry.c" "$G/skidsteer.c" -lm \
      -o "$BUILD/odometry" && $CC -std=c99 $WARN -O2 -c "$G/skidsteer.c" -o "$BUILD/gen-ss.o" \
    && $CXX -std=c++17 $WARN -O2 -I"$G" -I"$HERE/examples" -I"$HERE/tests/ros2_control_standin" \
      "$HERE/tests/controller_harness.cpp" "$BUILD/gen-ss.o" -lm -o "$BUILD/controller_harness"; then
@@ -195,7 +204,8 @@ else
 fi
 
 # 7. 32-bit ARM hard-float under qemu
-if command -v arm-linux-gnueabihf-gcc >/dev/null && command -v arm-linux-gnueabihf-g++ >/dev/null \
+if ! want 7; then :
+elif command -v arm-linux-gnueabihf-gcc >/dev/null && command -v arm-linux-gnueabihf-g++ >/dev/null \
    && command -v qemu-arm >/dev/null; then
   for real in double float; do
     V="$BUILD/vec-$real"
@@ -220,7 +230,8 @@ else
 fi
 
 # 8. Cortex-M4F: compile + link runtime + U.T.A.R. map with a minimal main; sizes
-if command -v arm-none-eabi-gcc >/dev/null && command -v arm-none-eabi-size >/dev/null; then
+if ! want 8; then :
+elif command -v arm-none-eabi-gcc >/dev/null && command -v arm-none-eabi-size >/dev/null; then
   M4="-Os -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -ffunction-sections -fdata-sections"
   : >"$BUILD/m4-size.txt"
   for real in float double; do

@@ -97,8 +97,11 @@ def _check_bounded(tr, v1, v2, track):
 
 
 def test_one_hour_adaptive_stays_bounded_and_steady(utar):
+    """An hour of U.T.A.R. with the default batch integrator (rodas4, adaptive steps), and
+    its first 12 minutes (every input twice) with scipy's LSODA at rtol 1e-9 (``simulate``),
+    the reference integrator (an hour of it takes about 35 s of CPU)."""
     sched, v1, v2 = _hour_schedule(60.0)
-    tr = simulate(utar, sched, 3600.0, sample_dt=1.0)
+    tr = simulate_batch(utar, sched, 3600.0, sample_dt=1.0)
     _check_bounded(tr, v1, v2, utar.track)
     # at the end of every 60 s segment the robot is at that input's steady state
     st = solve_steady_state(utar, v1, v2)
@@ -106,6 +109,13 @@ def test_one_hour_adaptive_stays_bounded_and_steady(utar):
     k = np.arange(ends.size) % 6
     np.testing.assert_allclose(tr.yaw_rate[ends], st.yaw_rate[k], atol=1e-6)
     np.testing.assert_allclose(tr.speed[ends], st.speed[k], atol=1e-6)
+    short = Schedule(sched.times[:12], sched.v1[:12], sched.v2[:12])
+    ref = simulate(utar, short, 720.0, sample_dt=1.0)
+    _check_bounded(ref, v1, v2, utar.track)
+    np.testing.assert_allclose(ref.yaw_rate[ends[:11]], st.yaw_rate[k[:11]], atol=1e-6)
+    # the two integrators' poses after 12 minutes (measured: 1.2e-7 m, 1.1e-8 rad apart)
+    for a, b in ((tr.x, ref.x), (tr.y, ref.y), (tr.yaw, ref.yaw)):
+        np.testing.assert_allclose(a[:721], b, atol=1e-5)
 
 
 def test_one_hour_batch_rk4_stays_bounded_and_steady():

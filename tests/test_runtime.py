@@ -1014,8 +1014,13 @@ def test_export_c_takes_any_chassis(preset, n_entries, tmp_path):
 @needs_cxx
 def test_runtime_script_passes(tmp_path):
     """runtime/test.sh, the C-side runner a firmware developer uses without Python's test
-    suite (its builds, examples and Cortex-M4F sizes), passes as it stands."""
-    env = {**os.environ, "BUILD": str(tmp_path / "build")}
+    suite, passes as it stands: its steps that no other test here makes (5: the build
+    contract, float drift over an hour, the adaptation program; 6: the examples). Its steps
+    2-4, 7 and 8 repeat test_c_and_cpp_vector_programs, test_vector_programs_with_sanitizers,
+    test_operation_counts_of_the_header, test_vector_programs_on_32_bit_arm and
+    test_cortex_m4f_build; CI runs the whole script (.ci/run), with the M4F instruction counts."""
+    env = {**os.environ, "BUILD": str(tmp_path / "build"), "STEPS": "1 5 6"}
     r = subprocess.run(["bash", str(RUNTIME / "test.sh")], capture_output=True, text=True,
                        env=env, timeout=600)
     assert r.returncode == 0 and " 0 failed" in r.stdout, r.stdout[-3000:] + r.stderr[-2000:]
+    assert "ok   controller-sketch" in r.stdout and "ok   adapt-float" in r.stdout, r.stdout[-3000:]
