@@ -17,7 +17,7 @@ import pytest
 
 from skidsteer.calibration.dynamic import MODEL_FORM_SHARE, _DynamicModel, fit_dynamic
 from skidsteer.calibration.logs import DATASET_CONTEXT, load_steady_csv
-from skidsteer.calibration.synthetic import draw_robots, simulate_windows
+from skidsteer.calibration.synthetic import draw_robots, dynamic_coverage, simulate_windows
 from skidsteer.model.robot import Robot
 
 
@@ -30,22 +30,13 @@ def _halves(w):
 @pytest.fixture(scope="module")
 def simulated():
     """20 robots around U.T.A.R. (draw_robots), 160 windows each, fitted by halves from
-    the U.T.A.R. preset: z against the truth and half against half. (Over robot seeds 1, 5
-    and 7 the coverage of the truth was 58-70 % and of the halves 62-81 %: three z of one
-    robot are correlated, so 120 of them vary by about +-0.06.)"""
-    robots = draw_robots(20, seed=7)
-    logs = simulate_windows(robots, 160, seed=8, v_max=1.0)
-    z_truth, z_half, fits = [], [], []
-    for w, truth in zip(logs.windows, robots):
-        a, b = (fit_dynamic(h, "utar") for h in _halves(w.moving()))
-        fits += [a, b]
-        for k in set(a.uncertainty) & set(b.uncertainty):
-            z_half.append((a.parameters[k] - b.parameters[k]) /
-                          math.hypot(a.uncertainty[k], b.uncertainty[k]))
-        for f in (a, b):
-            z_truth += [(f.parameters[k] - getattr(truth, k)) / se
-                        for k, se in f.uncertainty.items()]
-    return np.abs(z_truth), np.abs(z_half), fits
+    the U.T.A.R. preset (synthetic.dynamic_coverage): z against the truth and half against
+    half. Three z of one robot are correlated, so a fraction over 20 robots varies by about
+    +-0.07 from seed to seed: over seeds 1-7 of 30 robots (benchmarks/calibration.py
+    --dynamic) the halves covered 59-78 %, 68 % pooled, and the truth 64-71 %, 68 % pooled."""
+    res = dynamic_coverage(draw_robots(20, seed=7), "utar", n_windows=160, seed=8)
+    return (np.abs(np.concatenate(list(res["z_truth"].values()))),
+            np.abs(np.concatenate(list(res["z_half"].values()))), res["fits"])
 
 
 def test_simulated_intervals_cover_the_true_parameters(simulated):
@@ -61,9 +52,10 @@ def test_simulated_intervals_cover_the_true_parameters(simulated):
 def test_simulated_halves_agree_within_their_uncertainty(simulated):
     _, z_half, _ = simulated
     # reference: the difference of two independent estimates over its standard error is
-    # standard normal: 68 % within 1 (allowance for 60 draws: about +-0.15)
+    # standard normal: 68 % within 1, median |z| 0.674 (issue 20: 58-78 %)
     assert z_half.size >= 50
-    assert 0.58 <= np.mean(z_half < 1) <= 0.85
+    assert 0.58 <= np.mean(z_half < 1) <= 0.78
+    assert 0.45 <= np.median(z_half) <= 0.95
     assert np.max(z_half) < 4.0
 
 
@@ -102,11 +94,12 @@ def test_shipped_sets_halves_agree_within_their_uncertainty():
                   math.hypot(a.uncertainty[k], b.uncertainty[k])
                   for k in set(a.uncertainty) & set(b.uncertainty)]
     z = np.array(z)
-    # reference: standard normal differences (68 % within 1, median 0.674); without the
-    # drift and model-form terms 7 of 18 were within 1, median 1.47
+    # reference: standard normal differences (68 % within 1, median 0.674; issue 20:
+    # 58-78 %); without the drift and model-form terms 7 of 18 were within 1, median 1.47;
+    # with them 13 of 20, median 0.79
     assert z.size >= 16
-    assert 0.58 <= np.mean(z < 1) <= 0.85
-    assert np.median(z) < 1.0
+    assert 0.58 <= np.mean(z < 1) <= 0.78
+    assert 0.45 <= np.median(z) < 1.0
     assert np.max(z) < 2.5
 
 

@@ -262,27 +262,34 @@ def adequacy(windows: SteadyWindows, fit, track: float | None = None, *, fits=No
 DRIFT_BLOCKS = 6
 
 
-def drift_sigma(windows: SteadyWindows, key: str = "b_eq",
-                blocks: int = DRIFT_BLOCKS) -> float:
+def drift_sigma(windows: SteadyWindows, key="b_eq", blocks: int = DRIFT_BLOCKS):
     """The drift term of a pooled equivalent-fit parameter (``b_eq`` m or ``forward_gain``):
     the DerSimonian-Laird random-effects inflation over ``blocks`` contiguous time blocks
     of the windows (in recording order), ``1/sum 1/(s_g^2 + tau^2) - 1/sum 1/s_g^2``, as
     for the model-form term but between stretches of the run instead of manoeuvres. It is
     what two halves of one recording disagree by beyond their sampling errors (tyres warming,
     battery, patches of ground); 0 without drift or with fewer than 2 blocks of
-    :data:`MIN_BIN` windows."""
+    :data:`MIN_BIN` windows.
+
+    ``key`` is one parameter name (returns a float, in its unit) or a sequence of them
+    (returns name -> float, each block fitted once for all of them)."""
+    keys = [key] if isinstance(key, str) else list(key)
     n = len(windows)
     g = min(blocks, n // MIN_BIN)
-    if g < 2:
-        return 0.0
-    bins = []
-    for idx in np.array_split(np.arange(n), g):
-        sub = windows.subset(idx)
-        if key == "b_eq" and np.max(np.abs(sub.v_right - sub.v_left)) < 1e-3:
-            continue
-        f = fit_equivalent(sub)
-        bins.append({"b_eq": f.parameters[key], "b_eq_sigma": f.uncertainty.get(key, math.inf)})
-    return model_form(bins)[1] if len(bins) >= 2 else 0.0
+    bins: dict[str, list] = {k: [] for k in keys}
+    if g >= 2:
+        for idx in np.array_split(np.arange(n), g):
+            sub = windows.subset(idx)
+            turning = np.max(np.abs(sub.v_right - sub.v_left)) >= 1e-3
+            todo = [k for k in keys if turning or k != "b_eq"]
+            if not todo:
+                continue
+            f = fit_equivalent(sub)
+            for k in todo:
+                bins[k].append({"b_eq": f.parameters[k],
+                                "b_eq_sigma": f.uncertainty.get(k, math.inf)})
+    out = {k: model_form(b)[1] if len(b) >= 2 else 0.0 for k, b in bins.items()}
+    return out[key] if isinstance(key, str) else out
 
 
 def _regressor_rmse(w, fit, track, k, speed, fits) -> dict:

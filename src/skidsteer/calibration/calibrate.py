@@ -406,9 +406,11 @@ def _with_equivalent_terms(eq: FitResult, w: SteadyWindows, track, tau: float) -
 
     unc = dict(eq.uncertainty)
     parts = {}
+    # both drift terms from one set of block fits
+    drifts = drift_sigma(w, [k for k in ("b_eq", "forward_gain") if k in unc])
     if "b_eq" in unc:
         samp = unc["b_eq"]
-        drift = drift_sigma(w, "b_eq")
+        drift = drifts["b_eq"]
         extra = max(drift, MODEL_FORM_SHARE * tau)
         unc["b_eq"] = math.hypot(samp, extra)
         if "chi" in unc and track is not None:
@@ -417,7 +419,7 @@ def _with_equivalent_terms(eq: FitResult, w: SteadyWindows, track, tau: float) -
                          "added": extra}
     if "forward_gain" in unc:
         samp = unc["forward_gain"]
-        drift = drift_sigma(w, "forward_gain")
+        drift = drifts["forward_gain"]
         unc["forward_gain"] = math.hypot(samp, drift)
         parts["forward_gain"] = {"sampling": samp, "drift": drift, "added": drift}
     if not parts:

@@ -486,9 +486,10 @@ def _drift_parts(fit: RobustFit, g_nat: np.ndarray, names, w: SteadyWindows) -> 
     again. Half-vs-half differences of the shipped DRIVE sets (both halves fitted from the
     preset, and from the preset with its terrain) fell within one sigma in 39 % of the
     cases without these terms (median |z| 1.47), in 67 % with them (median |z| 0.77); on
-    simulated logs (:mod:`~skidsteer.calibration.synthetic`, 30 robots) 71 % of the
-    intervals hold the true parameters and 80 % of the half-vs-half differences fall within
-    one sigma (74 % without the terms).
+    simulated logs (:mod:`~skidsteer.calibration.synthetic`, 8 seeds of 30 robots,
+    ``benchmarks/calibration.py --dynamic``) 68 % of the intervals hold the true
+    parameters and 68 % of the half-vs-half differences fall within one sigma (64 % and
+    64 % without the terms; one seed alone ranges 59-78 %).
 
     Returns name -> ``{"sampling", "drift", "model_form", "added"}`` (natural units)."""
     from .adequacy import DRIFT_BLOCKS, K_EDGES, MIN_BIN, curvature_ratio
@@ -520,6 +521,13 @@ PROFILE_FRICTION = tuple(float(x) for x in np.geomspace(0.05, 5.0, 8))
 #: Cost (Cauchy, in the fit's robust sigmas) by which a profile point must beat the fit
 #: for the fit to restart from it: a better basin, not rounding.
 _RESTART_GAIN = 0.5
+#: Ratio of the profile jackknife's standard error to the local one above which the
+#: jackknife replaces it and the parameter is declared not identifiable (parts of the data
+#: prefer different minima). Below it the jackknife is not used: on simulated logs with one
+#: minimum it exceeded the local error by chance and by the profile's coarse grid (nodes a
+#: factor 1.93 apart) in 42 % of the parameters (median 1.35 x), and the intervals
+#: over-covered (halves 77 %, median |z| 0.44; doc/calibration.md).
+JACKKNIFE_RATIO = 2.0
 #: Least-squares evaluations per profile point.
 _PROFILE_NFEV = 12
 #: Rise of the cost (Cauchy, robust sigmas) above the fit's at which the profile stops
@@ -974,13 +982,16 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
             ident = dict(res.identifiable)
             why = dict(res.reasons)
             for k, se in jack.items():
-                if se > unc.get(k, math.inf):
-                    if se > 2 * unc[k]:
-                        ident[k] = False
-                        why[k] = ("parts of the data prefer different minima of the cost: "
-                                  "the delete-a-block jackknife of the profile over friction "
-                                  f"gives a standard error {se:.3g}, more than twice the "
-                                  f"local one ({unc[k]:.3g}); reported as the uncertainty")
+                # only where the jackknife sees different minima (JACKKNIFE_RATIO): below
+                # that its excess over the local error is chance and the profile's coarse
+                # grid (doc/calibration.md, "The dynamic fit's uncertainty")
+                if se > JACKKNIFE_RATIO * unc.get(k, math.inf):
+                    ident[k] = False
+                    why[k] = ("parts of the data prefer different minima of the cost: "
+                              "the delete-a-block jackknife of the profile over friction "
+                              f"gives a standard error {se:.3g}, more than "
+                              f"{JACKKNIFE_RATIO:g} times the local one ({unc[k]:.3g}); "
+                              "reported as the uncertainty")
                     unc[k] = se
             res = dataclasses.replace(res, uncertainty=unc, identifiable=ident, reasons=why)
         if valley is not None:

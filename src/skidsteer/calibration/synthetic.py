@@ -39,7 +39,7 @@ from ..model.robot import Robot
 from .windows import SteadyWindows
 
 __all__ = ["simulate_windows", "SimulatedLogs", "pseudo_true_b_eq", "draw_commands", "draw_robots",
-           "coverage_study"]
+           "coverage_study", "draw_terrain_robots", "dynamic_coverage"]
 
 
 @dataclass(frozen=True)
@@ -219,3 +219,58 @@ def coverage_study(n_robots: int, *, seed: int = 0, n_windows: int = 200, v_max:
     return {"z": out, "coverage": {k: float(np.mean(np.abs(v) < 1)) for k, v in out.items()},
             "n": {k: int(v.size) for k, v in out.items()},
             "kept_windows": float(logs.kept.mean())}
+
+
+def draw_terrain_robots(n: int, *, seed: int = 0, base="utar", terrain="gravel") -> list:
+    """``n`` robots of ``base``'s geometry on ``terrain`` (the extended physics, the
+    ``friction-ellipse`` law, :func:`skidsteer.model.terrain.apply_terrain`) with known,
+    varied ground: friction 0.45-0.8, lateral friction 0.5-1.0, rolling resistance
+    0.03-0.12, slip stiffness 3000-8000 N s/m (longitudinal and lateral alike; uniform)."""
+    from ..model.terrain import apply_terrain
+
+    rng = np.random.default_rng(seed)
+    rob = apply_terrain(Robot.load(base), terrain)
+    out = []
+    for _ in range(n):
+        c = float(rng.uniform(3000, 8000))
+        out.append(rob.replace(friction=float(rng.uniform(0.45, 0.8)),
+                               friction_lateral=float(rng.uniform(0.5, 1.0)),
+                               rolling_resistance=float(rng.uniform(0.03, 0.12)),
+                               slip_stiffness=c, slip_stiffness_lateral=c))
+    return out
+
+
+def dynamic_coverage(robots, start, *, n_windows: int = 160, seed: int = 0,
+                     v_max: float = 1.0, **log_options) -> dict:
+    """One-sigma coverage of the dynamic fit (:func:`skidsteer.calibration.dynamic.fit_dynamic`)
+    against the truth and half against half.
+
+    Each robot of ``robots`` gets one log of :func:`simulate_windows` (``n_windows``
+    commands, seed ``seed``, options ``log_options``); its moving windows are halved in
+    recording order and each half fitted from ``start`` (a Robot or preset name: the start
+    and the held values, e.g. the slip stiffness). Returns ``z_truth`` (estimate minus the
+    robot's value over its sigma, both halves, every fitted parameter), ``z_half``
+    (``(x_A - x_B) / sqrt(s_A^2 + s_B^2)``), each a dict parameter -> ndarray, and
+    ``fits`` (the FitResults, two per robot)."""
+    import math
+
+    from .dynamic import fit_dynamic
+
+    logs = simulate_windows(list(robots), n_windows, seed=seed, v_max=v_max, **log_options)
+    z_truth: dict[str, list] = {}
+    z_half: dict[str, list] = {}
+    fits = []
+    for w, truth in zip(logs.windows, logs.robots):
+        m = w.moving()
+        idx = np.arange(len(m))
+        a, b = (fit_dynamic(m.subset(part), start)
+                for part in (idx[:len(m) // 2], idx[len(m) // 2:]))
+        fits += [a, b]
+        for k in a.uncertainty.keys() & b.uncertainty.keys():
+            z_half.setdefault(k, []).append((a.parameters[k] - b.parameters[k]) /
+                                            math.hypot(a.uncertainty[k], b.uncertainty[k]))
+        for f in (a, b):
+            for k, se in f.uncertainty.items():
+                z_truth.setdefault(k, []).append((f.parameters[k] - getattr(truth, k)) / se)
+    return {"z_truth": {k: np.array(v) for k, v in z_truth.items()},
+            "z_half": {k: np.array(v) for k, v in z_half.items()}, "fits": fits}
