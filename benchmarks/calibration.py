@@ -6,7 +6,7 @@ Usage::
     python benchmarks/calibration.py              # timings, then the coverage study
     python benchmarks/calibration.py --speed      # timings only (about 30 s)
     python benchmarks/calibration.py --coverage   # coverage only (about 3 minutes on 2 cores)
-    python benchmarks/calibration.py --dynamic    # the dynamic fit's coverage (about 15 min)
+    python benchmarks/calibration.py --dynamic    # the dynamic fit's coverage (about 30 min)
 
 Timings are of fresh processes (``python -m skidsteer ...``), median of 3, after one run
 that fills numba's on-disk cache (compile time is not counted). The coverage study
