@@ -4,8 +4,11 @@
   with known parameters, heavy-tailed noise, outliers, transients at window edges, slip
   stiffness held at a wrong value) against the simulation's true parameters and half
   against half; on the shipped DRIVE sets half against half.
-- Its uncertainty is the sampling error plus the larger of the drift and half the
-  model-form term (skidsteer.calibration.dynamic._drift_parts).
+- Its uncertainty is the sampling error plus the larger of the drift and
+  MODEL_FORM_SHARE (1) times the model-form term (skidsteer.calibration.dynamic.
+  _drift_parts). The full study over seeds, and of the extended physics, is
+  benchmarks/calibration.py --dynamic (doc/calibration.md, "Coverage of the dynamic fit
+  over seeds").
 - The Jacobian by the implicit function theorem equals central differences of solved
   steady states (eq. 3.1).
 """
