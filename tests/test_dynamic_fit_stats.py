@@ -99,7 +99,8 @@ def test_shipped_sets_halves_agree_within_their_uncertainty():
     z = np.array(z)
     # reference: standard normal differences (68 % within 1, median 0.674; issue 20:
     # 58-78 %); without the drift and model-form terms 7 of 18 were within 1, median 1.47;
-    # with them 13 of 20, median 0.79
+    # with them 12 of 20, median 0.79 (13 before the extended fit's jackknife threshold,
+    # dynamic.JACKKNIFE_RATIO)
     assert z.size >= 16
     assert 0.58 <= np.mean(z < 1) <= 0.78
     assert 0.45 <= np.median(z) < 1.0
