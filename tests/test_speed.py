@@ -39,7 +39,7 @@ def test_paper_grid_numba_equals_numpy(utar):
     V1, V2 = np.meshgrid(ax, ax, indexing="ij")
     a = solve_steady_state(utar, V1, V2, backend="numba")
     b = solve_steady_state(utar, V1, V2, backend="numpy")
-    assert a.info["backend"] == "numba" and a.success and b.success
+    assert a.backend == "numba" and a.success and b.success
     assert_same_steady(a, b)
     assert np.all(a.residual <= 1e-12)
     # MODEL.md experiment 1: v1 = -0.12, v2 = 0.12 gives |yaw rate| 0.30 rad/s (paper)
@@ -70,11 +70,11 @@ def test_unconverged_point_goes_to_numpy_and_is_reported(utar):
     a = solve_steady_state(utar, v1, v2, backend="numba")
     b = solve_steady_state(utar, v1, v2, backend="numpy")
     # no start of the kernel converges it, so the numpy solver gets it
-    assert a.info["numpy_fallback_points"] == 1
+    assert a.numpy_fallback_points == 1
     assert_same_steady(a, b)
     assert a.converged[1] and a.residual[1] <= 1e-12
     # the numpy solver converges it by its fallback (continuation; measured), on both paths
-    assert a.converged[0] and b.converged[0] and b.info["fallback"] == 1
+    assert a.converged[0] and b.converged[0] and b.fallback_points == 1
     assert a.residual[0] <= 1e-12 and b.residual[0] <= 1e-12
 
 
@@ -202,7 +202,7 @@ def test_without_numba_auto_is_numpy(utar, monkeypatch):
     with pytest.raises(InputError, match="numba"):
         solve_steady_state(utar, 0.1, 0.2, backend="numba")
     st = solve_steady_state(utar, [-0.12, 0.12], [0.12, 0.0])
-    assert st.info.get("backend") != "numba" and st.success
+    assert st.backend != "numba" and st.success
     # 0.298 rad/s: MODEL.md experiment 1's steady yaw rate (the steady.py doctest)
     assert round(float(st.yaw_rate[0]), 3) == 0.298
     tr = ss.simulate_batch(utar, ([0.1], [0.2]), 0.05)
@@ -270,8 +270,7 @@ def test_auto_loads_numba_only_for_big_problems():
             "small = 'numba' in sys.modules\n"
             "big = solve_steady_state('utar', np.linspace(-1, 1, 1000), 0.3)\n"
             "after = solve_steady_state('utar', 0.1, 0.3)\n"
-            "print(small, tr.info['backend'], big.info['backend'], "
-            "after.info.get('backend', 'numpy'))")
+            "print(small, tr.info['backend'], big.backend, after.backend)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)
     assert out.stdout.split() == ["False", "numpy", "numba", "numpy"], out.stderr
@@ -300,7 +299,7 @@ def test_engine_threads_do_not_spin():
             "ax = np.linspace(-1, 1, 50)\n"
             "V1, V2 = np.meshgrid(ax, ax, indexing='ij')\n"
             "st = ss.solve_steady_state('utar', V1, V2)\n"
-            "print(st.info['backend'], numba.threading_layer())\n")
+            "print(st.backend, numba.threading_layer())\n")
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=env, timeout=300)
@@ -356,7 +355,7 @@ def test_engine_takes_any_law_and_number_of_points(utar):
     for ch in (six, soft):
         a = solve_steady_state(ch, V1, V2, backend="numba")
         b = solve_steady_state(ch, V1, V2, backend="numpy")
-        assert a.info["backend"] == "numba" and a.success
+        assert a.backend == "numba" and a.success
         assert_same_steady(a, b, tol=1e-10)
         np.testing.assert_array_equal(a.stable, b.stable)
 
@@ -589,7 +588,7 @@ def test_compiled_solve_builds_every_field_and_checks_speeds():
     v1[0, 0] = 5.0
     assert st.v1[0, 0] == 0.1
     # the rounding floor from the packed robot: the numpy path's to rounding
-    np.testing.assert_allclose(st.info["residual_floor"], ref.info["residual_floor"],
+    np.testing.assert_allclose(st.residual_floor, ref.residual_floor,
                                rtol=1e-14, atol=0)
     for bad in (np.nan, 1e4):
         w = v2.copy()

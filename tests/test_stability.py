@@ -48,7 +48,7 @@ def test_unstable_root_replaced_by_the_state_from_rest(backend):
     v1, v2 = rng.uniform(0.5, 1.5, (2, 40))
     st = solve_steady_state(HEAVY, v1, v2, backend=backend)
     assert st.success and st.stable is not None and st.stable.all()
-    assert st.info["unstable_repaired"] >= 5             # measured 18 of 40
+    assert st.unstable_repaired >= 5             # measured 18 of 40
     assert "replaced by the stable state" in st.message
     # the state the robot reaches from rest: RK4 for 400 s (the slowest mode decays at
     # 0.01 1/s here)
@@ -116,7 +116,7 @@ def test_sweep_no_unstable_state_unmarked():
         rate = np.abs(g).max()
         truly_unstable = g > 1e-6 * max(rate, 1.0)
         counts["points"] += V1.size
-        counts["repaired"] += st.info["unstable_repaired"]
+        counts["repaired"] += st.unstable_repaired
         counts["marked"] += int(np.count_nonzero(~st.stable))
         counts["unmarked"] += int(np.count_nonzero(truly_unstable & st.stable))
         if mass / (4 * c) >= 0.1:        # RK4 affordable: the heavy, soft corners
@@ -175,4 +175,4 @@ def test_stability_flags_match_finite_difference_eigenvalues(backend):
     np.testing.assert_array_equal(flags[clear], (g < 0)[clear])
     assert np.array_equal(st.stable, flags)
     with_growth = attach_stability(ch, st, repair=False, growth=True)
-    np.testing.assert_allclose(with_growth.info["growth_rate"], g, atol=1e-5)
+    np.testing.assert_allclose(with_growth.growth_rate, g, atol=1e-5)

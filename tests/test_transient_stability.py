@@ -103,7 +103,7 @@ def test_compiled_paths_give_the_new_verdict_and_dynamics():
     # the engine's Newton kernel solves the root, its stability is decided on the numpy
     # linearisation; the Rosenbrock methods run the actual-acceleration dynamics on numpy
     st = solve_steady_state(TALL, V1, V2, backend="numba")
-    assert st.info["backend"] == "numba" and st.converged and not st.stable
+    assert st.backend == "numba" and st.converged and not st.stable
     q = np.array([st.V_F, st.V_S, st.yaw_rate], dtype=float)
     s0 = np.array([0.0, 0.0, 0.0, q[0], q[1] + 1e-5, q[2]])
     rk = simulate_batch(TALL, (V1, V2), 0.25, state0=s0, sample_dt=0.01, backend="numpy",

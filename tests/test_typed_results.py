@@ -97,3 +97,20 @@ def test_steady_state_reads_its_record_as_attributes():
     assert st.tol == 1e-12 and st.residual_floor.shape == (2,)      # default tol (steady.py)
     # guarantees.md: a converged point has residual <= max(tol, floor)
     assert np.all(st.residual <= np.maximum(st.tol, st.residual_floor))
+    # the rest of the record: fields, no dict (issue 24); the paper's utar grid point is
+    # stable and converges from the first start (measured), so nothing was repaired
+    assert (st.fallback_points, st.numpy_fallback_points) == (0, 0)
+    assert (st.unstable_repaired, st.unstable, st.growth_rate) == (0, 0, None)
+    assert st.integrator is None and not hasattr(st, "info")
+
+
+def test_steady_state_by_simulation_records_its_integrator():
+    from skidsteer.solve.by_simulation import steady_state_by_simulation
+    from skidsteer.solve.steady import solve_steady_state
+
+    sim = steady_state_by_simulation("utar", 0.2, 0.4)
+    assert sim.success and sim.method == "simulate" and sim.integrator == "batch"
+    assert sim.tol is None and sim.residual_floor is None and sim.backend == "numpy"
+    # MODEL.md section 3: the two methods agree to 1e-6 (solve/steady.py module docstring)
+    ref = solve_steady_state("utar", 0.2, 0.4, backend="numpy")
+    np.testing.assert_allclose(sim.yaw_rate, ref.yaw_rate, atol=1e-6)

@@ -190,7 +190,7 @@ def test_compiled_kernels_match_numpy(law):
     V1, V2 = np.meshgrid(v, v, indexing="ij")
     a = solve_steady_state(rob, V1, V2, backend="numpy")
     b = solve_steady_state(rob, V1, V2, backend="numba")
-    assert a.success and b.success and b.info["backend"] == "numba"
+    assert a.success and b.success and b.backend == "numba"
     for q in ("V_F", "V_S", "yaw_rate"):
         np.testing.assert_allclose(getattr(b, q), getattr(a, q), atol=1e-12)
     # a fleet of two robots of the law, and the RK4 batch

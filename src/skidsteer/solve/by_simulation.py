@@ -73,7 +73,7 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
     return SteadyState(v1=a1, v2=a2, V_F=out[..., 0], V_S=out[..., 1], yaw_rate=out[..., 2],
                        converged=ok, residual=res, iterations=steps,
                        settling_time=np.where(ok, t_settle, np.nan), method="simulate",
-                       message=msg, info={"integrator": method})
+                       message=msg, integrator=method)
 
 
 def _accel_norm(chassis, q, v1, v2):

@@ -179,10 +179,10 @@ def attach_stability(chassis: Chassis, st, *, repair: bool = True, stable=None,
     point, and, with ``repair``, every converged but unstable point replaced by the state
     the robot reaches from rest (:func:`settle_from_rest`) where that converges and is
     stable. A point that cannot be repaired keeps its root and ``stable=False``; the
-    counts are in ``info["unstable_repaired"]``, ``info["unstable"]`` and the message.
+    counts are in ``unstable_repaired``, ``unstable`` and the message.
 
     ``stable`` (bool, the points' shape): the test already done (by the compiled engine);
-    else :func:`is_stable` runs here. With ``growth``, ``info["growth_rate"]`` holds the
+    else :func:`is_stable` runs here. With ``growth``, ``growth_rate`` holds the
     largest real part of the eigenvalues (1/s; :func:`stability`)."""
     import dataclasses
 
@@ -203,8 +203,9 @@ def attach_stability(chassis: Chassis, st, *, repair: bool = True, stable=None,
         sub = _flat(flat, idx)
         a1 = np.broadcast_to(st.v1, shape).ravel()[idx]
         a2 = np.broadcast_to(st.v2, shape).ravel()[idx]
-        floor = np.broadcast_to(st.info.get("residual_floor", 0.0), shape).ravel()[idx]
-        tol = np.maximum(float(st.info.get("tol", 1e-12)), floor)
+        floor = np.broadcast_to(0.0 if st.residual_floor is None else st.residual_floor,
+                                shape).ravel()[idx]
+        tol = np.maximum(1e-12 if st.tol is None else float(st.tol), floor)
         q, rn, steps, ok = settle_from_rest(sub, a1, a2, tol=tol)
         s2 = is_stable(sub, q[:, 0], q[:, 1], q[:, 2], a1, a2)
         good = ok & s2
@@ -222,8 +223,7 @@ def attach_stability(chassis: Chassis, st, *, repair: bool = True, stable=None,
                 "reaches from rest")
     if n_unstable:
         msg += f"; {n_unstable} point(s) unstable (stable=False: the robot does not hold them)"
-    info = {**st.info, "unstable_repaired": repaired, "unstable": n_unstable}
-    if growth:
-        info["growth_rate"] = stability(chassis, vf, vs, r, st.v1, st.v2)[1]
+    grow = stability(chassis, vf, vs, r, st.v1, st.v2)[1] if growth else st.growth_rate
     return dataclasses.replace(st, V_F=vf, V_S=vs, yaw_rate=r, residual=res, iterations=its,
-                               stable=stable, message=msg, info=info)
+                               stable=stable, message=msg, unstable_repaired=repaired,
+                               unstable=n_unstable, growth_rate=grow)

@@ -49,6 +49,22 @@ class SteadyState:
     stable : bool, the state is locally stable (eq. 2.7 linearised,
         :mod:`skidsteer.solve.stability`); None where not computed. ``solve_steady_state``
         replaces an unstable root by the stable state reached from rest, or marks it
+
+    The solver's record (``solve`` only, None or 0 for ``simulate`` unless stated):
+
+    tol : dimensionless, the residual tolerance used (as ``residual``)
+    residual_floor : dimensionless, per point (batch shape): the rounding floor of the
+        scaled residual; a converged point has ``residual <= max(tol, residual_floor)``
+    backend : ``"numpy"`` or ``"numba"``, the path that solved the batch
+    fallback_points : points no Newton start converged, handed to the fallbacks
+        (continuation in the slip stiffness, pseudo-transient continuation from rest)
+    numpy_fallback_points : points the compiled kernel left unconverged, solved again by
+        the numpy path (``backend="numba"`` only)
+    unstable_repaired : unstable roots replaced by the stable state reached from rest
+    unstable : converged points left unstable (``stable`` False)
+    growth_rate : 1/s, per point, the largest real part of the eigenvalues of eq. 2.7
+        linearised; only with ``attach_stability(..., growth=True)``
+    integrator : ``simulate`` only: ``"batch"`` or ``"solve_ivp"``
     """
 
     v1: np.ndarray
@@ -62,8 +78,16 @@ class SteadyState:
     settling_time: np.ndarray
     method: str
     message: str
-    info: dict = field(default_factory=dict, compare=False)
     stable: np.ndarray | None = field(default=None, compare=False)
+    tol: float | None = None
+    residual_floor: np.ndarray | None = field(default=None, compare=False)
+    backend: str = "numpy"
+    fallback_points: int = 0
+    numpy_fallback_points: int = 0
+    unstable_repaired: int | None = None
+    unstable: int | None = None
+    growth_rate: np.ndarray | None = field(default=None, compare=False)
+    integrator: str | None = None
 
     @property
     def success(self) -> bool:
@@ -79,27 +103,6 @@ class SteadyState:
     def speed(self) -> np.ndarray:
         """COG speed ``sqrt(V_F^2 + V_S^2)``, m/s."""
         return np.hypot(self.V_F, self.V_S)
-
-    # typed views of the solver's record (issue 24), for the keys users read
-    @property
-    def tol(self) -> float | None:
-        """The residual tolerance used (dimensionless, as ``residual``); None if not recorded."""
-        tol = self.info.get("tol")
-        return None if tol is None else float(tol)
-
-    @property
-    def residual_floor(self) -> np.ndarray | None:
-        """Per point (batch shape), the rounding floor of the scaled residual: a converged
-        point has ``residual <= max(tol, residual_floor)``; None if not recorded."""
-        floor = self.info.get("residual_floor")
-        if floor is None:
-            return None
-        return np.broadcast_to(np.asarray(floor, dtype=float), np.shape(self.converged))
-
-    @property
-    def backend(self) -> str:
-        """``"numpy"`` or ``"numba"``: the path that solved the batch."""
-        return str(self.info.get("backend", "numpy"))
 
     def check(self) -> "SteadyState":
         """Return self, or raise :class:`SolverError` naming the first failed points."""
@@ -151,7 +154,7 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         Convergence: scaled residual (see :class:`SteadyState`) at most ``tol``, or at most
         the rounding floor ``8 eps sum(C_i) max(|v1|, |v2|) / (M g)`` where that is larger
         (double precision cannot resolve the residual below it; stiff light robots, e.g.
-        1 kg with C = 1e6 N s/m, reach it). ``info["residual_floor"]`` holds it per point.
+        1 kg with C = 1e6 N s/m, reach it). ``residual_floor`` holds it per point.
     max_iter : int
         Newton iterations per start. A point that fails from the default start is tried
         again from the differential-drive and the resting twist, then by continuation in
@@ -159,7 +162,7 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
         which smooths the nearly pure Coulomb law of stiff wheels), and at last by
         pseudo-transient continuation from rest (up to ``50 * max_iter`` implicit
         pseudo-time steps that follow the damped dynamics, eq. 2.7, and become Newton
-        steps as the pseudo-time step grows; ``info["continuation"]`` counts the points
+        steps as the pseudo-time step grows; ``fallback_points`` counts the points
         that needed it).
     guess : tuple of arrays (V_F, V_S, yaw_rate), optional
         A start of your own (for example a neighbouring solution).
@@ -261,7 +264,8 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     st = SteadyState(v1=a1, v2=a2, V_F=out[..., 0], V_S=out[..., 1], yaw_rate=out[..., 2],
                      converged=done, residual=res, iterations=its,
                      settling_time=np.full(shape, np.nan), method="solve", message=msg,
-                     info={"tol": tol, "residual_floor": floor, "fallback": n_fallback})
+                     tol=tol, residual_floor=np.broadcast_to(floor, shape),
+                     fallback_points=n_fallback)
     # local stability of every point (eq. 2.7); unstable roots -> the state from rest
     return attach_stability(chassis, st)
 
@@ -551,7 +555,7 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one, checked=True):
 
     The kernel converges to ``tol``; the points it leaves unconverged (including those
     whose rounding floor, :func:`_residual_floor`, lies above ``tol``) are solved again by
-    the numpy path, with its further fallbacks; ``info["numpy_fallback_points"]`` counts
+    the numpy path, with its further fallbacks; ``numpy_fallback_points`` counts
     them. The stability flags are the kernel's Routh-Hurwitz test at each root (or the
     numpy path's for the points it solved); when no converged point is unstable the
     result is the one :func:`~skidsteer.solve.stability.attach_stability` would return
@@ -598,7 +602,7 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one, checked=True):
         it[bad] = st.iterations     # the numpy path repeats the first start
         ok[bad] = st.converged
         stable[bad] = st.stable
-        n_fallback = int(st.info.get("fallback", 0))
+        n_fallback = st.fallback_points
         q[:, ~ok] = np.nan
         n_bad = int(np.count_nonzero(~ok))
         n_unstable = int(np.count_nonzero(ok & ~stable))
@@ -609,16 +613,15 @@ def _solve_numba(chassis, a1, a2, *, tol, max_iter, guess, one, checked=True):
             if len(_MESSAGES) >= 64:
                 _MESSAGES.pop(next(iter(_MESSAGES)))
             msg = _MESSAGES[N] = _convergence_message(0, N)
-    info = {"backend": "numba", "numpy_fallback_points": n_numpy, "tol": tol,
-            "fallback": n_fallback, "residual_floor": floor}
     done = n_unstable == 0 and not chassis.has_load_transfer
-    if done:        # attach_stability's result when it has nothing to repair or mark
-        info["unstable_repaired"] = 0
-        info["unstable"] = 0
+    # done: attach_stability's result when it has nothing to repair or mark
     st = _new_state(v1=a1, v2=a2, V_F=out[0, ...], V_S=out[1, ...], yaw_rate=out[2, ...],
                     converged=flags[0, ...], residual=out[3, ...], iterations=its,
-                    settling_time=_nan_view(shape), method="solve", message=msg, info=info,
-                    stable=flags[1, ...] if done else None)
+                    settling_time=_nan_view(shape), method="solve", message=msg,
+                    stable=flags[1, ...] if done else None, tol=tol, residual_floor=floor,
+                    backend="numba", fallback_points=n_fallback,
+                    numpy_fallback_points=n_numpy, unstable_repaired=0 if done else None,
+                    unstable=0 if done else None, growth_rate=None, integrator=None)
     if done:
         return st
     if chassis.has_load_transfer:
