@@ -11,8 +11,8 @@ import pytest
 from skidsteer.base.errors import InputError
 from skidsteer.calibration.calibrate import calibrate
 from skidsteer.calibration.fits import fit_equivalent
-from skidsteer.calibration.gyro import (DEG_PER_RAD, GyroLog, check_gyro_log, gyro_windows,
-                                        sign_and_offset, standstill_bias)
+from skidsteer.calibration.gyro import (DEG_PER_RAD, GainSource, GyroLog, check_gyro_log,
+                                        gyro_windows, sign_and_offset, standstill_bias)
 from skidsteer.calibration.logs import load_gyro_csv, load_log, load_steady_csv
 
 DATA = Path(__file__).parent / "data" / "drive"
@@ -34,7 +34,7 @@ def test_gyro_b_eq_within_2_percent_of_lidar(name, track):
     bg = gyro.fits["equivalent"].parameters["b_eq"]
     bl = lidar.fits["equivalent"].parameters["b_eq"]
     assert abs(bg / bl - 1) < 0.02, (bg, bl)
-    assert gyro.windows.info["gyro"]["sign"] == 1        # the README's imu_sign is +1
+    assert gyro.windows.gyro.sign == 1        # the README's imu_sign is +1
     assert lidar.windows.info["columns"] == ["v_x_pose", "v_y_pose", "yaw_rate_pose"]
 
 
@@ -52,7 +52,7 @@ def test_window_gyro_sign_is_detected_and_reversed(tmp_path):
     p.write_text("\n".join([src[0]] + rows) + "\n")
     a = load_steady_csv(DATA / DRIVE_SETS[2][0], yaw_source="imu")
     b = load_steady_csv(p, yaw_source="imu")
-    assert b.info["gyro"]["sign"] == -1
+    assert b.gyro.sign == -1
     np.testing.assert_allclose(b.yaw_rate, a.yaw_rate, rtol=0, atol=1e-12)
 
 
@@ -69,7 +69,7 @@ def test_borealtc_sign_offset_and_b_eq(terrain):
     assert sign == 1 and corr > 0.9
     assert -0.3 < offset < 0.4             # a fraction of the 0.154-s encoder interval
     w = gyro_windows(log, track=0.555)
-    assert w.info["gyro"]["forward_gain"] == "held at 1"
+    assert w.gyro.forward_gain is GainSource.HELD
     rep = calibrate(w, track=0.555, models=("equivalent",))
     eq = rep.fits["equivalent"]
     assert "forward_gain" in eq.fixed and "forward_gain" not in eq.uncertainty
@@ -77,6 +77,11 @@ def test_borealtc_sign_offset_and_b_eq(terrain):
     # 0.8-1.0 m over track 0.555 m; BorealTC per-sample fit 0.84 m)
     assert 1.3 < eq.parameters["chi"] < 1.7
     assert "HELD AT 1" in rep.text()
+    # the fit JSON's gyro record (GyroInfo.to_dict): what the stream gave, None left out
+    rec = rep.to_dict("equivalent")["gyro"]
+    assert rec["forward_gain"] == "held at 1" and type(rec["forward_gain"]) is str
+    assert rec["sign"] == rec["sign_detected"] == 1 and rec["offset_s"] == offset
+    assert not {"distance_m", "standstill_windows", "offset_note"} & set(rec)
 
 
 def test_simulated_protocol_recovers_sign_bias_offset_and_b_eq():
@@ -111,7 +116,7 @@ def test_bag_of_joint_states_and_imu(tmp_path):
     w = load_log(bag, wheel_radius=0.1651, left_joints="left_wheel_joint",
                  right_joints="right_wheel_joint")         # no pose: the gyro is used
     direct = gyro_windows(log)
-    assert w.info["gyro"]["sign"] == -1 and w.info["imu_topic"] == "/imu/data"
+    assert w.gyro.sign == -1 and w.info["imu_topic"] == "/imu/data"
     b_bag = fit_equivalent(w).parameters["b_eq"]
     b_direct = fit_equivalent(direct).parameters["b_eq"]
     assert abs(b_bag / b_direct - 1) < 1e-3
@@ -148,7 +153,7 @@ def test_bad_gyro_logs_are_refused():
 def test_distance_gives_the_forward_gain():
     log = _log()
     w = gyro_windows(log, distance=0.9 * 0.5 * 20.0 * (1 - 1e-3))
-    g = w.info["gyro"]["distance_gain"]
+    g = w.gyro.distance_gain
     # integral of (v_l + v_r)/2 = 0.5 m/s over 19.98 s; 0.9 of it measured
     assert abs(g - 0.9 * 20.0 * (1 - 1e-3) / 19.98) < 1e-9
     rep = calibrate(w, track=0.55, models=("equivalent",))
@@ -168,5 +173,5 @@ def test_pose_lag_behind_the_gyro_is_reported():
         log, t_pose=tp, v_x_pose=np.interp(tp - 0.4, tr["t"], tr["V_F"]),
         v_y_pose=0 * tp, yaw_rate_pose=np.interp(tp - 0.4, tr["t"], tr["yaw_rate"]))
     w = gyro_windows(lagged)
-    assert w.info["gyro"]["forward_gain"] == "pose"
-    assert abs(w.info["gyro"]["pose_lag_s"] - 0.4) < 0.03
+    assert w.gyro.forward_gain is GainSource.POSE
+    assert abs(w.gyro.pose_lag_s - 0.4) < 0.03

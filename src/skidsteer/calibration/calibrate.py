@@ -134,9 +134,8 @@ class CalibrationReport:
             head["adequacy"] = self.adequacy.to_dict()
         if self.cv is not None:
             head["cross_validation"] = self.cv.to_dict()
-        gy = self.windows.info.get("gyro") if self.windows.info else None
-        if gy:
-            head["gyro"] = clean_json(gy)
+        if self.windows.gyro is not None:
+            head["gyro"] = clean_json(self.windows.gyro.to_dict())
         cov = self.covariance()
         if cov is not None:
             head["twist_covariance"] = clean_json(cov.to_dict())
@@ -203,12 +202,11 @@ class CalibrationReport:
         lines = [f"data: {self.windows.source or '(in memory)'}: {self.n_total} windows, "
                  f"{len(self.windows)} moving (fitted)"]
         lines += self._robot_lines()
-        gy = self.windows.info.get("gyro") if self.windows.info else None
-        if gy:
+        if self.windows.gyro is not None:
             from .gyro import gyro_text
 
             lines.append("yaw rate from the gyro (no lidar or mocap)")
-            lines += ["  " + ln for ln in gyro_text(gy)]
+            lines += ["  " + ln for ln in gyro_text(self.windows.gyro)]
         lines.append("")
         lines.append("RMSE over the moving windows")
         lines.append(f"  {'model':<34} {'v_x [m/s]':>10} {'v_y [m/s]':>10} "
@@ -306,8 +304,8 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     from .provenance import provenance
 
     rob = None if robot is None else Robot.load(robot)
-    gyro = (windows.info or {}).get("gyro") if isinstance(windows, SteadyWindows) else None
-    no_twist = gyro is not None and gyro.get("forward_gain") != "pose"
+    gyro = windows.gyro if isinstance(windows, SteadyWindows) else None
+    no_twist = gyro is not None and not gyro.twist_measured
     models = _checked_models(models, no_twist, rob)
     b = track if track is not None else (rob.track if rob is not None else None)
     if b is not None:

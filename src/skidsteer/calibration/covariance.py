@@ -147,8 +147,7 @@ def twist_covariance(windows: SteadyWindows, fit) -> TwistCovariance:
         raise InputError("windows", "need at least 4 moving windows for a covariance", len(w))
     pred = fit.predict(w.v_left, w.v_right)
     res = np.stack([getattr(w, c) - getattr(pred, c) for c in CHANNELS], axis=-1)
-    gy = (w.info or {}).get("gyro")
-    if gy and gy.get("forward_gain") != "pose":
+    if w.gyro is not None and not w.gyro.twist_measured:
         res[:, :2] = np.nan          # no measured v_x, v_y: unknown, not zero
     k = curvature_ratio(w)
     sp = np.maximum(np.abs(w.v_left), np.abs(w.v_right))

@@ -27,6 +27,7 @@ import numpy as np
 from ..base.kinds import ModelKind
 from .covariance import TwistCovariance, coverage
 from .fits import fit_equivalent, model_twist
+from .gyroinfo import GainSource
 from .windows import SteadyWindows
 
 __all__ = ["Departure", "judge_departure", "Z_MOVED", "REL_MOVED", "VY_RATIO"]
@@ -103,10 +104,9 @@ def judge_departure(fit: dict, head: dict, windows: SteadyWindows) -> Departure:
     warnings: list = []
     params = fit.get("parameters", {})
     unc = fit.get("uncertainty", {}) or {}
-    new_gyro = (w.info or {}).get("gyro")
-    has_vx = not new_gyro or new_gyro.get("forward_gain") == "pose"
-    old_gyro = head.get("gyro") or {}
-    old_vx = not old_gyro or old_gyro.get("forward_gain") == "pose"
+    has_vx = w.gyro is None or w.gyro.twist_measured
+    old_gyro = head.get("gyro")             # the fit JSON's record (GyroInfo.to_dict)
+    old_vx = not old_gyro or old_gyro.get("forward_gain") == GainSource.POSE
     if fit.get("model") == ModelKind.EQUIVALENT and len(w) >= 2 and \
             np.max(np.abs(w.v_right - w.v_left)) >= 1e-3:
         new = fit_equivalent(w)

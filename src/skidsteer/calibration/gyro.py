@@ -23,22 +23,25 @@ whose ``yaw_rate`` is the gyro's, ready for :func:`skidsteer.calibration.calibra
 The forward gain needs a distance: the body speed ``v_x`` comes from a pose (GNSS, lidar)
 when the log has one; else from a measured straight run (``distance``: the whole log is one
 straight run of that many metres, so ``gain = distance / integral of (v_l + v_r)/2 dt``);
-else it is held at 1 and the report says so (``info["gyro"]["forward_gain"]``).
+else it is held at 1 and the report says so (``SteadyWindows.gyro.forward_gain``, a
+:class:`~skidsteer.calibration.gyroinfo.GyroInfo`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..base.errors import InputError, check_finite
+from .gyroinfo import GainSource, GyroInfo
 from .windows import STEADY_DEFAULTS, SteadyWindows, detect_steady_windows
 
-__all__ = ["GyroLog", "check_gyro_log", "sign_and_offset", "standstill_bias", "gyro_windows",
-           "window_gyro", "gyro_text", "aligned_stream", "DEG_PER_RAD", "MAX_GYRO_RATE",
-           "GYRO_DEFAULTS"]
+__all__ = ["GyroLog", "GyroInfo", "GainSource", "check_gyro_log", "sign_and_offset",
+           "standstill_bias", "gyro_windows", "window_gyro", "gyro_text", "aligned_stream",
+           "DEG_PER_RAD", "MAX_GYRO_RATE", "GYRO_DEFAULTS"]
 
 #: 180/pi: a gyro read in deg/s but taken for rad/s is this many times too large.
 DEG_PER_RAD = 180.0 / math.pi
@@ -280,8 +283,9 @@ def aligned_stream(log: GyroLog, *, track: float | None = None, sign: int | None
     :class:`~skidsteer.calibration.online.OnlineCalibrator` and of :func:`gyro_windows`).
 
     Returns ``(t, v_left, v_right, yaw_rate, info)``: arrays (T',) in s, m/s, m/s, rad/s
-    at the encoder samples inside the gyro stream, and the dict of sign, offset and bias
-    (keys as in :func:`gyro_windows`).
+    at the encoder samples inside the gyro stream, and a
+    :class:`~skidsteer.calibration.gyroinfo.GyroInfo` of sign, offset and bias (its
+    ``forward_gain`` is decided by :func:`gyro_windows`; here it reads ``held at 1``).
     """
     check_gyro_log(log, track)
     s_est, off_est, corr = sign_and_offset(log)
@@ -301,16 +305,17 @@ def aligned_stream(log: GyroLog, *, track: float | None = None, sign: int | None
                             [t[-1] + 0.5 * (t[-1] - t[-2])]])
     edges = np.clip(edges, tg[0], tg[-1])
     yaw = _interval_means(edges, tg, g)
-    info = {"sign": int(sgn), "sign_detected": int(s_est), "offset_s": float(off),
-            "offset_estimated_s": float(off_est), "correlation": corr,
-            "bias_rad_s": float(bias), "bias_sigma_rad_s": float(bias_se),
-            "standstill_s": float(still_s)}
+    lag = c = None
     if log.t_pose is not None and log.yaw_rate_pose is not None and log.t_pose.size >= 20:
         # how far the pose (lidar, GNSS) lags the gyro: for aligning it, and to report
         _, lag, c = _xcorr(tg, g, log.t_pose, log.yaw_rate_pose, GYRO_DEFAULTS["max_lag"],
                            GYRO_DEFAULTS["grid"])
-        info["pose_lag_s"] = float(lag)
-        info["pose_correlation"] = float(c)
+    info = GyroInfo(sign=int(sgn), sign_detected=int(s_est), correlation=float(corr),
+                    bias_rad_s=float(bias), bias_sigma_rad_s=float(bias_se),
+                    standstill_s=float(still_s), offset_s=float(off),
+                    offset_estimated_s=float(off_est),
+                    pose_lag_s=None if lag is None else float(lag),
+                    pose_correlation=None if c is None else float(c))
     return t, log.v_left[idx], log.v_right[idx], yaw, info
 
 
@@ -336,11 +341,13 @@ def gyro_windows(log: GyroLog, *, track: float | None = None, distance: float | 
 
     Returns
     -------
-    SteadyWindows (m/s, rad/s). ``info["gyro"]`` records ``sign``, ``sign_detected``,
+    SteadyWindows (m/s, rad/s) whose ``gyro`` (a
+    :class:`~skidsteer.calibration.gyroinfo.GyroInfo`) records ``sign``, ``sign_detected``,
     ``offset_s``, ``correlation``, ``bias_rad_s``, ``bias_sigma_rad_s``, ``standstill_s``,
-    ``forward_gain`` (``"pose"``, ``"distance"`` or ``"held at 1"``) and, with a distance,
-    ``distance_m`` and ``distance_gain``. Without a pose ``v_x`` is the gain times the mean
-    side speed (no information: the equivalent fit returns that gain) and ``v_y`` is 0.
+    ``forward_gain`` (:class:`~skidsteer.calibration.gyroinfo.GainSource`: pose, distance
+    or held at 1) and, with a distance, ``distance_m``, ``distance_gain`` and
+    ``wheel_distance_m``. Without a pose ``v_x`` is the gain times the mean side speed (no
+    information: the equivalent fit returns that gain) and ``v_y`` is 0.
     """
     t, vl, vr, yaw, info = aligned_stream(log, track=track, sign=sign, offset=offset,
                                           min_samples=min_samples)
@@ -348,10 +355,10 @@ def gyro_windows(log: GyroLog, *, track: float | None = None, distance: float | 
     if log.t_pose is not None and log.v_x_pose is not None and log.t_pose.size >= 2:
         # the pose on the encoders' clock: it lags the gyro by pose_lag_s, which lags the
         # encoders by offset_s
-        tp = log.t_pose - info["offset_s"] - info.get("pose_lag_s", 0.0)
+        tp = log.t_pose - info.offset_s - (info.pose_lag_s or 0.0)
         vx = np.interp(t, tp, log.v_x_pose)
         vy = np.interp(t, tp, log.v_y_pose) if log.v_y_pose is not None else 0 * t
-        info["forward_gain"] = "pose"
+        info = dataclasses.replace(info, forward_gain=GainSource.POSE)
     elif distance is not None:
         dist = check_finite("distance", distance, positive=True)
         travelled = float(np.trapezoid(np.abs(0.5 * (log.v_left + log.v_right)), log.t_wheel))
@@ -359,61 +366,55 @@ def gyro_windows(log: GyroLog, *, track: float | None = None, distance: float | 
             raise InputError("distance", "needs a log in which the robot moves", travelled)
         gain = dist / travelled
         vx, vy = gain * vm, 0 * t
-        info.update(forward_gain="distance", distance_m=dist, distance_gain=gain,
-                    wheel_distance_m=travelled)
+        info = dataclasses.replace(info, forward_gain=GainSource.DISTANCE, distance_m=dist,
+                                   distance_gain=gain, wheel_distance_m=travelled)
     else:
         vx, vy = vm.copy(), 0 * t
-        info["forward_gain"] = "held at 1"
+        info = dataclasses.replace(info, forward_gain=GainSource.HELD)
     w = detect_steady_windows(t, vl, vr, vx, vy, yaw, window=window, max_std=max_std,
                               max_std_yaw=max_std_yaw, min_samples=min_samples,
                               max_gap=max(STEADY_DEFAULTS["max_gap"],
                                           3 * float(np.median(np.diff(t)))),
                               settle=settle, source=log.source)
-    import dataclasses
-
-    return dataclasses.replace(w, info={**log.info, **w.info, "yaw_source": "imu",
-                                        "gyro": info})
+    return dataclasses.replace(w, info={**log.info, **w.info, "yaw_source": "imu"}, gyro=info)
 
 
-def gyro_text(info: dict) -> list[str]:
-    """Report lines of a gyro calibration's ``info["gyro"]`` (see :func:`gyro_windows`)."""
-    lines = []
-    s = info.get("sign")
-    if s is not None:
-        how = "as recorded" if s > 0 else "REVERSED (it read clockwise positive: mounted " \
-            "upside down or axis flipped)"
-        lines.append(f"gyro sign: {how}")
-    if "offset_s" in info and info["offset_s"] is not None:
-        lines.append(f"gyro time offset: {info['offset_s']:+.3f} s (positive: the gyro lags "
-                     f"the encoders; correlation {info.get('correlation', float('nan')):.3f})")
-    elif "offset_note" in info:
-        lines.append("gyro time offset: " + info["offset_note"])
-    if info.get("pose_lag_s") is not None:
-        lines.append(f"pose yaw rate lags the gyro by {info['pose_lag_s']:+.3f} s (correlation "
-                     f"{info['pose_correlation']:.3f})")
-    if info.get("standstill_windows", 0) > 0:
-        lines.append(f"gyro bias: {info['bias_rad_s']:+.5f} rad/s from "
-                     f"{info['standstill_windows']} windows at rest (removed)")
-    elif info.get("standstill_s", 0) > 0:
-        lines.append(f"gyro bias: {info['bias_rad_s']:+.5f} +- "
-                     f"{info['bias_sigma_rad_s']:.2g} rad/s from {info['standstill_s']:.1f} s "
+def gyro_text(info: GyroInfo) -> list[str]:
+    """Report lines of a gyro calibration's record (``SteadyWindows.gyro``, see
+    :func:`gyro_windows`)."""
+    how = "as recorded" if info.sign > 0 else "REVERSED (it read clockwise positive: " \
+        "mounted upside down or axis flipped)"
+    lines = [f"gyro sign: {how}"]
+    if info.offset_s is not None:
+        lines.append(f"gyro time offset: {info.offset_s:+.3f} s (positive: the gyro lags "
+                     f"the encoders; correlation {info.correlation:.3f})")
+    elif info.offset_note is not None:
+        lines.append("gyro time offset: " + info.offset_note)
+    if info.pose_lag_s is not None:
+        lines.append(f"pose yaw rate lags the gyro by {info.pose_lag_s:+.3f} s (correlation "
+                     f"{info.pose_correlation:.3f})")
+    if (info.standstill_windows or 0) > 0:
+        lines.append(f"gyro bias: {info.bias_rad_s:+.5f} rad/s from "
+                     f"{info.standstill_windows} windows at rest (removed)")
+    elif info.standstill_s > 0:
+        lines.append(f"gyro bias: {info.bias_rad_s:+.5f} +- "
+                     f"{info.bias_sigma_rad_s:.2g} rad/s from {info.standstill_s:.1f} s "
                      "of standstill (removed)")
     else:
         lines.append("gyro bias: no standstill in the log: not removed (record 5 s at rest)")
-    fg = info.get("forward_gain")
-    if fg == "held at 1":
+    if info.forward_gain == GainSource.HELD:
         lines.append("forward gain: HELD AT 1 (no distance: give --distance of a measured "
                      "straight run, or record a pose/GNSS)")
-    elif fg == "distance":
-        lines.append(f"forward gain from a measured distance of {info['distance_m']:g} m "
-                     f"(wheels: {info['wheel_distance_m']:.4g} m)")
-    elif fg == "pose":
+    elif info.forward_gain == GainSource.DISTANCE:
+        lines.append(f"forward gain from a measured distance of {info.distance_m:g} m "
+                     f"(wheels: {info.wheel_distance_m:.4g} m)")
+    else:
         lines.append("forward gain from the pose")
     return lines
 
 
 def window_gyro(v_left, v_right, gyro, *, still_speed: float = 1e-3
-                ) -> tuple[np.ndarray, dict]:
+                ) -> tuple[np.ndarray, GyroInfo]:
     """Sign- and bias-corrected gyro rates of steady windows (window means, rad/s).
 
     Parameters
@@ -427,7 +428,9 @@ def window_gyro(v_left, v_right, gyro, *, still_speed: float = 1e-3
     0 when there are none. A time offset cannot be seen in window means (the windows are
     steady): it is reported as not estimated.
 
-    Returns ``(yaw_rate, info)`` with ``info`` as in :func:`gyro_windows`.
+    Returns ``(yaw_rate, info)``: rad/s (N,), and a
+    :class:`~skidsteer.calibration.gyroinfo.GyroInfo` (``forward_gain`` ``held at 1``:
+    the caller sets it).
     """
     vl, vr, g = (np.asarray(a, dtype=float) for a in (v_left, v_right, gyro))
     if not np.all(np.isfinite(g)):
@@ -453,8 +456,8 @@ def window_gyro(v_left, v_right, gyro, *, still_speed: float = 1e-3
                          abs(slope), hint="the gyro must be in rad/s")
     corr = float(abs(np.corrcoef(d, y)[0, 1])) if d.size > 2 and np.std(d) > 0 \
         and np.std(y) > 0 else math.nan
-    info = {"sign": sign, "sign_detected": sign, "offset_s": None,
-            "offset_note": "not estimated from window means (steady windows do not see it)",
-            "correlation": corr, "bias_rad_s": bias, "bias_sigma_rad_s": bias_se,
-            "standstill_s": 0.0, "standstill_windows": int(np.count_nonzero(rest))}
+    info = GyroInfo(sign=sign, sign_detected=sign, correlation=corr, bias_rad_s=bias,
+                    bias_sigma_rad_s=bias_se, standstill_s=0.0,
+                    offset_note="not estimated from window means (steady windows do not "
+                    "see it)", standstill_windows=int(np.count_nonzero(rest)))
     return sign * (g - bias), info

@@ -29,11 +29,13 @@ pose ``x``, ``y`` (m), ``yaw`` (rad) from which the twist is derived
 from __future__ import annotations
 
 import csv
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 
 from ..base.errors import InputError, check_finite
+from .gyroinfo import GainSource
 from .windows import (OPTIONAL_COLUMNS, STEADY_DEFAULTS, SteadyWindows, TimeSeries,
                       WindowOptions, body_twist_from_poses)
 
@@ -201,6 +203,7 @@ def load_steady_csv(path, *, wheel_radius: float | None = None,
     opt = {k: tab.column(k) for k in OPTIONAL_COLUMNS if tab.has(k)}
     info = {"format": "steady-csv", "wheel_radius": wheel_radius,
             "columns": list(twist) if src == "pose" else [gcol], "yaw_source": src}
+    ginfo = None
     if src == "pose":
         vx, vy, yaw = (tab.column(c) for c in twist)
     else:
@@ -209,13 +212,12 @@ def load_steady_csv(path, *, wheel_radius: float | None = None,
         yaw, ginfo = window_gyro(vl, vr, tab.column(gcol))
         if tab.has(*twist):
             vx, vy = tab.column(twist[0]), tab.column(twist[1])
-            ginfo["forward_gain"] = "pose"
+            ginfo = dataclasses.replace(ginfo, forward_gain=GainSource.POSE)
         else:
             vx, vy = 0.5 * (vl + vr), 0 * vl
-            ginfo["forward_gain"] = "held at 1"
-        info["gyro"] = ginfo
     try:
-        return SteadyWindows(vl, vr, vx, vy, yaw, source=str(tab.path), **opt, info=info)
+        return SteadyWindows(vl, vr, vx, vy, yaw, source=str(tab.path), **opt, info=info,
+                             gyro=ginfo)
     except InputError as exc:
         raise InputError(f"{tab.path}: {exc.field}", exc.rule, exc.value) from None
 
@@ -479,8 +481,9 @@ def load_log(path, *, format: str = "auto", wheel_radius: float | None = None,
     Returns
     -------
     SteadyWindows (m/s, rad/s); for logs with the per-window std, count and time span.
-    With the gyro, ``info["gyro"]`` holds the sign, offset, bias and how the forward gain
-    was found (:func:`skidsteer.calibration.gyro.gyro_windows`).
+    With the gyro, ``gyro`` (a :class:`~skidsteer.calibration.gyroinfo.GyroInfo`) holds the
+    sign, offset, bias and how the forward gain was found
+    (:func:`skidsteer.calibration.gyro.gyro_windows`).
 
     Raises
     ------

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..base.errors import MAX_SPEED, MAX_YAW_RATE, InputError, check_finite
+from .gyroinfo import GyroInfo
 
 __all__ = ["SteadyWindows", "TimeSeries", "body_twist_from_poses", "detect_steady_windows",
            "STEADY_DEFAULTS", "WindowOptions"]
@@ -81,6 +82,9 @@ class SteadyWindows:
     t_start, t_end : s, optional, first and last sample time of each window
     info : dict, how the data were read (format, wheel radius, joints, topics; for the fit
         JSON), not compared
+    gyro : :class:`~skidsteer.calibration.gyroinfo.GyroInfo` when the yaw rate is a gyro's
+        (sign, time offset, bias, forward gain: :func:`skidsteer.calibration.gyro.gyro_windows`),
+        else None; not compared
     """
 
     v_left: np.ndarray
@@ -98,6 +102,7 @@ class SteadyWindows:
     t_start: np.ndarray | None = None
     t_end: np.ndarray | None = None
     info: dict = field(default_factory=dict, compare=False)
+    gyro: GyroInfo | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         _check_columns(self, _CHANNELS + OPTIONAL_COLUMNS, nonnegative=OPTIONAL_COLUMNS[:6])
@@ -116,7 +121,7 @@ class SteadyWindows:
                for k in OPTIONAL_COLUMNS}
         return SteadyWindows(self.v_left[mask], self.v_right[mask], self.v_x[mask],
                              self.v_y[mask], self.yaw_rate[mask], self.source, **opt,
-                             info=self.info)
+                             info=self.info, gyro=self.gyro)
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns: the five means, then the optional columns that are known."""

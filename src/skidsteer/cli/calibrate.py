@@ -271,10 +271,10 @@ def _models_to_fit(model, windows, rob, warn) -> tuple:
     only the equivalent drive; no robot, no dynamic fit (each said by ``warn``)."""
     from ..calibration.calibrate import MODELS
 
-    gyro = (windows.info or {}).get("gyro")
+    gyro = windows.gyro
     if model != ModelKind.ALL:
         return (model,)
-    if gyro and gyro.get("forward_gain") != "pose":
+    if gyro is not None and not gyro.twist_measured:
         warn("gyro log without a pose: only the equivalent drive is fitted (b_eq, chi); "
              "the other models need v_x and v_y")
         return (ModelKind.EQUIVALENT,)
