@@ -64,7 +64,7 @@ def test_constant_command_equals_open_loop_simulation(utar):
     assert np.allclose(run.x, tr.x, rtol=0, atol=1e-12)
     assert np.allclose(run.yaw, tr.yaw, rtol=0, atol=1e-12)
     np.testing.assert_allclose(run.v1_measured, 0.1, rtol=1e-14)
-    assert run.info["dt_max"] == default_step(utar.chassis())
+    assert run.dt_max == default_step(utar.chassis())
 
 
 def test_motor_lag_first_order_step_response(utar):

@@ -58,75 +58,90 @@ OUTPUT_KINDS = ["regular-new", "regular-existing", "symlink", "dangling-symlink"
                 "dev-null", "dash", "dev-stdout", "socket", "folder", "trailing-slash"]
 
 
-@pytest.mark.parametrize("kind", OUTPUT_KINDS)
-def test_output_kinds(kind, tmp_path):
-    """Regular files are replaced atomically, a symlink's target is replaced (the link
-    kept), streams are written in place, everything else is refused (exit 2, one line)."""
+def _output_of_kind(kind, tmp_path, ctx: dict):
+    """The ``-o`` argument of one output kind, made in ``tmp_path``; a FIFO's reader thread
+    and its box, or a bound socket, go into ``ctx``."""
     target = tmp_path / "out.toml"
-    args = ["robot", "template", "-o"]
-    box: list[str] = []
-    if kind == "regular-new":
-        out = target
-    elif kind == "regular-existing":
+    if kind == "regular-existing":
         target.write_text("old\n")
-        out = target
-    elif kind in ("symlink", "dangling-symlink"):
+    if kind in ("regular-new", "regular-existing"):
+        return target
+    if kind in ("symlink", "dangling-symlink"):
         real = tmp_path / "real.toml"
         if kind == "symlink":
             real.write_text("old\n")
         out = tmp_path / "link.toml"
         out.symlink_to(real)
-    elif kind == "fifo":
+        return out
+    if kind == "fifo":
         out = tmp_path / "fifo"
         os.mkfifo(out)
-        t = threading.Thread(target=_fifo_reader, args=(out, box), daemon=True)
-        t.start()
-    elif kind == "dev-null":
+        ctx["box"] = []
+        ctx["thread"] = threading.Thread(target=_fifo_reader, args=(out, ctx["box"]),
+                                         daemon=True)
+        ctx["thread"].start()
+        return out
+    if kind == "dev-null":
         # a private null device: a build that replaced devices would replace this one,
         # not the system's /dev/null (the test runs as root in CI)
         if os.geteuid() != 0:
             pytest.skip("mknod needs root")
         out = tmp_path / "null"
         os.mknod(out, 0o666 | __import__("stat").S_IFCHR, os.makedev(1, 3))
-    elif kind == "dash":
-        out = "-"
-    elif kind == "dev-stdout":
-        # the descriptor's own name (a build that renamed over it would fail on /proc, not
-        # replace /dev/stdout); /dev/stdout itself is checked by test_stdout_names_are_streams
-        out = "/proc/self/fd/1"
-    elif kind == "socket":
+        return out
+    if kind == "socket":
         out = tmp_path / "sock"
-        s = socket.socket(socket.AF_UNIX)
-        s.bind(str(out))
-    elif kind == "folder":
-        out = tmp_path
-    else:
-        out = f"{tmp_path}/new/"
-    status, stdout, err = _cli(*args, out)
-    if kind in ("socket", "folder", "trailing-slash"):
-        assert status == 2 and len(err.splitlines()) == 1, err
-        assert err.startswith("skidsteer: error: ")
-        if kind == "socket":
-            import stat
-            assert stat.S_ISSOCK(os.lstat(out).st_mode)      # not replaced
-            s.close()
-        if kind == "trailing-slash":
-            assert not (tmp_path / "new").exists()
-        return
-    assert status == 0, err
+        ctx["socket"] = socket.socket(socket.AF_UNIX)
+        ctx["socket"].bind(str(out))
+        return out
+    # the descriptor's own name for dev-stdout (a build that renamed over it would fail on
+    # /proc, not replace /dev/stdout); /dev/stdout itself is checked by
+    # test_stdout_names_are_streams
+    return {"dash": "-", "dev-stdout": "/proc/self/fd/1", "folder": tmp_path}.get(
+        kind, f"{tmp_path}/new/")
+
+
+def _check_refused(kind, out, err, tmp_path, ctx: dict):
+    """A socket, a folder, a path ending in / : refused (exit 2, one line), left alone."""
+    assert err.startswith("skidsteer: error: ")
+    if kind == "socket":
+        import stat
+        assert stat.S_ISSOCK(os.lstat(out).st_mode)      # not replaced
+        ctx["socket"].close()
+    if kind == "trailing-slash":
+        assert not (tmp_path / "new").exists()
+
+
+def _check_written(kind, out, stdout, tmp_path, ctx: dict):
+    """The robot file went where the kind says: replaced, through the link, or streamed."""
     if kind in ("regular-new", "regular-existing"):
-        assert target.read_text().startswith("# skidsteer robot file")
+        assert (tmp_path / "out.toml").read_text().startswith("# skidsteer robot file")
     elif kind in ("symlink", "dangling-symlink"):
         assert out.is_symlink()                              # the link is kept ...
         assert (tmp_path / "real.toml").read_text().startswith("# skidsteer robot file")
     elif kind == "fifo":
-        t.join(30)
-        assert box and box[0].startswith("# skidsteer robot file")
+        ctx["thread"].join(30)
+        assert ctx["box"] and ctx["box"][0].startswith("# skidsteer robot file")
         assert out.is_fifo()
     elif kind == "dev-null":
         assert out.is_char_device()
     else:                                                    # '-' and /dev/stdout
         assert stdout.startswith("# skidsteer robot file")
+
+
+@pytest.mark.parametrize("kind", OUTPUT_KINDS)
+def test_output_kinds(kind, tmp_path):
+    """Regular files are replaced atomically, a symlink's target is replaced (the link
+    kept), streams are written in place, everything else is refused (exit 2, one line)."""
+    ctx: dict = {}
+    out = _output_of_kind(kind, tmp_path, ctx)
+    status, stdout, err = _cli("robot", "template", "-o", out)
+    if kind in ("socket", "folder", "trailing-slash"):
+        assert status == 2 and len(err.splitlines()) == 1, err
+        _check_refused(kind, out, err, tmp_path, ctx)
+        return
+    assert status == 0, err
+    _check_written(kind, out, stdout, tmp_path, ctx)
     assert not list(tmp_path.glob(".*.tmp"))
 
 

@@ -16,6 +16,7 @@ from typing import Literal, Optional
 from pydantic import BaseModel, ConfigDict, field_validator
 
 from .errors import InputError
+from .kinds import ModelKind
 from .schema import STRICT, validate
 
 __all__ = ["FitEntry", "FitDocument", "check_fit_document"]
@@ -68,7 +69,7 @@ def check_fit_document(doc, where: str) -> None:
     (:class:`~skidsteer.base.errors.InputError` naming ``where`` and the key path)."""
     if not isinstance(doc, dict):
         raise InputError(where, "is not a fit (a JSON object is expected)", type(doc).__name__)
-    if doc.get("model") == "all":
+    if doc.get("model") == ModelKind.ALL:
         if not isinstance(doc.get("fits"), dict) or not doc["fits"]:
             raise InputError(where, "has model 'all' but no fits")
         validate(FitDocument, doc, where)

@@ -348,7 +348,7 @@ def calibrate(windows: SteadyWindows, robot=None, *, models=MODELS, track: float
     if no_twist and ModelKind.EQUIVALENT in fits:
         # the forward gain of a gyro log: from the measured distance, or held at 1
         eq = fits[ModelKind.EQUIVALENT]
-        g = float(gyro.get("distance_gain", 1.0))
+        g = 1.0 if gyro.distance_gain is None else float(gyro.distance_gain)
         params = {**eq.parameters, "forward_gain": g}
         unc = {k: v for k, v in eq.uncertainty.items() if k != "forward_gain"}
         fixed = {**eq.fixed, "forward_gain": g}

@@ -800,10 +800,52 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
     ``sqrt(sampling^2 + added^2)``, :func:`_drift_parts`).
     """
     rob = Robot.load(robot)
-    w = _check_windows(windows, 6)
-    default_free = _DYN_EXTENDED_FREE if rob.tyre_law == "friction-ellipse" else \
-        _DYN_DEFAULT_FREE
-    names = list(default_free if free is None else free)
+    w_all = _check_windows(windows, 6)
+    candidates = list((_DYN_EXTENDED_FREE if rob.tyre_law == "friction-ellipse" else
+                       _DYN_DEFAULT_FREE) if free is None else free)
+    rob, names = _free_parameters(rob, candidates)
+    search = _DynamicSearch(rob, w_all, names, robust, rel_se_limit)
+    fit, model, names_fit, base, reasons, at_bounds, vals, rel = search.descend(rob)
+    profile = None
+    if rob.tyre_law == "friction-ellipse" and "friction" in names and len(names) > 1 \
+            and fit.success:
+        profile, restart = search.profile(fit, base, names_fit, vals)
+        if restart is not None:
+            fit, model, names_fit, base, reasons, at_bounds, vals, rel = \
+                search.descend(restart)
+    names = names_fit
+    fixed_fit = _natural_fit(fit, model, vals) if names else fit
+    identifiable = {k: k in names for k in list(_DYN_FREE) + list(_DYN_NOT_IDENTIFIABLE)}
+    fixed = {k: float(getattr(base, k)) for k in identifiable
+             if not identifiable[k] and getattr(base, k, None) is not None}
+    units = {k: _DYN_UNITS[k] for k in names}
+    units.update({k: _DYN_UNITS.get(k, {"mass": "kg", "yaw_inertia": "kg m^2",
+                                        "gravity": "m/s^2"}.get(k, "")) for k in fixed})
+    info = {"identifiable": identifiable,
+            "reasons": {k: v for k, v in reasons.items() if not identifiable.get(k, False)},
+            "candidates": candidates, **search.start_record(),
+            "relative_se": dict(zip(names, rel.tolist())),
+            "history": search.history,
+            "at_bound": at_bounds,
+            "failed_evaluations": model.failed_evaluations,
+            "failed_points": model.failed_points,
+            "not_converged_at_start": search.n_start_failed}
+    if names and fit.success:
+        info["uncertainty_parts"] = _drift_parts(fit, model.dnat(vals), names, search.w)
+    res = _result("dynamic", fixed_fit, names, units, w_all, fixed=fixed, robust=robust,
+                  info=info, robot=base,
+                  prediction=_final_prediction(base, names, vals, w_all, search.w, model))
+    res = _with_drift(res, info.get("uncertainty_parts", {}))
+    if profile is not None and "friction" in names and fit.success:
+        res = _widen_by_profile(res, profile, fit, names, vals, corner=bool(at_bounds))
+    return _final_status(res, fixed_fit, search.n_start_failed)
+
+
+def _free_parameters(rob: Robot, candidates: list) -> tuple[Robot, list]:
+    """Check the parameters to free (``fit_dynamic``'s ``free``) against the robot's tyre
+    law, and give the robot a start for a freed lateral value or rolling resistance it does
+    not set. Returns ``(robot, names)``."""
+    names = list(candidates)
     if rob.tyre_law != "coulomb":   # a free lateral value unset: start at its default
         rob = rob.replace(**{k: getattr(rob, _LATERAL_DEFAULT[k]) for k in _LATERAL
                              if k in names and getattr(rob, k) is None})
@@ -819,188 +861,231 @@ def fit_dynamic(windows: SteadyWindows, robot, *, free=None, robust: bool = True
                              "'coulomb' (set tyre_law = 'anisotropic' in its robot file)", k)
     if not names:
         raise InputError("free", "must name at least one parameter", names)
+    return rob, names
+
+
+def _held_reasons(rob: Robot, names) -> dict:
+    """Why each candidate not in ``names`` is held (name -> reason), before any fit."""
     reasons = dict(_DYN_NOT_IDENTIFIABLE)
     for k in _DYN_FREE:
         if k in _LATERAL and rob.tyre_law == "coulomb":
             reasons[k] = f"not a parameter of the robot's tyre law '{rob.tyre_law}'"
         elif k not in names:
             reasons[k] = _DYN_HELD.get(k, "held at the robot's value (not in free)")
-    w_all = w
-    start = _DynamicModel(rob, w, names)
-    theta0 = start.to_theta([getattr(rob, k) for k in names])
-    _, ok0 = start.solve(theta0[None])
-    n_start_failed = int(np.count_nonzero(~ok0[0]))
-    if n_start_failed:
-        # windows whose steady state fails at the start are left out of the fit (reported)
-        w = w.subset(ok0[0])
-        if len(w) < 6:
-            raise InputError("windows", "have too few windows where the steady state of the "
-                             "starting robot converges", len(w))
-        guess = None if start.guess is None else start.guess[:, ok0[0]]
-        start = _DynamicModel(rob, w, names)
-        start.guess = guess
-    # sensitivities of the candidates at the start, in log coordinates and robust sigmas
-    r0 = start.resid(theta0[None])[0]
-    sig0 = _mad_sigma(r0, np.full(3, 1e-9))
-    J0 = (start.jac(theta0) / sig0[:, None, None]).reshape(-1, len(names))
-    _, sv, vt = np.linalg.svd(J0, full_matrices=False)
-    weakest = {k: float(v) for k, v in zip(names, vt[-1])}
-    first_rel: dict[str, float] = {}
-    history: list[dict] = []
-    reasons0 = dict(reasons)
+    return reasons
 
-    def descend(start_robot: Robot):
+
+class _DynamicSearch:
+    """The state :func:`fit_dynamic` shares between its steps: the windows fitted (those
+    whose steady state converges at the start), the starting model (whose steady states
+    are Newton's starts for every later model), the sensitivities at the start, the
+    relative standard errors of the first fit and the history of the descent."""
+
+    def __init__(self, rob: Robot, w: SteadyWindows, names: list, robust: bool,
+                 rel_se_limit: float):
+        self.rob, self.names, self.robust, self.rel_se_limit = rob, names, robust, \
+            rel_se_limit
+        self.reasons0 = _held_reasons(rob, names)
+        start = _DynamicModel(rob, w, names)
+        self.theta0 = start.to_theta([getattr(rob, k) for k in names])
+        _, ok0 = start.solve(self.theta0[None])
+        self.n_start_failed = int(np.count_nonzero(~ok0[0]))
+        if self.n_start_failed:
+            # windows whose steady state fails at the start are left out of the fit
+            # (reported)
+            w = w.subset(ok0[0])
+            if len(w) < 6:
+                raise InputError("windows", "have too few windows where the steady state of "
+                                 "the starting robot converges", len(w))
+            guess = None if start.guess is None else start.guess[:, ok0[0]]
+            start = _DynamicModel(rob, w, names)
+            start.guess = guess
+        self.w, self.start = w, start
+        # sensitivities of the candidates at the start, in log coordinates and robust sigmas
+        r0 = start.resid(self.theta0[None])[0]
+        sig0 = _mad_sigma(r0, np.full(3, 1e-9))
+        J0 = (start.jac(self.theta0) / sig0[:, None, None]).reshape(-1, len(names))
+        _, self.sv, vt = np.linalg.svd(J0, full_matrices=False)
+        self.weakest = {k: float(v) for k, v in zip(names, vt[-1])}
+        self.first_rel: dict[str, float] = {}
+        self.history: list[dict] = []
+
+    def start_record(self) -> dict:
+        """The ``info`` entries of the start: singular values, weakest direction, the
+        relative standard errors of the first fit."""
+        return {"singular_values": self.sv.tolist(), "weakest_direction": self.weakest,
+                "relative_se_first_fit": self.first_rel}
+
+    def fit_once(self, base: Robot, start_robot: Robot, nm: list):
+        """One robust least-squares fit of ``nm`` from ``start_robot``'s values, the rest
+        of the robot ``base``'s. Returns ``(fit, model, vals, rel, lo, hi)``: the values in
+        natural units and their relative standard errors (inf where not finite)."""
+        model = _DynamicModel(base, self.w, nm)
+        model.guess = self.start.guess   # the steady states solved so far: Newton's starts
+        th0 = model.to_theta([getattr(start_robot, k) for k in nm])
+        lo, hi = _dyn_bounds(self.rob, nm)
+        fit = robust_least_squares(model.resid, th0, bounds=(lo, hi), robust=self.robust,
+                                   jac=model.jac)
+        if model.guess is not None:
+            self.start.guess = model.guess
+        vals = model.from_theta(fit.x)[0]
+        se_theta = np.sqrt(np.maximum(np.diag(fit.cov), 0.0))
+        rel = se_theta * model.dnat(vals) / np.abs(vals)
+        rel = np.where(np.isfinite(rel), rel, np.inf)
+        if not self.first_rel:
+            self.first_rel.update({k: float(v) for k, v in zip(nm, rel)})
+        return fit, model, vals, rel, lo, hi
+
+    def descend(self, start_robot: Robot):
         """The fit from ``start_robot``, dropping parameters not identifiable and holding
-        those at a bound, until every free parameter is determined."""
-        nm = list(names)
-        rs, atb, base = dict(reasons0), {}, start_robot
+        those at a bound, until every free parameter is determined. Returns ``(fit,
+        model, names, base, reasons, at_bounds, vals, rel)``."""
+        nm = list(self.names)
+        rs, base = dict(self.reasons0), start_robot
+        atb: dict[str, dict] = {}
         while True:
-            model = _DynamicModel(base, w, nm)
-            model.guess = start.guess       # the steady states solved so far: Newton's starts
-            th0 = model.to_theta([getattr(start_robot, k) for k in nm])
-            lo, hi = _dyn_bounds(rob, nm)
-            fit = robust_least_squares(model.resid, th0, bounds=(lo, hi), robust=robust,
-                                       jac=model.jac)
-            if model.guess is not None:
-                start.guess = model.guess
-            vals = model.from_theta(fit.x)[0]
-            se_theta = np.sqrt(np.maximum(np.diag(fit.cov), 0.0))
-            rel = se_theta * model.dnat(vals) / np.abs(vals)
-            rel = np.where(np.isfinite(rel), rel, np.inf)
-            if not first_rel:
-                first_rel.update({k: float(v) for k, v in zip(nm, rel)})
+            fit, model, vals, rel, lo, hi = self.fit_once(base, start_robot, nm)
             at_bound = np.asarray(fit.at_bound, dtype=bool)
-            history.append({"free": list(nm), "values": vals.tolist(),
-                            "relative_se": rel.tolist(), "at_bound": at_bound.tolist()})
+            self.history.append({"free": list(nm), "values": vals.tolist(),
+                                 "relative_se": rel.tolist(), "at_bound": at_bound.tolist()})
             worst = int(np.argmax(rel))
-            if rel[worst] > rel_se_limit and len(nm) > 1:
+            if rel[worst] > self.rel_se_limit and len(nm) > 1:
                 rs[nm[worst]] = (f"relative standard error {rel[worst]:.3g} > "
-                                 f"{rel_se_limit:g} with {', '.join(nm)} free: the "
+                                 f"{self.rel_se_limit:g} with {', '.join(nm)} free: the "
                                  "data cannot tell it from the other parameters; held "
                                  "at the robot's value")
                 nm.pop(worst)
                 continue
-            if at_bound.any():
-                # one rule for every fit (skidsteer.calibration.robust, "Bounds"): held at
-                # the bound, no uncertainty, the others refitted
-                i = int(np.argmax(at_bound))
-                upper = (hi[i] - fit.x[i]) <= (fit.x[i] - lo[i])
-                side = "upper" if upper else "lower"
-                value = _bound_value(nm[i], hi[i] if upper else lo[i])
-                rs[nm[i]] = (f"ran to the {side} bound {value:.4g} of the search "
-                             f"(estimate {vals[i]:.6g}, within 0.1 standard error of it): "
-                             "the data bound it only from one side; held there")
-                atb[nm[i]] = {"value": value, "bound": side, "estimate": float(vals[i])}
-                base = base.replace(**{nm[i]: value})
-                nm.pop(i)
-                if not nm:
-                    fit, vals = _evaluate(model.__class__(base, w, []), robust), np.zeros(0)
-                    break
-                continue
-            break
+            if not at_bound.any():
+                break
+            # one rule for every fit (skidsteer.calibration.robust, "Bounds"): held at the
+            # bound, no uncertainty, the others refitted
+            base = _hold_at_bound(base, nm, int(np.argmax(at_bound)), fit, vals, lo, hi,
+                                  rs, atb)
+            if not nm:
+                fit = _evaluate(model.__class__(base, self.w, []), self.robust)
+                vals = np.zeros(0)
+                break
         return fit, model, nm, base, rs, atb, vals, rel
 
-    fit, model, names_fit, base, reasons, at_bounds, vals, rel = descend(rob)
-    profile = None
-    if rob.tyre_law == "friction-ellipse" and "friction" in names and len(names) > 1 \
-            and fit.success:
-        # the extended fit can have several minima and flat valleys (the Husky sets: the
-        # data fix the ratio of rolling resistance to friction, not friction): profile the
-        # cost over friction, restart from a better basin, widen the intervals to the valley
+    def profile(self, fit: RobustFit, base: Robot, names_fit: list, vals):
+        """The extended fit can have several minima and flat valleys (the Husky sets: the
+        data fix the ratio of rolling resistance to friction, not friction): the cost
+        profiled over friction, and the robot to restart from when a profile point beats
+        the fit by more than ``_RESTART_GAIN`` (else None). Returns ``(profile, restart)``."""
         fitted = base.replace(**{k: float(v) for k, v in zip(names_fit, vals)})
-        profile = _friction_profile(fitted, w, names, start, np.asarray(fit.sigma))
+        profile = _friction_profile(fitted, self.w, self.names, self.start,
+                                    np.asarray(fit.sigma))
         best = _fit_cost(fit, profile["sigma"])
         g = int(np.nanargmin(profile["cost"]))
-        if profile["cost"][g] < best - _RESTART_GAIN:
-            restart = fitted.replace(friction=float(profile["friction"][g]),
-                                  **dict(zip(profile["others"], profile["values"][g])))
-            history.append({"restart": {"friction": float(profile["friction"][g]),
-                                        "cost_gain": float(best - profile["cost"][g])}})
-            fit, model, names_fit, base, reasons, at_bounds, vals, rel = descend(restart)
-    names = names_fit
-    # uncertainties in natural units (delta method through the transform)
-    if names:
-        g = model.dnat(vals)
-        cov_nat = fit.cov * np.outer(g, g)
-        fixed_fit = RobustFit(x=vals, x_ls=model.from_theta(fit.x_ls)[0], cov=cov_nat,
-                              sigma=fit.sigma, z=fit.z, weight=fit.weight, outlier=fit.outlier,
-                              jac=fit.jac, success=fit.success, message=fit.message,
-                              nfev=fit.nfev)
-    else:
-        fixed_fit = fit
-    identifiable = {k: k in names for k in list(_DYN_FREE) + list(_DYN_NOT_IDENTIFIABLE)}
-    fixed = {k: float(getattr(base, k)) for k in identifiable
-             if not identifiable[k] and getattr(base, k, None) is not None}
-    units = {k: _DYN_UNITS[k] for k in names}
-    units.update({k: _DYN_UNITS.get(k, {"mass": "kg", "yaw_inertia": "kg m^2",
-                                        "gravity": "m/s^2"}.get(k, "")) for k in fixed})
-    final_rel = rel.tolist()
-    info = {"identifiable": identifiable,
-            "reasons": {k: v for k, v in reasons.items() if not identifiable.get(k, False)},
-            "candidates": list(default_free if free is None else free),
-            "singular_values": sv.tolist(),
-            "weakest_direction": weakest,
-            "relative_se_first_fit": first_rel,
-            "relative_se": dict(zip(names, final_rel)),
-            "history": history,
-            "at_bound": at_bounds,
-            "failed_evaluations": model.failed_evaluations,
-            "failed_points": model.failed_points,
-            "not_converged_at_start": n_start_failed}
-    if names and fit.success:
-        info["uncertainty_parts"] = _drift_parts(fit, model.dnat(vals), names, w)
-    res = _result("dynamic", fixed_fit, names, units, w_all, fixed=fixed, robust=robust,
-                  info=info, robot=base, prediction=_final_prediction(base, names, vals,
-                                                                       w_all, w, model))
-    parts = info.get("uncertainty_parts", {})
-    if parts:
-        unc = {k: (math.hypot(se, parts[k]["added"]) if k in parts else se)
-               for k, se in res.uncertainty.items()}
-        res = dataclasses.replace(res, uncertainty=unc)
-    if profile is not None and "friction" in names and fit.success:
-        valley = _valley(profile, fit, names, vals, res.uncertainty, corner=bool(at_bounds))
-        info_p = {"friction": profile["friction"].tolist(),
-                  "cost_rise": (np.array([_cauchy_cost(r, np.asarray(fit.sigma))
-                                          for r in profile["resid"]])
-                                - _fit_cost(fit, np.asarray(fit.sigma))).tolist(),
-                  "failed_points": profile["failed_points"].tolist(),
-                  "values": {k: profile["values"][:, j].tolist()
-                             for j, k in enumerate(profile["others"])}}
-        res.info["friction_profile"] = info_p
-        jack = _profile_jackknife(profile, fit, names, vals)
-        info_p["jackknife"] = jack
-        if jack:
-            unc = dict(res.uncertainty)
-            ident = dict(res.identifiable)
-            why = dict(res.reasons)
-            for k, se in jack.items():
-                if se > unc.get(k, math.inf):
-                    if se > 2 * unc[k]:
-                        ident[k] = False
-                        why[k] = ("parts of the data prefer different minima of the cost: "
-                                  "the delete-a-block jackknife of the profile over friction "
-                                  f"gives a standard error {se:.3g}, more than twice the "
-                                  f"local one ({unc[k]:.3g}); reported as the uncertainty")
-                    unc[k] = se
-            res = dataclasses.replace(res, uncertainty=unc, identifiable=ident, reasons=why)
-        if valley is not None:
-            info_p.update(valley)
-            unc = dict(res.uncertainty)
-            ident = dict(res.identifiable)
-            why = dict(res.reasons)
-            lo_v, hi_v = valley["interval"]
-            bound = (" (it reaches the " + " and ".join(valley["reaches_bound"]) +
-                     " bound of the search)") if valley["reaches_bound"] else ""
-            for k, half in valley["half_span"].items():
-                if half > unc.get(k, math.inf):
-                    unc[k] = half
-                    ident[k] = False
-                    why[k] = ("a flat valley or several near-equal minima of the cost: "
-                              "profiled over friction (the others refitted), the cost stays "
-                              f"within its one-sigma level for friction {lo_v:.3g}-{hi_v:.3g}"
-                              f"{bound}; the uncertainty is half the span of {k} over "
-                              "that region, not the local curvature's")
-            res = dataclasses.replace(res, uncertainty=unc, identifiable=ident, reasons=why)
+        if not profile["cost"][g] < best - _RESTART_GAIN:
+            return profile, None
+        restart = fitted.replace(friction=float(profile["friction"][g]),
+                                 **dict(zip(profile["others"], profile["values"][g])))
+        self.history.append({"restart": {"friction": float(profile["friction"][g]),
+                                         "cost_gain": float(best - profile["cost"][g])}})
+        return profile, restart
+
+
+def _hold_at_bound(base: Robot, nm: list, i: int, fit: RobustFit, vals, lo, hi, rs: dict,
+                   atb: dict) -> Robot:
+    """Hold parameter ``nm[i]``, which ran to a bound of the search, at that bound: record
+    why in ``rs`` and where in ``atb``, drop it from ``nm``; returns ``base`` with it set."""
+    upper = (hi[i] - fit.x[i]) <= (fit.x[i] - lo[i])
+    side = "upper" if upper else "lower"
+    value = _bound_value(nm[i], hi[i] if upper else lo[i])
+    rs[nm[i]] = (f"ran to the {side} bound {value:.4g} of the search "
+                 f"(estimate {vals[i]:.6g}, within 0.1 standard error of it): "
+                 "the data bound it only from one side; held there")
+    atb[nm[i]] = {"value": value, "bound": side, "estimate": float(vals[i])}
+    base = base.replace(**{nm[i]: value})
+    nm.pop(i)
+    return base
+
+
+def _natural_fit(fit: RobustFit, model: "_DynamicModel", vals) -> RobustFit:
+    """``fit`` in natural units: values and covariance (delta method through the log /
+    logit transform)."""
+    g = model.dnat(vals)
+    cov_nat = fit.cov * np.outer(g, g)
+    return RobustFit(x=vals, x_ls=model.from_theta(fit.x_ls)[0], cov=cov_nat,
+                     sigma=fit.sigma, z=fit.z, weight=fit.weight, outlier=fit.outlier,
+                     jac=fit.jac, success=fit.success, message=fit.message, nfev=fit.nfev)
+
+
+def _with_drift(res: FitResult, parts: dict) -> FitResult:
+    """``res`` with each uncertainty widened by its drift term (``sqrt(se^2 + added^2)``,
+    :func:`_drift_parts`)."""
+    if not parts:
+        return res
+    unc = {k: (math.hypot(se, parts[k]["added"]) if k in parts else se)
+           for k, se in res.uncertainty.items()}
+    return dataclasses.replace(res, uncertainty=unc)
+
+
+def _widen_by_profile(res: FitResult, profile: dict, fit: RobustFit, names, vals, *,
+                      corner: bool) -> FitResult:
+    """``res`` with the profile over friction recorded (``info["friction_profile"]``) and
+    the uncertainties widened to its delete-a-block jackknife and to its valley, each
+    parameter so widened reported not identifiable (:func:`_profile_jackknife`,
+    :func:`_valley`)."""
+    valley = _valley(profile, fit, names, vals, res.uncertainty, corner=corner)
+    info_p = {"friction": profile["friction"].tolist(),
+              "cost_rise": (np.array([_cauchy_cost(r, np.asarray(fit.sigma))
+                                      for r in profile["resid"]])
+                            - _fit_cost(fit, np.asarray(fit.sigma))).tolist(),
+              "failed_points": profile["failed_points"].tolist(),
+              "values": {k: profile["values"][:, j].tolist()
+                         for j, k in enumerate(profile["others"])}}
+    res.info["friction_profile"] = info_p
+    jack = _profile_jackknife(profile, fit, names, vals)
+    info_p["jackknife"] = jack
+    if jack:
+        res = _widen_to_jackknife(res, jack)
+    if valley is not None:
+        info_p.update(valley)
+        res = _widen_to_valley(res, valley)
+    return res
+
+
+def _widen_to_jackknife(res: FitResult, jack: dict) -> FitResult:
+    """``res`` with each uncertainty at least the jackknife's standard error (``jack``:
+    name -> s.e.); more than twice the local one: not identifiable."""
+    unc, ident, why = dict(res.uncertainty), dict(res.identifiable), dict(res.reasons)
+    for k, se in jack.items():
+        if se > unc.get(k, math.inf):
+            if se > 2 * unc[k]:
+                ident[k] = False
+                why[k] = ("parts of the data prefer different minima of the cost: "
+                          "the delete-a-block jackknife of the profile over friction "
+                          f"gives a standard error {se:.3g}, more than twice the "
+                          f"local one ({unc[k]:.3g}); reported as the uncertainty")
+            unc[k] = se
+    return dataclasses.replace(res, uncertainty=unc, identifiable=ident, reasons=why)
+
+
+def _widen_to_valley(res: FitResult, valley: dict) -> FitResult:
+    """``res`` with each uncertainty at least half the span of the valley
+    (:func:`_valley`), a parameter so widened not identifiable."""
+    unc, ident, why = dict(res.uncertainty), dict(res.identifiable), dict(res.reasons)
+    lo_v, hi_v = valley["interval"]
+    bound = (" (it reaches the " + " and ".join(valley["reaches_bound"]) +
+             " bound of the search)") if valley["reaches_bound"] else ""
+    for k, half in valley["half_span"].items():
+        if half > unc.get(k, math.inf):
+            unc[k] = half
+            ident[k] = False
+            why[k] = ("a flat valley or several near-equal minima of the cost: "
+                      "profiled over friction (the others refitted), the cost stays "
+                      f"within its one-sigma level for friction {lo_v:.3g}-{hi_v:.3g}"
+                      f"{bound}; the uncertainty is half the span of {k} over "
+                      "that region, not the local curvature's")
+    return dataclasses.replace(res, uncertainty=unc, identifiable=ident, reasons=why)
+
+
+def _final_status(res: FitResult, fixed_fit: RobustFit, n_start_failed: int) -> FitResult:
+    """``res`` with ``success`` False and the reason when the search did not converge or a
+    steady state failed (at the start or at the fit)."""
     if not fixed_fit.success:
         return dataclasses.replace(res, success=False,
                                    message="the least-squares search did not converge: "

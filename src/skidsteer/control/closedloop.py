@@ -25,7 +25,7 @@ The simulation is deterministic: the same arguments give bit-identical results.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -82,8 +82,11 @@ class ClosedLoopResult:
     saturated : ndarray (K,) of bool, the limit clipped the command of that period
     feedback : ``"true"`` or ``"odometry"``
     success : bool; message : str (the state became non-finite, or "ok")
-    info : dict; ``odometry_outside_map`` counts the odometry updates whose measured speeds
-        lay outside a SteadyStateMap's grid (the map held its edge value there)
+    control_rate : Hz, the controller's rate;  dt_max : s, the largest RK4 step
+    motor_time_constant : s, the motors' lag (0: none);  wheel_speed_limit : m/s or None
+    odometry_model : the odometry model's class name (None without one)
+    odometry_outside_map : the odometry updates whose measured speeds lay outside a
+        SteadyStateMap's grid (the map held its edge value there)
     """
 
     t: np.ndarray
@@ -108,7 +111,12 @@ class ClosedLoopResult:
     feedback: str
     success: bool = True
     message: str = "ok"
-    info: dict = field(default_factory=dict, compare=False)
+    control_rate: float = math.nan
+    dt_max: float = math.nan
+    motor_time_constant: float = 0.0
+    wheel_speed_limit: float | None = None
+    odometry_model: str | None = None
+    odometry_outside_map: int = 0
 
     @property
     def n_saturated(self) -> int:
@@ -277,7 +285,7 @@ def simulate_closed_loops(robot, controllers, duration: float, *, control_rate: 
         if not alive.any():
             break
     info = {"control_rate": control_rate, "dt_max": h_max, "motor_time_constant": tau,
-            "wheel_speed_limit": limit}
+            "wheel_speed_limit": limit}       # the fields every loop's result shares
     return [_result(b, int(k_done[b]), K, t, states, est, cmd, app, act, meas, sat, odos[b],
                     models[b], info) for b in range(B)]
 
@@ -374,5 +382,5 @@ def _result(b, kd, K, t, states, est, cmd, app, act, meas, sat, odo, model,
         v2_applied=app[:kd, 1, b], v1=act[:kd + 1, 0, b], v2=act[:kd + 1, 1, b],
         v1_measured=meas[:kd, 0, b], v2_measured=meas[:kd, 1, b], saturated=sat[:kd, b],
         feedback="true" if odo is None else "odometry", success=ok, message=msg,
-        info={**info, "odometry_model": None if model is None else type(model).__name__,
-              "odometry_outside_map": 0 if odo is None else odo.n_outside})
+        **info, odometry_model=None if model is None else type(model).__name__,
+        odometry_outside_map=0 if odo is None else odo.n_outside)

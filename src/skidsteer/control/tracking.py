@@ -351,7 +351,7 @@ def track_path(robot="utar", path="circle", *, speed: float = 0.3, lookahead: fl
     results = {}
     for w, ctrl, run in zip(ways, ctrls, runs):
         model = models[w]
-        n_out = int(run.info.get("odometry_outside_map", 0))
+        n_out = run.odometry_outside_map
         if feedback == "odometry":
             ox, oy = run.est_x, run.est_y
         else:

@@ -385,6 +385,151 @@ def _parse_packages(packages) -> dict[str, Path]:
     return out
 
 
+def _parse_args(args) -> dict[str, str]:
+    """``--arg NAME=VALUE`` pairs (a mapping) as xacro's mappings, each name checked."""
+    mappings = {}
+    for k, v in dict(args or {}).items():
+        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", str(k)):
+            raise InputError("--arg", "must be NAME=VALUE with a name of letters, digits "
+                             "and _", k)
+        mappings[str(k)] = str(v)
+    return mappings
+
+
+#: The functions of the xacro module that :class:`_Hooks` replaces while it expands.
+_HOOKED = ("parse", "eval_text", "eval_extension", "safe_eval", "warning", "message",
+           "error", "print_location", "load_yaml", "get_include_files", "eval_all",
+           "handle_macro_call")
+
+
+class _Hooks:
+    """xacro's functions confined to a :class:`_Session`: files read through its checks,
+    every evaluation and macro call counted against its budgets, warnings collected,
+    ``$(...)`` and ``load_yaml`` refused but for the confined substitutions. ``install``
+    puts them into the xacro module (hold ``_LOCK``), ``restore`` takes them out."""
+
+    def __init__(self, session: _Session, xacro: Any):
+        self.session, self.xacro = session, xacro
+        self.orig = {n: getattr(xacro, n) for n in _HOOKED}
+        self.old = (xacro.root_dir, xacro.verbosity)
+
+    def install(self) -> None:
+        x = self.xacro
+        x.parse, x.eval_text = self.parse, self.eval_text
+        x.eval_extension, x.safe_eval = self.eval_extension, safe_eval
+        x.warning = x.message = x.error = self.collect
+        x.print_location = self.no_location
+        x.load_yaml = self.load_yaml
+        x.get_include_files = self.get_include_files
+        x.eval_all, x.handle_macro_call = self.eval_all, self.handle_macro_call
+        x.root_dir = os.sep
+        x.verbosity = 0
+
+    def restore(self) -> None:
+        for n, f in self.orig.items():
+            setattr(self.xacro, n, f)
+        self.xacro.root_dir, self.xacro.verbosity = self.old
+        self.xacro.substitution_args_context["arg"] = {}
+
+    def parse(self, inp, filename=None):
+        import xml.dom.minidom
+
+        if inp is None:
+            text = self.session.read(filename)
+            try:
+                return xml.dom.minidom.parseString(text)
+            except Exception as exc:   # expat errors
+                raise Refused(f"{_short(filename)} is not valid XML: {exc}") from None
+        return self.orig["parse"](inp, filename)
+
+    def eval_text(self, text, symbols):
+        self.session.tick()
+        out = self.orig["eval_text"](text, symbols)
+        if isinstance(out, str) and len(out) > MAX_TEXT:
+            raise Refused(f"a value longer than {MAX_TEXT} characters")
+        return out
+
+    def eval_extension(self, s):
+        return self.session.extension(s, self.xacro.filestack)
+
+    def eval_all(self, node, macros, symbols):
+        self.session.tick()
+        return self.orig["eval_all"](node, macros, symbols)
+
+    def handle_macro_call(self, node, macros, symbols):
+        session = self.session
+        session.tick()
+        if node.tagName.startswith("xacro:"):
+            session.macro_calls += 1
+            if session.macro_calls > MAX_MACRO_CALLS:
+                raise Refused(f"the expansion makes more than {MAX_MACRO_CALLS} macro calls "
+                              "(a macro that doubles itself?)")
+        return self.orig["handle_macro_call"](node, macros, symbols)
+
+    def get_include_files(self, filename_spec, symbols):
+        """xacro's, with a glob confined to the allowed folders (a pattern outside them
+        is refused before it lists anything)."""
+        import glob
+
+        spec = self.xacro.abs_filename_spec(str(self.eval_text(filename_spec, symbols)))
+        m = re.search(r"[*[?]", spec)
+        if m:
+            folder = os.path.dirname(spec[:m.start()]) or "."
+            if not self.session.allowed(Path(folder)):
+                raise Refused(f"<xacro:include> of {_short(spec)} lists files outside the "
+                              "description's folder and the --package folders")
+            names = [f for f in sorted(glob.glob(spec)) if self.session.allowed(Path(f))]
+            if not names:
+                self.collect(f"include pattern {spec} matched no files")
+        else:
+            names = [spec]
+        for f in names:
+            self.xacro.all_includes.append(f)
+            yield f
+
+    def collect(self, *args, **kwargs):
+        text = " ".join(str(a) for a in args)
+        self.session.messages.append(printable(" ".join(text.split())))
+
+    @staticmethod
+    def no_location(*args, **kwargs):
+        return None
+
+    @staticmethod
+    def load_yaml(*args, **kwargs):
+        raise Refused(f"xacro.load_yaml reads a file; {HOW_TO_EXPAND}")
+
+
+def _expansion_error(path, exc: Exception, xacro: Any) -> InputError:
+    """The InputError (one line, naming ``path``) for what stopped an expansion."""
+    if isinstance(exc, Refused):
+        return InputError(str(path), str(exc))
+    if isinstance(exc, RecursionError):
+        return InputError(str(path), "nests macros or includes too deep (a macro "
+                          "that calls itself?)")
+    if isinstance(exc, xacro.XacroException):
+        return _xacro_error(path, exc, xacro)
+    if isinstance(exc, MemoryError):
+        return InputError(str(path), "needs too much memory to expand")
+    msg = " ".join(str(exc).split()) or type(exc).__name__
+    return InputError(str(path), f"xacro could not expand it: {printable(msg)[:300]}")
+
+
+def _xacro_error(path, exc: Exception, xacro: Any) -> InputError:
+    """:func:`_expansion_error` of a ``XacroException``: that of the exception it wraps
+    when that is a refusal or a recursion, else xacro's message."""
+    inner = exc
+    while isinstance(inner, xacro.XacroException) and inner.exc is not None:
+        inner = inner.exc
+    if isinstance(inner, Refused):
+        return InputError(str(path), str(inner))
+    if isinstance(inner, RecursionError):
+        return InputError(str(path), "nests macros or properties too deep")
+    msg = " ".join(str(exc).split()) or type(exc).__name__
+    return InputError(str(path), f"xacro could not expand it: "
+                      f"{_short(msg) if len(msg) > 300 else printable(msg)}")
+
+
 def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
     """Expand a xacro file without running its code (module docstring).
 
@@ -401,127 +546,19 @@ def expand_xacro(path, *, packages=None, args=None) -> tuple[str, list[str]]:
     from ..base.deps import require
 
     xacro: Any = require("xacro", f"to expand {Path(path).name}")   # untyped package
-    import xml.dom.minidom
-
     top = Path(os.path.realpath(path))
     pk = _parse_packages(packages)
-    mappings = {}
-    for k, v in dict(args or {}).items():
-        if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", str(k)):
-            raise InputError("--arg", "must be NAME=VALUE with a name of letters, digits "
-                             "and _", k)
-        mappings[str(k)] = str(v)
+    mappings = _parse_args(args)
     session = _Session(top, pk, mappings)
-
-    def parse(inp, filename=None):
-        if inp is None:
-            text = session.read(filename)
-            try:
-                return xml.dom.minidom.parseString(text)
-            except Exception as exc:   # expat errors
-                raise Refused(f"{_short(filename)} is not valid XML: {exc}") from None
-        return orig["parse"](inp, filename)
-
-    def eval_text(text, symbols):
-        session.tick()
-        out = orig["eval_text"](text, symbols)
-        if isinstance(out, str) and len(out) > MAX_TEXT:
-            raise Refused(f"a value longer than {MAX_TEXT} characters")
-        return out
-
-    def eval_extension(s):
-        return session.extension(s, xacro.filestack)
-
-    def eval_all(node, macros, symbols):
-        session.tick()
-        return orig["eval_all"](node, macros, symbols)
-
-    def handle_macro_call(node, macros, symbols):
-        session.tick()
-        if node.tagName.startswith("xacro:"):
-            session.macro_calls += 1
-            if session.macro_calls > MAX_MACRO_CALLS:
-                raise Refused(f"the expansion makes more than {MAX_MACRO_CALLS} macro calls "
-                              "(a macro that doubles itself?)")
-        return orig["handle_macro_call"](node, macros, symbols)
-
-    def get_include_files(filename_spec, symbols):
-        """xacro's, with a glob confined to the allowed folders (a pattern outside them
-        is refused before it lists anything)."""
-        import glob
-
-        spec = xacro.abs_filename_spec(str(eval_text(filename_spec, symbols)))
-        m = re.search(r"[*[?]", spec)
-        if m:
-            folder = os.path.dirname(spec[:m.start()]) or "."
-            if not session.allowed(Path(folder)):
-                raise Refused(f"<xacro:include> of {_short(spec)} lists files outside the "
-                              "description's folder and the --package folders")
-            names = [f for f in sorted(glob.glob(spec)) if session.allowed(Path(f))]
-            if not names:
-                collect(f"include pattern {spec} matched no files")
-        else:
-            names = [spec]
-        for f in names:
-            xacro.all_includes.append(f)
-            yield f
-
-    def collect(*args, **kwargs):
-        text = " ".join(str(a) for a in args)
-        session.messages.append(printable(" ".join(text.split())))
-
-    def no_location(*args, **kwargs):
-        return None
-
-    def load_yaml(*args, **kwargs):
-        raise Refused(f"xacro.load_yaml reads a file; {HOW_TO_EXPAND}")
-
-    names = ["parse", "eval_text", "eval_extension", "safe_eval", "warning", "message",
-             "error", "print_location", "load_yaml", "get_include_files", "eval_all",
-             "handle_macro_call"]
     with _LOCK:
-        orig = {n: getattr(xacro, n) for n in names}
-        old_root, old_verbosity = xacro.root_dir, xacro.verbosity
+        hooks = _Hooks(session, xacro)
         try:
-            xacro.parse, xacro.eval_text = parse, eval_text
-            xacro.eval_extension, xacro.safe_eval = eval_extension, safe_eval
-            xacro.warning = xacro.message = xacro.error = collect
-            xacro.print_location = no_location
-            xacro.load_yaml = load_yaml
-            xacro.get_include_files = get_include_files
-            xacro.eval_all, xacro.handle_macro_call = eval_all, handle_macro_call
-            xacro.root_dir = os.sep
-            xacro.verbosity = 0
+            hooks.install()
             try:
                 doc = xacro.process_file(str(top), mappings=dict(mappings))
                 text = doc.toxml()
-            except Refused as exc:
-                raise InputError(str(path), str(exc)) from None
-            except RecursionError:
-                raise InputError(str(path), "nests macros or includes too deep (a macro "
-                                 "that calls itself?)") from None
-            except xacro.XacroException as exc:
-                inner = exc
-                while isinstance(inner, xacro.XacroException) and inner.exc is not None:
-                    inner = inner.exc
-                if isinstance(inner, Refused):
-                    raise InputError(str(path), str(inner)) from None
-                if isinstance(inner, RecursionError):
-                    raise InputError(str(path), "nests macros or properties too deep") \
-                        from None
-                msg = " ".join(str(exc).split()) or type(exc).__name__
-                raise InputError(str(path), f"xacro could not expand it: "
-                                 f"{_short(msg) if len(msg) > 300 else printable(msg)}") \
-                    from None
-            except MemoryError:
-                raise InputError(str(path), "needs too much memory to expand") from None
             except Exception as exc:   # noqa: BLE001 - xacro raises many kinds
-                msg = " ".join(str(exc).split()) or type(exc).__name__
-                raise InputError(str(path), f"xacro could not expand it: "
-                                 f"{printable(msg)[:300]}") from None
+                raise _expansion_error(path, exc, xacro) from None
         finally:
-            for n, f in orig.items():
-                setattr(xacro, n, f)
-            xacro.root_dir, xacro.verbosity = old_root, old_verbosity
-            xacro.substitution_args_context["arg"] = {}
+            hooks.restore()
     return text, session.messages

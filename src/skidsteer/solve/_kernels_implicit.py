@@ -48,6 +48,68 @@ def _rates(law, P, k, a1, a2, vf, vs, r, m, jz):
             j12 * im, j20 * ij, j21 * ij, j22 * ij)
 
 
+@njit(inline="always", error_model="numpy")
+def _w_inverse(e0, hh, gamma):
+    """The inverse of ``W = I / (h gamma) - J`` (``J`` the Jacobian in ``e0[3:12]``, row by
+    row; ``hh`` s the step), by cofactors and one reciprocal: its nine entries, row by
+    row (1/s)."""
+    g = 1.0 / (hh * gamma)
+    w00, w01, w02 = g - e0[3], -e0[4], -e0[5]
+    w10, w11, w12 = -e0[6], g - e0[7], -e0[8]
+    w20, w21, w22 = -e0[9], -e0[10], g - e0[11]
+    c00 = w11 * w22 - w12 * w21
+    c01 = w12 * w20 - w10 * w22
+    c02 = w10 * w21 - w11 * w20
+    idt = 1.0 / (w00 * c00 + w01 * c01 + w02 * c02)
+    return (c00 * idt, (w02 * w21 - w01 * w22) * idt, (w01 * w12 - w02 * w11) * idt,
+            c01 * idt, (w00 * w22 - w02 * w20) * idt, (w02 * w10 - w00 * w12) * idt,
+            c02 * idt, (w01 * w20 - w00 * w21) * idt, (w00 * w11 - w01 * w10) * idt)
+
+
+@njit(inline="always", error_model="numpy")
+def _stages(law, P, kk, a1, a2, vf, vs, r, m, jz, e0, hh, gamma, A, C, reuse, kst):
+    """The stages ``k_i`` (rows of ``kst``, (ns, 3), m/s and rad/s) of one Rosenbrock step
+    of ``hh`` s from ``(vf, vs, r)``, whose rates and Jacobian are ``e0`` (:func:`_rates`):
+    ``W k_i = f(v + sum_j A_ij k_j) + sum_j C_ij k_j / h``, the evaluation reused where
+    ``reuse[i]``."""
+    i00, i01, i02, i10, i11, i12, i20, i21, i22 = _w_inverse(e0, hh, gamma)
+    ih = 1.0 / hh
+    f0, f1, f2 = e0[0], e0[1], e0[2]
+    for i in range(kst.shape[0]):
+        if i > 0 and not reuse[i]:
+            u0, u1, u2 = vf, vs, r
+            for j in range(i):
+                u0 += A[i, j] * kst[j, 0]
+                u1 += A[i, j] * kst[j, 1]
+                u2 += A[i, j] * kst[j, 2]
+            e = _rates(law, P, kk, a1, a2, u0, u1, u2, m, jz)
+            f0, f1, f2 = e[0], e[1], e[2]
+        b0, b1, b2 = f0, f1, f2
+        for j in range(i):
+            cij = C[i, j] * ih
+            b0 += cij * kst[j, 0]
+            b1 += cij * kst[j, 1]
+            b2 += cij * kst[j, 2]
+        kst[i, 0] = i00 * b0 + i01 * b1 + i02 * b2
+        kst[i, 1] = i10 * b0 + i11 * b1 + i12 * b2
+        kst[i, 2] = i20 * b0 + i21 * b1 + i22 * b2
+
+
+@njit(inline="always", error_model="numpy")
+def _se2_arc(oa, ob, th):
+    """SE(2) exponential: the body-frame displacement ``(dx, dy)`` (m) of the constant
+    twist ``(oa, ob, th)`` (m, m, rad) integrated over a step (exact arc, section 1;
+    a series below ``|th| = 1e-3`` rad)."""
+    t2 = th * th
+    if abs(th) < 1e-3:
+        sa = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0)
+        ca = th * (0.5 - t2 / 24.0 * (1.0 - t2 / 30.0))
+    else:
+        sa = math.sin(th) / th
+        ca = (1.0 - math.cos(th)) / th
+    return sa * oa - ca * ob, ca * oa + sa * ob
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
                     order, rtol, atol, h0, out, stats):
@@ -94,41 +156,8 @@ def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
                 hh = min(h, t_end - t)
                 if t_end - t - hh < 1e-3 * hh:
                     hh = t_end - t
-                ih = 1.0 / hh
-                # W = I / (h gamma) - J and its inverse (cofactors, one reciprocal)
-                g = 1.0 / (hh * gamma)
-                w00, w01, w02 = g - e0[3], -e0[4], -e0[5]
-                w10, w11, w12 = -e0[6], g - e0[7], -e0[8]
-                w20, w21, w22 = -e0[9], -e0[10], g - e0[11]
-                c00 = w11 * w22 - w12 * w21
-                c01 = w12 * w20 - w10 * w22
-                c02 = w10 * w21 - w11 * w20
-                idt = 1.0 / (w00 * c00 + w01 * c01 + w02 * c02)
-                i00, i01, i02 = c00 * idt, (w02 * w21 - w01 * w22) * idt, \
-                    (w01 * w12 - w02 * w11) * idt
-                i10, i11, i12 = c01 * idt, (w00 * w22 - w02 * w20) * idt, \
-                    (w02 * w10 - w00 * w12) * idt
-                i20, i21, i22 = c02 * idt, (w01 * w20 - w00 * w21) * idt, \
-                    (w00 * w11 - w01 * w10) * idt
-                f0, f1, f2 = e0[0], e0[1], e0[2]
-                for i in range(ns):
-                    if i > 0 and not reuse[i]:
-                        u0, u1, u2 = vf, vs, r
-                        for j in range(i):
-                            u0 += A[i, j] * kst[j, 0]
-                            u1 += A[i, j] * kst[j, 1]
-                            u2 += A[i, j] * kst[j, 2]
-                        e = _rates(law, P, kk, a1, a2, u0, u1, u2, m, jz)
-                        f0, f1, f2 = e[0], e[1], e[2]
-                    b0, b1, b2 = f0, f1, f2
-                    for j in range(i):
-                        cij = C[i, j] * ih
-                        b0 += cij * kst[j, 0]
-                        b1 += cij * kst[j, 1]
-                        b2 += cij * kst[j, 2]
-                    kst[i, 0] = i00 * b0 + i01 * b1 + i02 * b2
-                    kst[i, 1] = i10 * b0 + i11 * b1 + i12 * b2
-                    kst[i, 2] = i20 * b0 + i21 * b1 + i22 * b2
+                _stages(law, P, kk, a1, a2, vf, vs, r, m, jz, e0, hh, gamma, A, C, reuse,
+                        kst)
                 nf, nsd, nr = vf, vs, r
                 d0 = d1 = d2 = 0.0
                 for i in range(ns):
@@ -151,15 +180,7 @@ def rosenbrock_flat(law, P, RB, s0, v1, v2, t_out, gamma, A, C, bw, ew, reuse,
                     wm, dw = 0.5 * (r + nr), nr - r
                     oa += q * (-wm * (nsd - vs) + dw * 0.5 * (vs + nsd))
                     ob += q * (wm * (nf - vf) - dw * 0.5 * (vf + nf))
-                    # SE(2) exponential: exact arc of the constant twist (oa, ob, th)
-                    t2 = th * th
-                    if abs(th) < 1e-3:
-                        sa = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0)
-                        ca = th * (0.5 - t2 / 24.0 * (1.0 - t2 / 30.0))
-                    else:
-                        sa = math.sin(th) / th
-                        ca = (1.0 - math.cos(th)) / th
-                    dx, dy = sa * oa - ca * ob, ca * oa + sa * ob
+                    dx, dy = _se2_arc(oa, ob, th)
                     cy, sy = math.cos(yaw), math.sin(yaw)
                     px += cy * dx - sy * dy
                     py += sy * dx + cy * dy
