@@ -351,9 +351,9 @@ def bench_batch(robot, quick: bool) -> dict:
     per_robot_batch = t_batch["median"] / n_rob
     return {"batch_sim": t_batch, "batch_sim_lsoda_5_robots": t_ivp,
             "batch_sim_robots": n_rob, "batch_sim_duration": duration,
-            "batch_sim_rtol": tr.info.get("rtol"),
-            "batch_sim_integrator": tr.info["integrator"],
-            "batch_sim_steps_per_robot": (tr.info["steps"] / n_rob if "steps" in tr.info
+            "batch_sim_rtol": tr.rtol,
+            "batch_sim_integrator": tr.integrator,
+            "batch_sim_steps_per_robot": (tr.steps / n_rob if tr.steps is not None
                                           else tr.nfev / 4),
             "batch_sim_speedup_lsoda": per_robot_ivp / per_robot_batch,
             "batch_sim_robot_seconds_per_second": duration / per_robot_batch,

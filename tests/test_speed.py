@@ -149,7 +149,7 @@ def test_batch_rk4_numba_equals_numpy(utar):
     v1, v2 = rng.uniform(-1, 1, 40), rng.uniform(-1, 1, 40)
     a = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numba", method="rk4")
     b = ss.simulate_batch(utar, (v1, v2), 1.5, backend="numpy", method="rk4")
-    assert a.info["backend"] == "numba" and b.info["backend"] == "numpy"
+    assert a.backend == "numba" and b.backend == "numpy"
     _same_trajectory(a, b)
     # one robot, scalar inputs: shapes (T,) as on the numpy path
     a = ss.simulate_batch(utar, (0.12, 0.0), 1.0, backend="numba", method="rk4")
@@ -186,7 +186,7 @@ def test_batch_rk4_function_input_needs_numpy(utar):
     with pytest.raises(InputError, match="backend"):
         ss.simulate_batch(utar, f, 0.1, backend="numba")
     tr = ss.simulate_batch(utar, f, 0.1)                      # auto: numpy path
-    assert tr.info["backend"] == "numpy"
+    assert tr.backend == "numpy"
 
 
 def test_backend_argument_is_checked(utar):
@@ -206,7 +206,7 @@ def test_without_numba_auto_is_numpy(utar, monkeypatch):
     # 0.298 rad/s: MODEL.md experiment 1's steady yaw rate (the steady.py doctest)
     assert round(float(st.yaw_rate[0]), 3) == 0.298
     tr = ss.simulate_batch(utar, ([0.1], [0.2]), 0.05)
-    assert tr.info["backend"] == "numpy"
+    assert tr.backend == "numpy"
 
 
 def test_package_works_when_numba_cannot_be_imported():
@@ -222,9 +222,9 @@ def test_package_works_when_numba_cannot_be_imported():
             "tr = ss.simulate_batch('utar', ([0.1, 0.2], [0.2, 0.1]), 0.05)\n"
             "ro = ss.simulate_batch('utar', ([0.1, 0.2], [0.2, 0.1]), 0.05, "
             "method='rodas4')\n"
-            "assert ro.info['backend'] == 'numpy' and ro.success\n"
+            "assert ro.backend == 'numpy' and ro.success\n"
             "assert 'numba' not in [k for k, v in sys.modules.items() if v is not None]\n"
-            "print(round(float(st.yaw_rate), 3), tr.info['backend'], v[0].shape)\n")
+            "print(round(float(st.yaw_rate), 3), tr.backend, v[0].shape)\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=dict(os.environ), timeout=120)
     assert out.returncode == 0, out.stderr
@@ -270,7 +270,7 @@ def test_auto_loads_numba_only_for_big_problems():
             "small = 'numba' in sys.modules\n"
             "big = solve_steady_state('utar', np.linspace(-1, 1, 1000), 0.3)\n"
             "after = solve_steady_state('utar', 0.1, 0.3)\n"
-            "print(small, tr.info['backend'], big.backend, after.backend)")
+            "print(small, tr.backend, big.backend, after.backend)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          timeout=120)
     assert out.stdout.split() == ["False", "numpy", "numba", "numpy"], out.stderr
@@ -483,7 +483,7 @@ def test_rosenbrock_batch_matches_tight_reference(utar, method):
     for rtol in (1e-5, 1e-7):
         tr = ss.simulate_batch(utar, sched, 4.0, sample_dt=0.1, method=method, rtol=rtol,
                                atol=rtol * 1e-2)
-        assert tr.success and tr.info["integrator"] == method and tr.x.shape == (41, n)
+        assert tr.success and tr.integrator == method and tr.x.shape == (41, n)
         errs.append(np.max(np.abs(tr.final_state - refs) / np.maximum(np.abs(refs), 1.0)))
     assert errs[1] <= 1e-6 and errs[1] < errs[0] / 5
     # the samples agree with RK4's too (a different method, same model)
@@ -539,9 +539,9 @@ def test_rosenbrock_numba_equals_numpy(utar, method):
                           **tols)
     b = ss.simulate_batch(utar, sched, 1.5, method=method, backend="numpy", state0=s0,
                           **tols)
-    assert a.info["backend"] == "numba" and b.info["backend"] == "numpy"
-    assert (a.info["steps"], a.info["rejected_steps"]) == (b.info["steps"],
-                                                            b.info["rejected_steps"])
+    assert a.backend == "numba" and b.backend == "numpy"
+    assert (a.steps, a.rejected_steps) == (b.steps,
+                                                            b.rejected_steps)
     for k in ("x", "y", "yaw", "V_F", "V_S", "yaw_rate", "v1", "v2"):
         np.testing.assert_allclose(getattr(a, k), getattr(b, k), rtol=1e-8, atol=1e-8,
                                    err_msg=k)
@@ -565,7 +565,7 @@ def test_rosenbrock_six_wheels_matches_lsoda(utar, backend):
         pytest.skip("numba not installed")
     tr = ss.simulate_batch(six, (0.4, -0.1), 2.0, method="rodas4", rtol=1e-8, atol=1e-10,
                            backend=backend)
-    assert tr.info["backend"] == backend
+    assert tr.backend == backend
     ref = ss.simulate(six, (0.4, -0.1), 2.0, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(tr.final_state, ref.final_state, rtol=1e-6, atol=1e-7)
 

@@ -52,7 +52,7 @@ def envelope_growth(robot, q, v1, v2, duration):
     s0 = np.array([0.0, 0.0, 0.0, q[0], q[1] + 1e-5, q[2]])
     tr = simulate_batch(robot, (v1, v2), duration, state0=s0, sample_dt=0.01,
                         dt=2 * default_step(robot.chassis()), backend="numpy", method="rk4")
-    assert tr.success and tr.info["backend"] == "numpy"
+    assert tr.success and tr.backend == "numpy"
     dev = np.hypot(tr.V_F - q[0], tr.V_S - q[1])
     starts = np.arange(0.3, duration - 0.3 + 1e-9, 0.3)
     env = np.array([dev[(tr.t >= a - 1e-9) & (tr.t < a + 0.3 - 1e-9)].max() for a in starts])
@@ -110,7 +110,7 @@ def test_compiled_paths_give_the_new_verdict_and_dynamics():
                         method="rk4")
     ro = simulate_batch(TALL, (V1, V2), 0.25, state0=s0, sample_dt=0.01, method="rodas4",
                         rtol=1e-10, atol=1e-12, backend="numba")
-    assert ro.info["backend"] == "numpy"
+    assert ro.backend == "numpy"
     # both integrate the same equations (RK4's error at its default step ~1e-10 here)
     np.testing.assert_allclose(ro.V_S, rk.V_S, atol=1e-8)
     np.testing.assert_allclose(ro.yaw_rate, rk.yaw_rate, atol=1e-8)
@@ -142,7 +142,7 @@ def test_default_batch_method_with_load_transfer_is_rodas4_at_lsoda_accuracy():
     times = np.array([0.0, 0.5])
     S1, S2 = rng.uniform(-1.0, 1.0, (2, 2)), rng.uniform(-1.0, 1.0, (2, 2))
     tr = simulate_batch(rob, Schedule(times, S1, S2), 1.0, sample_dt=0.1)
-    assert tr.info["integrator"] == "rodas4" and tr.success
+    assert tr.integrator == "rodas4" and tr.success
     for i in range(2):
         ref = simulate(rob, Schedule(times, S1[:, i], S2[:, i]), 1.0, sample_dt=0.1,
                        rtol=1e-11, atol=1e-13)

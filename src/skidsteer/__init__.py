@@ -71,6 +71,7 @@ _EXPORTS = {
     "robust_least_squares": "calibration.robust",
     "plot_calibration": "calibration.figure",
     "GyroLog": "calibration.gyro", "gyro_windows": "calibration.gyro",
+    "GyroInfo": "calibration.gyroinfo", "GainSource": "calibration.gyroinfo",
     "load_gyro_csv": "calibration.logs",
     "OnlineCalibrator": "calibration.online", "OnlineConfig": "calibration.online",
     "DEFAULT_ONLINE_CONFIG": "calibration.online", "run_online": "calibration.online",

@@ -151,4 +151,4 @@ def kinematic_simulate(model, inputs, duration: float, *, dt: float = 0.01, pose
 
     return Trajectory(t=t, x=xs, y=ys, yaw=yaws, V_F=pad(vf), V_S=pad(vs), yaw_rate=pad(r),
                       v1=pad(np.asarray(v1, float)), v2=pad(np.asarray(v2, float)),
-                      info={"integrator": "exact-arc", "model": type(model).__name__})
+                      integrator="exact-arc", model=type(model).__name__)

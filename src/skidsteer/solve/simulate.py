@@ -128,8 +128,8 @@ def simulate(robot, inputs, duration: float, *, state0=None, sample_dt: float = 
     v1, v2 = _sampled_inputs(inp, t)
     return Trajectory(t=t, x=y[0], y=y[1], yaw=y[2], V_F=vf, V_S=vs, yaw_rate=y[5],
                       v1=v1, v2=v2, success=ok, status=0 if ok else -1, message=msg,
-                      nfev=int(nfev), info={"integrator": f"solve_ivp/{method}",
-                                            "rtol": rtol, "atol": atol})
+                      nfev=int(nfev), integrator=f"solve_ivp/{method}", rtol=rtol,
+                      atol=atol)
 
 
 def _segment_inputs(inp, a, b):
@@ -287,8 +287,7 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
                       V_S=out[:, 4], yaw_rate=out[:, 5], v1=vin[0], v2=vin[1],
                       success=finite, status=0 if finite else -1,
                       message="ok" if finite else "state became non-finite (step too large?)",
-                      nfev=4 * nsteps, info={"integrator": "rk4", "dt_max": h_max,
-                                              "backend": use})
+                      nfev=4 * nsteps, integrator="rk4", dt_max=h_max, backend=use)
 
 
 
@@ -344,5 +343,5 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
                       success=finite, status=0 if finite else -1,
                       message="ok" if finite else "state became non-finite",
                       nfev=stages * acc + (stages - 1) * rej,
-                      info={"integrator": method, "rtol": rtol, "atol": atol,
-                            "steps": acc, "rejected_steps": rej, "backend": use})
+                      integrator=method, rtol=rtol, atol=atol, steps=acc,
+                      rejected_steps=rej, backend=use)

@@ -7,7 +7,7 @@ kinematic models (:mod:`skidsteer.kinematic`), which return the same object.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -32,6 +32,16 @@ class Trajectory:
     v1, v2 : m/s, side speeds applied over the step that starts at each sample
     success : bool;  status : int (0 ok, -1 failed);  message : str
     nfev : int, right-hand-side evaluations
+
+    The integrator's record (None where it does not apply):
+
+    integrator : str, ``"rk4"``, ``"rodas4"``, ``"rodas3"``, ``"solve_ivp/METHOD"`` or
+        ``"exact-arc"`` (the kinematic models)
+    backend : ``"numpy"`` or ``"numba"``, the path that integrated the batch
+    rtol, atol : the error tolerances (-, and m/s or rad/s) of an adaptive integrator
+    dt_max : s, the largest step of a fixed-step integrator (RK4)
+    steps, rejected_steps : accepted and rejected steps (the Rosenbrock methods)
+    model : str, the kinematic model's class name (``kinematic_simulate``)
     """
 
     t: np.ndarray
@@ -47,7 +57,14 @@ class Trajectory:
     status: int = 0
     message: str = "ok"
     nfev: int = 0
-    info: dict = field(default_factory=dict, compare=False)
+    integrator: str | None = None
+    backend: str = "numpy"
+    rtol: float | None = None
+    atol: float | None = None
+    dt_max: float | None = None
+    steps: int | None = None
+    rejected_steps: int | None = None
+    model: str | None = None
 
     @property
     def speed(self) -> np.ndarray:
