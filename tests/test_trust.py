@@ -841,3 +841,28 @@ def test_atomic_open_cleans_up_on_sigterm_with_default_handling(sig, kill, tmp_p
     else:
         assert proc.returncode == 0 and target.read_text() == "new half and the rest"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.txt"]
+
+
+def test_expansion_errors_name_the_file_and_the_cause():
+    # expand_xacro's split-out step (model/xacro_safe.py _expansion_error): whatever stops
+    # an expansion becomes one InputError naming the file; a refusal or a recursion that
+    # xacro wrapped (twice here) is reported as itself, not as xacro's wrapper
+    pytest.importorskip("xacro")
+    import xacro
+
+    from skidsteer.model.xacro_safe import Refused, _expansion_error
+
+    wrap = xacro.XacroException
+    cases = [
+        (Refused("reads outside"), "reads outside"),
+        (RecursionError(), "nests macros or includes too deep (a macro that calls itself?)"),
+        (wrap("outer", exc=wrap("inner", exc=Refused("a DOCTYPE"))), "a DOCTYPE"),
+        (wrap("outer", exc=RecursionError()), "nests macros or properties too deep"),
+        (wrap("undefined  property\n x"), "xacro could not expand it: undefined property x"),
+        (MemoryError(), "needs too much memory to expand"),
+        (KeyError("k"), "xacro could not expand it: 'k'"),
+        (ValueError(), "xacro could not expand it: ValueError"),
+    ]
+    for exc, rule in cases:
+        err = _expansion_error("r.urdf.xacro", exc, xacro)
+        assert isinstance(err, InputError) and (err.field, err.rule) == ("r.urdf.xacro", rule)
