@@ -114,3 +114,18 @@ def test_steady_state_by_simulation_records_its_integrator():
     # MODEL.md section 3: the two methods agree to 1e-6 (solve/steady.py module docstring)
     ref = solve_steady_state("utar", 0.2, 0.4, backend="numpy")
     np.testing.assert_allclose(sim.yaw_rate, ref.yaw_rate, atol=1e-6)
+
+
+def test_odometry_names_are_one_enum():
+    # the three odometry models / control ways (kinematic/odometry.py, control/tracking.py,
+    # report/plots.py) share base.kinds.OdometryKind, equal to the names users type
+    from skidsteer.base.kinds import OdometryKind
+    from skidsteer.control.tracking import WAYS
+    from skidsteer.report.plots import ODOMETRY_LABELS
+
+    assert list(WAYS) == list(ODOMETRY_LABELS) == list(OdometryKind) == \
+        ["diff", "multiplier", "quasi"]
+    assert all(type(k) is OdometryKind for k in WAYS) and WAYS["quasi"] == WAYS[
+        OdometryKind.QUASI]
+    assert f"{OdometryKind.MULTIPLIER:<12}|" == "multiplier  |"
+    assert json.dumps({OdometryKind.DIFF: 1}) == '{"diff": 1}'

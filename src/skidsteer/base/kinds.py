@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from enum import Enum
 
-__all__ = ["ModelKind", "FIT_KINDS", "SimModel"]
+__all__ = ["ModelKind", "FIT_KINDS", "SimModel", "OdometryKind"]
 
 
 class ModelKind(str, Enum):
@@ -42,6 +42,24 @@ class SimModel(str, Enum):
     DYNAMIC = "dynamic"           # MODEL.md section 2, adaptive integration
     QUASI = "quasi"               # the quasi-kinematic map, section 3
     DIFF = "diff"                 # the ideal differential drive, section 1
+
+    def __str__(self) -> str:
+        return str(self.value)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}.{self.name}"
+
+    def __format__(self, spec: str) -> str:
+        return format(str(self.value), spec)
+
+
+class OdometryKind(str, Enum):
+    """An odometry model of :func:`skidsteer.kinematic.odometry.odometry_models`, and a way
+    of using a kinematic model for control (:data:`skidsteer.control.tracking.WAYS`)."""
+
+    DIFF = "diff"                 # the ideal differential drive, track b (section 1)
+    MULTIPLIER = "multiplier"     # the differential drive of track chi b (eq. 3.2)
+    QUASI = "quasi"               # the quasi-kinematic map (section 3)
 
     def __str__(self) -> str:
         return str(self.value)

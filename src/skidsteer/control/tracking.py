@@ -44,14 +44,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..base.errors import InputError, check_finite
+from ..base.kinds import OdometryKind
 from .paths import PATH_NAMES, ReferencePath, cross_track_error, load_path_csv, make_path
 
 __all__ = ["ReferencePath", "make_path", "load_path_csv", "PATH_NAMES", "PurePursuit",
            "TrackingResult", "TrackingReport", "track_path", "WAYS", "cross_track_error"]
 
 #: The three ways of using a kinematic model for control: name -> label.
-WAYS = {"diff": "ideal differential drive", "multiplier": "constant multiplier chi",
-        "quasi": "quasi-kinematic model"}
+WAYS = {OdometryKind.DIFF: "ideal differential drive",
+        OdometryKind.MULTIPLIER: "constant multiplier chi",
+        OdometryKind.QUASI: "quasi-kinematic model"}
 
 
 class PurePursuit:
@@ -264,7 +266,7 @@ class TrackingReport:
 def _inverse_for(way, model):
     from ..kinematic.inverse import map_inverse
 
-    if way in ("diff", "multiplier"):
+    if way in (OdometryKind.DIFF, OdometryKind.MULTIPLIER):
         def inv(V, r, guess):
             v1, v2 = model.inverse(V, r)
             return float(v1), float(v2), True
@@ -336,7 +338,8 @@ def track_path(robot="utar", path="circle", *, speed: float = 0.3, lookahead: fl
     if models is None:
         vmap = 1.5 * wheel_speed_limit if wheel_speed_limit is not None else 1.0
         models = odometry_models(rob, v_max=max(vmap, 2 * speed))
-    chi = float(models["multiplier"].multiplier) if "multiplier" in models else float("nan")
+    chi = float(models[OdometryKind.MULTIPLIER].multiplier) if OdometryKind.MULTIPLIER in models \
+        else float("nan")
     x0, y0, yaw0 = ref.start_pose
     state0 = [x0, y0, yaw0, 0.0, 0.0, 0.0]
     ex, ey, eyaw = ref.end_pose

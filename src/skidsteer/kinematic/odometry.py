@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..base.errors import InputError, check_finite, check_seed, check_time_samples
+from ..base.kinds import OdometryKind
 from .diffdrive import DiffDrive, integrate_twist
 from .internal import twist_of
 
@@ -179,7 +180,8 @@ def odometry_models(robot, *, v_max: float = 1.0, step: float = 0.05, steady_map
     """The three odometry models compared in this package, for one robot.
 
     Returns a dict ``{"diff": DiffDrive(b), "multiplier": DiffDrive(b, chi),
-    "quasi": SteadyStateMap}``: ``chi`` is the equivalent multiplier at spin in place
+    "quasi": SteadyStateMap}`` (keys :class:`~skidsteer.base.kinds.OdometryKind`, equal
+    to their text): ``chi`` is the equivalent multiplier at spin in place
     (eq. 3.2, :func:`~skidsteer.kinematic.equivalent.equivalent_drive`), the map covers
     ``[-v_max, v_max]^2`` m/s with ``step`` m/s (unless ``steady_map`` is given).
     """
@@ -199,8 +201,9 @@ def odometry_models(robot, *, v_max: float = 1.0, step: float = 0.05, steady_map
 
             raise SolverError(steady_map.message)
     chi = equivalent_drive(rob).chi
-    return {"diff": DiffDrive(rob.track), "multiplier": DiffDrive(rob.track, multiplier=chi),
-            "quasi": steady_map}
+    return {OdometryKind.DIFF: DiffDrive(rob.track),
+            OdometryKind.MULTIPLIER: DiffDrive(rob.track, multiplier=chi),
+            OdometryKind.QUASI: steady_map}
 
 
 # ----- dead reckoning -------------------------------------------------------------------

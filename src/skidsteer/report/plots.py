@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..base.kinds import OdometryKind
+
 __all__ = ["DPI", "figure_style", "save_figure", "plot_trajectories", "plot_tracking",
            "plot_dead_reckoning", "draw_footprints"]
 
@@ -225,8 +227,9 @@ def plot_tracking(report, path, *, show_estimates: bool = True) -> Path:
 
 
 #: Names of the odometry models of :func:`~skidsteer.kinematic.odometry.odometry_models`.
-ODOMETRY_LABELS = {"diff": "ideal differential drive", "multiplier": "constant multiplier chi",
-                   "quasi": "quasi-kinematic map"}
+ODOMETRY_LABELS = {OdometryKind.DIFF: "ideal differential drive",
+                   OdometryKind.MULTIPLIER: "constant multiplier chi",
+                   OdometryKind.QUASI: "quasi-kinematic map"}
 
 
 def plot_dead_reckoning(dr, path, *, robot_name: str = "") -> Path:
@@ -238,7 +241,8 @@ def plot_dead_reckoning(dr, path, *, robot_name: str = "") -> Path:
     from matplotlib.gridspec import GridSpec
 
     names = list(dr.estimates)
-    columns = [[n for n in names if n == "diff"], [n for n in names if n != "diff"]]
+    columns = [[n for n in names if n == OdometryKind.DIFF],
+               [n for n in names if n != OdometryKind.DIFF]]
     columns = [c for c in columns if c]
     label = {n: f"{n}: {ODOMETRY_LABELS.get(n, n)}" for n in names}
     colour = {n: f"C{k}" for k, n in enumerate(names)}
