@@ -97,3 +97,35 @@ def test_steady_state_reads_its_record_as_attributes():
     assert st.tol == 1e-12 and st.residual_floor.shape == (2,)      # default tol (steady.py)
     # guarantees.md: a converged point has residual <= max(tol, floor)
     assert np.all(st.residual <= np.maximum(st.tol, st.residual_floor))
+    # the rest of the record: fields, no dict (issue 24); the paper's utar grid point is
+    # stable and converges from the first start (measured), so nothing was repaired
+    assert (st.fallback_points, st.numpy_fallback_points) == (0, 0)
+    assert (st.unstable_repaired, st.unstable, st.growth_rate) == (0, 0, None)
+    assert st.integrator is None and not hasattr(st, "info")
+
+
+def test_steady_state_by_simulation_records_its_integrator():
+    from skidsteer.solve.by_simulation import steady_state_by_simulation
+    from skidsteer.solve.steady import solve_steady_state
+
+    sim = steady_state_by_simulation("utar", 0.2, 0.4)
+    assert sim.success and sim.method == "simulate" and sim.integrator == "batch"
+    assert sim.tol is None and sim.residual_floor is None and sim.backend == "numpy"
+    # MODEL.md section 3: the two methods agree to 1e-6 (solve/steady.py module docstring)
+    ref = solve_steady_state("utar", 0.2, 0.4, backend="numpy")
+    np.testing.assert_allclose(sim.yaw_rate, ref.yaw_rate, atol=1e-6)
+
+
+def test_odometry_names_are_one_enum():
+    # the three odometry models / control ways (kinematic/odometry.py, control/tracking.py,
+    # report/plots.py) share base.kinds.OdometryKind, equal to the names users type
+    from skidsteer.base.kinds import OdometryKind
+    from skidsteer.control.tracking import WAYS
+    from skidsteer.report.plots import ODOMETRY_LABELS
+
+    assert list(WAYS) == list(ODOMETRY_LABELS) == list(OdometryKind) == \
+        ["diff", "multiplier", "quasi"]
+    assert all(type(k) is OdometryKind for k in WAYS) and WAYS["quasi"] == WAYS[
+        OdometryKind.QUASI]
+    assert f"{OdometryKind.MULTIPLIER:<12}|" == "multiplier  |"
+    assert json.dumps({OdometryKind.DIFF: 1}) == '{"diff": 1}'
