@@ -156,9 +156,10 @@ class Chassis:
 
     @property
     def compiled(self) -> bool:
-        """True if the compiled (numba) kernels implement this chassis's physics; the
-        ``friction-ellipse`` law and rolling resistance run on the numpy reference path."""
-        return self.tyre_law in COMPILED_LAWS and not self._rolling
+        """True if the compiled (numba) kernels implement this chassis's physics: every
+        tyre law (:data:`~skidsteer.model.tyres.COMPILED_LAWS`), with rolling resistance and
+        load transfer."""
+        return self.tyre_law in COMPILED_LAWS
 
     @property
     def compiled_dynamics(self) -> bool:

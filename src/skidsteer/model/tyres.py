@@ -45,7 +45,8 @@ measured in units of the friction limits. The shape ``h`` saturates the force:
     Coulomb limit (Goyal, Ruina, Papadopoulos, "Planar sliding with dry friction", Wear
     143 (1991)); different longitudinal and lateral resistance of wheels in skid steering:
     Kozlowski and Pazderski, "Modeling and control of a 4-wheel skid-steering mobile robot",
-    Int. J. Appl. Math. Comput. Sci. 14 (2004). Numpy only (no compiled kernel).
+    Int. J. Appl. Math. Comput. Sci. 14 (2004). The compiled engine runs it too
+    (``solve/_laws.friction_ellipse``).
 
 **Rolling (motion) resistance** (any law, ``rolling_resistance`` ``c_rr`` >= 0, default 0):
 a force ``F_rr = -c_rr W v^F / sqrt((v^F)^2 + eps^2)`` at each point, opposite to the
@@ -54,7 +55,7 @@ contact's forward ground velocity ``v^F = V_F - y phi'`` (eq. 2.2), regularised 
 it, so straight running needs a drive slip ``s = c_rr W / C`` and the forward gain
 ``V_F / ((v1+v2)/2)`` drops below 1. The constant-coefficient law is the textbook model
 (J. Y. Wong, "Theory of Ground Vehicles", 4th ed., Wiley 2008, section 1.2, Table 1.1).
-Numpy only (no compiled kernel).
+The compiled engine adds it to any law (``solve/_laws.rolling``).
 
 The gain's derivatives, for the exact Jacobian of the steady solver: ``dk/du_a`` and
 ``dk/dW`` (:func:`gain_and_derivatives`). ``friction power = -sum(F s - S v^S) =
@@ -74,11 +75,11 @@ TYRE_LAWS = ("coulomb", "anisotropic", "janosi-hanamoto", "friction-ellipse")
 
 #: Integer code of each law's saturation shape (used by the compiled kernels):
 #: 0 the Coulomb limit, 1 the Janosi-Hanamoto exponential, 2 the friction ellipse with
-#: sliding along the slip (numpy only).
+#: sliding along the slip.
 LAW_CODES = {"coulomb": 0, "anisotropic": 0, "janosi-hanamoto": 1, "friction-ellipse": 2}
 
-#: Laws the compiled kernels implement (others run on the numpy reference path).
-COMPILED_LAWS = ("coulomb", "anisotropic", "janosi-hanamoto")
+#: Laws the compiled kernels implement (all of them; with rolling resistance too).
+COMPILED_LAWS = TYRE_LAWS
 
 #: Regularisation speed of the rolling resistance, m/s.
 ROLLING_EPS = 0.05

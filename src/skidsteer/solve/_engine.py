@@ -39,7 +39,7 @@ from numba import njit, prange
 from numba.extending import overload
 
 from . import _arith, _cache  # noqa: F401  (_cache: the cache keyed on all kernel files)
-from ._laws import forces
+from ._laws import P_ROLLING, forces, rolling
 
 __all__ = ["newton", "newton_serial", "rk4", "rk4_serial", "bilinear", "bilinear_serial",
            "contact_eval", "BLOCK"]
@@ -75,12 +75,14 @@ def _contact(law, P, k, i, va, q0, q1, q2):
     """One contact point's share of eq. 3.1 at the twist ``(q0, q1, q2) = (V_F, V_S, r)``
     with its side's speed ``va`` (m/s): ``(F, S, x S - y F)`` and their derivatives by
     ``(V_F, V_S, r)``, 12 numbers (eqs. 2.2-2.5; loads moved by load transfer,
-    ``W = W0 + T^x (-r V_S) + T^y (r V_F)``, floored at ``1e-9 W0``)."""
+    ``W = W0 + T^x (-r V_S) + T^y (r V_F)``, floored at ``1e-9 W0``), with the rolling
+    resistance of :func:`._laws.rolling` where the point has some."""
     xi, yi = P[k, i, 0], P[k, i, 1]
     s = va - (q0 - yi * q2)                     # eqs. 2.2, 2.3
     lat = q1 + xi * q2                          # eq. 2.2
     w0 = P[k, i, 3]
-    prm = (P[k, i, 6], P[k, i, 7], P[k, i, 8], P[k, i, 9], P[k, i, 10], P[k, i, 11])
+    prm = (P[k, i, 6], P[k, i, 7], P[k, i, 8], P[k, i, 9], P[k, i, 10], P[k, i, 11],
+           P[k, i, 12], P[k, i, 13])
     if law == 0:                                # the paper's law: static loads
         F, S, fs, fl, ss_, sl, _fw, _sw = forces(0, s, lat, w0, prm)
         dF0, dF1, dF2 = -fs, fl, fs * yi + fl * xi
@@ -92,6 +94,12 @@ def _contact(law, P, k, i, va, q0, q1, q2):
         act = w > floor
         w = w if act else floor
         F, S, fs, fl, ss_, sl, fw, sw = forces(law, s, lat, w, prm)
+        crr = P[k, i, P_ROLLING]
+        if crr != 0.0:                          # rolling resistance, on v^F = va - s
+            frr, drr_s, drr_w = rolling(crr, w, q0 - yi * q2)
+            F = F + frr
+            fs = fs + drr_s
+            fw = fw + drr_w
         dw0 = ty * q2 if act else 0.0
         dw1 = -tx * q2 if act else 0.0
         dw2 = (ty * q0 - tx * q1) if act else 0.0

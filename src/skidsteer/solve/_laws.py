@@ -27,21 +27,30 @@ import math
 
 from numba import njit
 
-__all__ = ["LAWS", "COLUMNS", "P_MU", "forces", "paper_coulomb", "coulomb_limit",
-           "janosi_hanamoto"]
+__all__ = ["LAWS", "COLUMNS", "P_MU", "P_ROLLING", "ROLLING_EPS", "forces", "paper_coulomb",
+           "coulomb_limit", "janosi_hanamoto", "friction_ellipse", "rolling"]
 
 #: Columns of the packed contact array (K, n, len(COLUMNS)) the engine reads: position
 #: (m), side (0 left, 1 right), static load W0 (N), load-transfer coefficients (N/(m/s^2)),
 #: then the law's parameters.
 COLUMNS = ("x", "y", "side", "load", "transfer_x", "transfer_y",
-           "friction", "slip_stiffness", "kappa", "rho", "friction_load", "inv_slip_sat")
+           "friction", "slip_stiffness", "kappa", "rho", "friction_load", "inv_slip_sat",
+           "friction_ratio", "slip_stiffness_lateral", "rolling_resistance")
 #: First law parameter column: ``friction`` mu0, ``slip_stiffness`` C (N s/m), ``kappa``
 #: and ``rho`` (the anisotropy ratios of ``tyres.contact_forces``), ``friction_load``
-#: mu0 W0 (N) and ``inv_slip_sat`` C / (mu0 W0) (s/m).
+#: mu0 W0 (N), ``inv_slip_sat`` C / (mu0 W0) (s/m), ``friction_ratio`` mu_x / mu_y and
+#: ``slip_stiffness_lateral`` C_y (N s/m) (the friction ellipse's). The last column,
+#: :data:`P_ROLLING`, the rolling-resistance coefficient ``c_rr`` (1), is read by the
+#: engine (:func:`rolling`), not by a law.
 P_MU = 6
+#: Column of the rolling-resistance coefficient ``c_rr`` (dimensionless).
+P_ROLLING = 14
+#: Regularisation speed of the rolling resistance, m/s (``model.tyres.ROLLING_EPS``; a
+#: test checks that they are equal).
+ROLLING_EPS = 0.05
 
 #: Engine law codes: name -> code (the branch of :func:`forces`).
-LAWS = {"paper": 0, "coulomb-limit": 1, "janosi-hanamoto": 2}
+LAWS = {"paper": 0, "coulomb-limit": 1, "janosi-hanamoto": 2, "friction-ellipse": 3}
 
 _opts = {"cache": True, "inline": "always", "error_model": "numpy"}
 
@@ -119,10 +128,57 @@ def janosi_hanamoto(s, lat, w, prm):
 
 
 @njit(**_opts)
+def friction_ellipse(s, lat, w, prm):
+    """The ``friction-ellipse`` law (``tyres.ellipse_gains``, ``tyres._ellipse_partials``):
+    ``F = min(C_x, k_sat) s``, ``S = -min(C_y, k_sat) lat`` with the sliding gain
+    ``k_sat = mu_x W / max(u_e, mu_x W / max(C_x, C_y))``,
+    ``u_e = sqrt(s^2 + (q lat)^2)``, ``q = mu_x / mu_y``; ``prm[0], prm[1]`` mu_x, C_x,
+    ``prm[6]`` q, ``prm[7]`` C_y (N s/m)."""
+    mux, cx, q, cy = prm[0], prm[1], prm[6], prm[7]
+    ql = q * lat
+    u_e = math.sqrt(s * s + ql * ql)
+    muw = mux * w
+    k_sat = muw / max(u_e, muw / max(cx, cy))
+    sat_x = k_sat < cx
+    sat_y = k_sat < cy
+    kx = k_sat if sat_x else cx
+    ky = k_sat if sat_y else cy
+    if u_e > 0:
+        ue2 = u_e * u_e
+        dks_ds = -k_sat * s / ue2
+        dks_dl = -k_sat * q * q * lat / ue2
+    else:
+        dks_ds = 0.0
+        dks_dl = 0.0
+    dks_dw = k_sat / w
+    fs = kx + (s * dks_ds if sat_x else 0.0)
+    fl = s * dks_dl if sat_x else 0.0
+    ss_ = -(lat * dks_ds if sat_y else 0.0)
+    sl = -(ky + (lat * dks_dl if sat_y else 0.0))
+    fw = s * dks_dw if sat_x else 0.0
+    sw = -(lat * dks_dw if sat_y else 0.0)
+    return kx * s, -ky * lat, fs, fl, ss_, sl, fw, sw
+
+
+@njit(**_opts)
+def rolling(c_rr, w, forward):
+    """Rolling resistance at one contact point (``tyres.rolling_force``): ``(F_rr,
+    dF_rr/ds, dF_rr/dW)`` (N, N s/m, 1) for the coefficient ``c_rr`` (1), the normal load
+    ``w`` (N) and the point's forward ground velocity ``forward = V_F - y phi'`` (m/s;
+    ``dF_rr/ds`` with the side speeds held, ``d forward = -ds``). The engine adds it to
+    ``F`` of any law where ``c_rr != 0``."""
+    root = math.sqrt(forward * forward + ROLLING_EPS ** 2)
+    unit = forward / root
+    return -c_rr * w * unit, c_rr * w * ROLLING_EPS ** 2 / root ** 3, -c_rr * unit
+
+
+@njit(**_opts)
 def forces(law, s, lat, w, prm):
     """The forces of law ``law`` (a code of :data:`LAWS`) at one contact point."""
     if law == 0:
         return paper_coulomb(s, lat, w, prm)
     if law == 1:
         return coulomb_limit(s, lat, w, prm)
-    return janosi_hanamoto(s, lat, w, prm)
+    if law == 2:
+        return janosi_hanamoto(s, lat, w, prm)
+    return friction_ellipse(s, lat, w, prm)

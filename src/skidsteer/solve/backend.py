@@ -147,8 +147,9 @@ _PACKED: dict = {}
 
 def law_of(chassis) -> int:
     """The engine's law code (:data:`skidsteer.solve._laws.LAWS`) of a chassis: the paper's
-    law for a Coulomb chassis with static loads, else the gain law of its tyre law on the
-    anisotropic effective slip (with load transfer where it has some)."""
+    law for a Coulomb chassis with static loads and no rolling resistance, else the gain
+    law of its tyre law on the anisotropic effective slip, or the friction ellipse (with
+    load transfer and rolling resistance where it has some)."""
     if chassis.is_coulomb:
         return 0
     return 1 + int(chassis.law_code)
@@ -172,7 +173,9 @@ def pack(chassis, shape=()):
     muw = chassis.friction * chassis.load
     cols = (chassis.x, chassis.y, chassis.side.astype(float), chassis.load,
             chassis.transfer_x, chassis.transfer_y, chassis.friction,
-            chassis.slip_stiffness, kappa, rho, muw, 1.0 / (muw / chassis.slip_stiffness))
+            chassis.slip_stiffness, kappa, rho, muw, 1.0 / (muw / chassis.slip_stiffness),
+            chassis.friction / chassis.friction_lateral, chassis.slip_stiffness_lateral,
+            chassis.rolling_resistance)
     per_robot = (chassis.mass, chassis.yaw_inertia, 1.0 / fscale, 1.0 / mscale)
     lead = () if one else tuple(shape)
     K = 1 if one else int(np.prod(lead, dtype=np.int64))

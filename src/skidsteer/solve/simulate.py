@@ -252,8 +252,7 @@ def simulate_batch(robot, inputs, duration: float, *, dt: float | None = None,
     n_rob = math.prod(batch)
     work = (duration / h_max + t_out.size) * max(1.0, n_rob / 500)   # numpy-step units
     use = choose_backend(backend, work, "rk4_steps")
-    if not chassis.compiled_dynamics:   # friction-ellipse, rolling resistance, transient
-        # load transfer: numpy only
+    if not chassis.compiled_dynamics:   # transient load transfer: numpy only
         use = "numpy"
     if use == "numba" and isinstance(inp, FunctionInput):
         if backend == "numba":
@@ -315,8 +314,8 @@ def _simulate_rosenbrock(chassis, inp, duration, h0, state0, sample_dt, backend,
     # does not repay loading it), as :func:`simulate_batch`'s RK4 branch
     work = (duration / h0 + t_out.size) * max(1.0, math.prod(batch) / 500)
     use = choose_backend(backend, work, "rk4_steps")
-    if not chassis.compiled_dynamics:   # friction-ellipse, rolling resistance, transient
-        # load transfer (the actual accelerations): numpy only
+    if not chassis.compiled_dynamics:   # transient load transfer (the actual
+        # accelerations): numpy only
         use = "numpy"
     if use == "numba":
         out, vin, (acc, rej) = rosenbrock_numba(chassis, inp, s, t_out, method, rtol, atol,

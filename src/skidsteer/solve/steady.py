@@ -182,8 +182,6 @@ def solve_steady_state(robot, v1, v2, *, tol: float = 1e-12, max_iter: int = 60,
     """
 
     chassis = _chassis_of(robot)
-    if not chassis.compiled:        # friction-ellipse, rolling resistance: numpy only
-        backend = "numpy"
     tol = check_finite("tol", tol, positive=True)
     max_iter = check_int("max_iter", max_iter, minimum=1, maximum=100_000)
     if guess is None and _plain_pair(v1, v2) and not chassis.batch_shape \
