@@ -119,11 +119,11 @@ def test_rolling_resistance_gives_drive_slip_in_straight_running():
     # straight at v: sum F = 0 -> 4 C s = c_rr M g vF / sqrt(vF^2 + eps^2) (tyres.py)
     rob = Robot.preset("utar").replace(rolling_resistance=0.05)
     v = 0.5
-    st = ss.solve_steady_state(rob, v, v, backend="numba")   # numpy-only physics: falls back
+    st = ss.solve_steady_state(rob, v, v, backend="numba")   # the engine (issue 23)
     vf = float(st.V_F)
     s = 0.05 * 60 * 9.81 * vf / np.hypot(vf, ROLLING_EPS) / (4 * 5000.0)
     assert vf == pytest.approx(v - s, rel=1e-9) and vf < v
-    assert not rob.chassis().compiled and Robot.preset("utar").chassis().compiled
+    assert rob.chassis().compiled and st.info["backend"] == "numba"
 
 
 def test_lagged_window_mean_matches_integration():
