@@ -617,23 +617,39 @@ def test_scalar_fast_path_becomes_the_maps_twist_and_keeps_every_check():
     assert m.twist(0, 0) == m.twist(0.0, 0.0)               # ints: the checked path
 
 
-def test_flat_corner_cell_gives_bilinear_cell3s_bits():
-    # the scalar query's bilinear_cell12 is bilinear_cell3 (the package's one bilinear
-    # interpolation) with the corners as one 12-tuple: same operations, same bits
-    from skidsteer.solve._arith import bilinear_cell3, bilinear_cell12
+def test_scalar_query_arithmetic_gives_bilinear_cell3s_bits():
+    # the scalar query (kinematic/scalarquery.py) writes out bilinear_cell3 (the package's
+    # one bilinear interpolation): same operations, same bits, on a one-cell map of axes
+    # [0, 1] x [0, 1] (step 1: the fractions are the queries themselves)
+    from skidsteer.kinematic.scalarquery import scalar_twist
+    from skidsteer.solve._arith import bilinear_cell3
+
+    def refuse(v1, v2, bounds, strict):
+        raise AssertionError("handed to the checked method")
 
     rng = np.random.default_rng(12)
     for _ in range(2000):
         c = rng.normal(size=(4, 3)).tolist()
         fi, fj = rng.uniform(0, 1, 2).tolist()
-        want = bilinear_cell3(*map(tuple, c), fi, fj)
-        got = bilinear_cell12(tuple(x for corner in c for x in corner), fi, fj)
-        assert got == want
+        q = scalar_twist([tuple(x for corner in c for x in corner)], 0.0, 1.0, 0.0, 1.0,
+                         1.0, 1.0, 2, 2, refuse)
+        assert q(fi, fj) == bilinear_cell3(*map(tuple, c), fi, fj)
     # reference values: a corner's own values at its fractions (eq. of bilinear weights)
     c = ((1.0, 2.0, 3.0), (4.0, 5.0, 6.0), (7.0, 8.0, 9.0), (10.0, 11.0, 12.0))
-    flat = tuple(x for corner in c for x in corner)
-    assert bilinear_cell12(flat, 0.0, 1.0) == c[1] and bilinear_cell12(flat, 1.0, 0.0) == c[2]
-    assert bilinear_cell12(flat, 0.5, 0.5) == (5.5, 6.5, 7.5)
+    q = scalar_twist([tuple(x for corner in c for x in corner)], 0.0, 1.0, 0.0, 1.0, 1.0,
+                     1.0, 2, 2, refuse)
+    assert q(0.0, 1.0) == c[1] and q(1.0, 0.0) == c[2] and q(1.0, 1.0) == c[3]
+    assert q(0.5, 0.5) == (5.5, 6.5, 7.5)
+    # a cell with an unconverged corner (None), ints, clip: the checked method answers
+    seen = []
+    q = scalar_twist([None], 0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 2, 2,
+                     lambda v1, v2, bounds, strict: seen.append((v1, v2, bounds, strict)))
+    q(0.5, 0.5)
+    q(0, 0)
+    q(0.5, 0.5, bounds="clip", strict=False)
+    q(float("nan"), 0.5)
+    assert seen[:3] == [(0.5, 0.5, "error", True), (0, 0, "error", True),
+                        (0.5, 0.5, "clip", False)] and len(seen) == 4
 
 
 def test_scalar_fast_path_holey_and_oversized_maps(monkeypatch):

@@ -27,7 +27,8 @@ from ..base.grid import check_grid_size, paper_axis
 from . import mapfile
 from .mapfile import format_table
 from ..model.robot import Robot
-from ..solve._arith import bilinear_cell3, bilinear_cell12
+from ..solve._arith import bilinear_cell3
+from .scalarquery import scalar_twist
 from ..solve.steady import SolverError, solve_steady_state
 from ..solve.by_simulation import steady_state_by_simulation
 
@@ -326,9 +327,10 @@ class SteadyStateMap:
         ``twist`` (an instance attribute, which Python finds before the method, so a
         control loop's query skips the method's preamble). It is a closure over the grid as
         a flat list of per-cell corner 12-tuples of Python floats doing
-        :meth:`_cell`'s arithmetic and :func:`~skidsteer.solve._arith.bilinear_cell12` (the
-        operations of ``bilinear_cell3``, so the same bits). It answers a query of two floats strictly
-        inside the grid whose four neighbours converged, with ``bounds="error"``, and
+        :meth:`_cell`'s arithmetic and ``bilinear_cell3``'s operations
+        (:func:`~skidsteer.kinematic.scalarquery.scalar_twist`, so the same bits). It
+        answers a query of two floats strictly inside the grid whose four neighbours
+        converged, with ``bounds="error"``, and
         hands any other call to the method (the checked paths, their messages). Returns
         it, or None (a one-point axis, or more than ``FAST_QUERY_MAX_CELLS`` cells, whose
         table would take over ~40 MB: the method's scalar path answers, a few us a query)."""
@@ -348,26 +350,8 @@ class SteadyStateMap:
                   F[i + 1][j], S[i + 1][j], R[i + 1][j],
                   F[i + 1][j + 1], S[i + 1][j + 1], R[i + 1][j + 1]) if cell_ok[i][j] else None
                  for i in range(n1 - 1) for j in range(n2 - 1)]
-        m1, m2, w = n1 - 2, n2 - 2, n2 - 1
-        cell = bilinear_cell12
-        checked = types.MethodType(type(self).twist, self)
-
-        def fast(v1, v2, *, bounds="error", strict=True):
-            if type(v1) is float and type(v2) is float and bounds == "error" \
-                    and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2:          # False for NaN
-                p = (v1 - lo1) / st1
-                i = int(p)                                          # floor: p >= 0
-                if i > m1:
-                    i = m1
-                q = (v2 - lo2) / st2
-                j = int(q)
-                if j > m2:
-                    j = m2
-                corners = cells[i * w + j]
-                if corners is not None:
-                    return cell(corners, p - i, q - j)
-            return checked(v1, v2, bounds=bounds, strict=strict)
-
+        fast = scalar_twist(cells, lo1, hi1, lo2, hi2, st1, st2, n1, n2,
+                            types.MethodType(type(self).twist, self))
         fast.__doc__ = SteadyStateMap.twist.__doc__
         object.__setattr__(self, "_fast", fast)
         object.__setattr__(self, "twist", fast)

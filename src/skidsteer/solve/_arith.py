@@ -50,23 +50,6 @@ def bilinear_cell3(c00, c01, c10, c11, fi, fj):
 
 
 
-def bilinear_cell12(c, fi, fj):
-    """:func:`bilinear_cell3` for Python floats with the cell's corners as one flat
-    12-tuple ``c = (*c00, *c01, *c10, *c11)`` (each corner ``(V_F, V_S, yaw_rate)``):
-    the same operations in the same order, so the same bits (a test pins it), without
-    building four corner tuples per call (the map's scalar query, issue 23's < 1 us)."""
-    f00, s00, r00, f01, s01, r01, f10, s10, r10, f11, s11, r11 = c
-    gi = 1 - fi
-    gj = 1 - fj
-    w00 = gi * gj
-    w01 = gi * fj
-    w10 = fi * gj
-    w11 = fi * fj
-    return (w00 * f00 + w01 * f01 + w10 * f10 + w11 * f11,
-            w00 * s00 + w01 * s01 + w10 * s10 + w11 * s11,
-            w00 * r00 + w01 * r01 + w10 * r10 + w11 * r11)
-
-
 def bilinear_slopes(f00, f01, f10, f11, fi, fj, step1, step2):
     """Derivatives ``(d/dv1, d/dv2)`` of one quantity of :func:`bilinear_cell3` in the
     cell (corner values ``f00`` .. ``f11`` of that quantity; steps in m/s: units of the
