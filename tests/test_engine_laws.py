@@ -58,8 +58,8 @@ def test_steady_states_match_numpy(name):
     V1, V2 = grid()
     a = solve_steady_state(rob, V1, V2, backend="numpy")
     b = solve_steady_state(rob, V1, V2, backend="numba")
-    assert a.success and b.success and b.info["backend"] == "numba"
-    assert b.info["numpy_fallback_points"] == 0
+    assert a.success and b.success and b.backend == "numba"
+    assert b.numpy_fallback_points == 0
     for q in ("V_F", "V_S", "yaw_rate"):
         np.testing.assert_allclose(getattr(b, q), getattr(a, q), rtol=0, atol=1e-12)
     np.testing.assert_array_equal(b.stable, a.stable)
@@ -89,7 +89,7 @@ def test_auto_backend_takes_the_engine():
     # AUTO_MIN["steady_points"] = 1000: 32 x 32 points take the compiled path
     V1, V2 = grid(32, 0.6)
     st = solve_steady_state(robot("ellipse+rolling"), V1, V2)
-    assert st.info["backend"] == "numba" and st.success
+    assert st.backend == "numba" and st.success
     ref = solve_steady_state(robot("ellipse+rolling"), V1, V2, backend="numpy")
     # warm-started along the rows there: within 1e-10 (doc/performance.md)
     np.testing.assert_allclose(st.yaw_rate, ref.yaw_rate, rtol=0, atol=1e-10)

@@ -123,7 +123,7 @@ def test_rolling_resistance_gives_drive_slip_in_straight_running():
     vf = float(st.V_F)
     s = 0.05 * 60 * 9.81 * vf / np.hypot(vf, ROLLING_EPS) / (4 * 5000.0)
     assert vf == pytest.approx(v - s, rel=1e-9) and vf < v
-    assert rob.chassis().compiled and st.info["backend"] == "numba"
+    assert rob.chassis().compiled and st.backend == "numba"
 
 
 def test_lagged_window_mean_matches_integration():
