@@ -437,3 +437,127 @@ def test_a_yaw_rate_whose_start_exceeds_the_speed_check_is_judged_not_refused():
     inv = inverse_steady_state("utar", 0.1, 1e4)
     assert not inv.converged and bool(inv.infeasible)
     assert "proven infeasible" in inv.message
+
+
+def documented_map_start(m, V_F, r):
+    # map_inverse's documented default start: the map's equivalent differential drive at
+    # the largest spin point of its grid, s = the smallest of v2's top, -v1's bottom,
+    # -v2's bottom and v1's top; b_eq = 2 s / f3(-s, s) (eq. 3.2); where that yaw rate is
+    # not a number (an unconverged cell) or s <= 0: b_eq = the track (1 m without a robot)
+    track = m.robot.track if m.robot is not None else 1.0
+    s = min(m.v2[-1], -m.v1[0], -m.v2[0], m.v1[-1])
+    b_eq = track
+    if s > 0:
+        f3 = m.twist(-s, s, strict=False)[2]
+        if np.isfinite(f3) and f3 != 0:
+            b_eq = float(2 * s / f3)
+    return V_F - 0.5 * b_eq * r, V_F + 0.5 * b_eq * r
+
+
+def same_first_step(m, V_F, r, guess):
+    # one Newton iteration (max_iter=1) from the default start and from `guess`: the same
+    # start gives the same bits; another start a different residual after the step
+    a = map_inverse(m, V_F, r, max_iter=1)
+    b = map_inverse(m, V_F, r, max_iter=1, guess=guess)
+    assert not bool(a.converged)               # one step does not reach 1e-12 here
+    assert int(a.iterations) == int(b.iterations) == 1
+    assert float(a.residual) == float(b.residual)
+
+
+@pytest.mark.parametrize("v1, v2", [((-0.5, 0.5), (-0.5, 0.3)),    # v2's top the smallest
+                                    ((-0.3, 0.5), (-0.5, 0.5)),    # -v1's bottom
+                                    ((-0.5, 0.5), (-0.3, 0.5)),    # -v2's bottom
+                                    ((-0.5, 0.3), (-0.5, 0.5))])   # v1's top
+def test_map_inverse_default_start_on_lopsided_grids(v1, v2):
+    # each bound of the grid in turn limits the spin point s the start is taken from
+    m = SteadyStateMap.build("utar", np.linspace(*v1, 9), np.linspace(*v2, 9))
+    V_F, r = 0.1, 0.4
+    same_first_step(m, V_F, r, documented_map_start(m, V_F, r))
+    # and the spin point matters: the start of the widest symmetric spin point differs
+    wide = SteadyStateMap.build("utar")
+    other = documented_map_start(wide, V_F, r)
+    assert other != documented_map_start(m, V_F, r)
+
+
+def test_map_inverse_default_start_falls_back_to_the_track():
+    # an unconverged cell at the spin corner (-s, s): no yaw rate there (strict=False
+    # gives NaN, no error), so the start uses b_eq = the robot's track (U.T.A.R.:
+    # b = 0.5 m, MODEL.md)
+    m = paper_map()
+    conv = m.converged.copy()
+    conv[0, -1] = False                         # the grid point (-0.5, 0.5)
+    holed = SteadyStateMap(m.v1, m.v2, m.V_F, m.V_S, m.yaw_rate, conv, robot=m.robot)
+    V_F, r = 0.1, 0.4
+    assert np.isnan(holed.twist(-0.5, 0.5, strict=False)[2])
+    start = (V_F - 0.25 * r, V_F + 0.25 * r)    # b_eq = b = 0.5 m
+    assert documented_map_start(holed, V_F, r) == start
+    same_first_step(holed, V_F, r, start)
+    # a grid without a spin point (v1 >= 0: s = 0): the track too
+    half = SteadyStateMap.build("utar", np.linspace(0.0, 1.0, 11), m.v2)
+    same_first_step(half, 0.3, 0.4, (0.3 - 0.25 * 0.4, 0.3 + 0.25 * 0.4))
+
+
+def test_map_inverse_without_a_spin_point_ignores_the_yaw_at_rest():
+    # a robot-less map (b = 1 m) whose grid starts at v1 = 0 (s = 0) and whose yaw rate
+    # at rest is not zero: the start is still b_eq = 1 m, not 2 s / f3(0, 0) = 0
+    m = SteadyStateMap.build("utar", np.linspace(0.0, 1.0, 11), np.linspace(-0.5, 0.5, 11))
+    bare = SteadyStateMap(m.v1, m.v2, m.V_F, m.V_S, m.yaw_rate + 0.05, m.converged)
+    V_F, r = 0.4, 0.3
+    same_first_step(bare, V_F, r, (V_F - 0.5 * r, V_F + 0.5 * r))
+
+
+def test_map_inverse_guess_of_a_two_dimensional_request():
+    # a (2, 3) request with a (2, 3) guess: each point starts from its own guess, as the
+    # same request flattened does (one Newton iteration each, same bits)
+    m = paper_map()
+    rng = np.random.default_rng(33)
+    V_F = rng.uniform(-0.2, 0.2, (2, 3))
+    r = rng.uniform(-0.4, 0.4, (2, 3))
+    g1, g2 = V_F - 0.3 * r, V_F + 0.3 * r
+    two = map_inverse(m, V_F, r, max_iter=1, guess=(g1, g2))
+    flat = map_inverse(m, V_F.ravel(), r.ravel(), max_iter=1, guess=(g1.ravel(), g2.ravel()))
+    assert two.residual.shape == (2, 3)
+    np.testing.assert_array_equal(two.residual.ravel(), flat.residual)
+    assert np.all(flat.residual > 1e-9)
+
+
+def test_map_inverse_of_a_wide_linear_drive_is_exact():
+    # a robot-less map of the ideal differential drive with a 2 m track (eq. 3.2 with
+    # chi = 1): V_F = (v1 + v2) / 2, yaw_rate = (v2 - v1) / 2 is bilinear, so the
+    # interpolant is exact and its Jacobian determinant is 1/2 (below 1): the inverse is
+    # v1 = V_F - r, v2 = V_F + r (the default start is that already: started from rest)
+    v = np.linspace(-1.0, 1.0, 11)
+    V1, V2 = np.meshgrid(v, v, indexing="ij")
+    lin = SteadyStateMap(v, v, (V1 + V2) / 2, np.zeros_like(V1), (V2 - V1) / 2,
+                         np.ones(V1.shape, bool))
+    V_F, r = np.array([0.1, -0.2, 0.3]), np.array([0.2, 0.3, -0.4])
+    inv = map_inverse(lin, V_F, r, guess=(0.0, 0.0))
+    assert inv.converged.all() and np.all(inv.iterations >= 1)
+    np.testing.assert_allclose(inv.v1, V_F - r, atol=1e-12)
+    np.testing.assert_allclose(inv.v2, V_F + r, atol=1e-12)
+
+
+def test_infeasibility_proof_margin_is_relative_1e_12():
+    # the proof M |r V_F| > sum mu0 W_i (eq. 3.1, eq. 2.4) allows a relative 1e-12 for
+    # rounding: a request at the friction limit itself (U.T.A.R.: r V_F = mu0 g = 0.61 *
+    # 9.81 m/s^2, MODEL.md) is not proven, one 1e-9 above it is. A fleet of two robots
+    # (no forward-map starts: the unproven request is over in milliseconds)
+    from skidsteer.model.chassis import Chassis
+
+    ch = Robot.preset("utar").chassis()
+    fleet = Chassis.stack([ch, ch])
+    limit = 0.61 * 9.81
+    at = inverse_steady_state(fleet, 1.0, [limit, limit * (1 + 1e-9)], max_iter=3)
+    assert at.infeasible.tolist() == [False, True]
+    assert not at.converged.any()
+    # the bound is strict: M |r V_F| equal to the limit with its margin, to the last bit,
+    # is not proven
+    bound = float((ch.friction * ch.load).sum()) * (1 + 1e-12)
+    r = bound / ch.mass
+    for _ in range(8):
+        if ch.mass * r == bound:
+            break
+        r = np.nextafter(r, np.inf if ch.mass * r < bound else -np.inf)
+    assert ch.mass * abs(r * 1.0) == bound
+    edge = inverse_steady_state(fleet, 1.0, r, max_iter=3)
+    assert not edge.infeasible.any() and not edge.converged.any()

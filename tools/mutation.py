@@ -797,6 +797,14 @@ EQUIVALENT.update({
      "local stability"): "attach_stability recomputes the stability the solver attached: "
                          "the same flags",
 })
+EQUIVALENT.update({
+    ("kinematic/inverse.py", "f3 = m.twist(-s, s, strict=False)[2]",
+     "f3 = m.twist(-s, s, strict=None)[2]"):
+        "SteadyStateMap.twist (and its scalar fast path) tests `if strict:`; None and False "
+        "are both false",
+    ("kinematic/inverse.py", "good = np.abs(det) > 1e-300", "good = np.abs(det) >= 1e-300"):
+        "differs only for a determinant of exactly 1e-300 (measure zero)",
+})
 _FAST_GUARD = "if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN"
 EQUIVALENT.update({
     ("kinematic/qkmap.py", _FAST_GUARD, _FAST_GUARD.replace(a, b, 1)): _FALLBACK
