@@ -495,3 +495,99 @@ def test_table_leaves_a_hole_empty():
     # the hole at node (v1, v2) = (-0.1, 0.2) is printed "n/c" (format_table gets the flags)
     row = [ln for ln in holes().table().splitlines() if ln.split()[0] == "-0.10"][0]
     assert row.split()[4] == "n/c" and "n/c" not in lopsided().table()
+
+
+def test_the_first_float_query_installs_the_fast_path(monkeypatch):
+    # SteadyStateMap._make_fast's contract: the first query of two Python floats builds
+    # the scalar fast path and installs it as the map's own `twist` (an instance
+    # attribute, with the method's docstring); it answers queries inside the grid whose
+    # four corners converged by itself, without the checked scalar or array paths
+    m = lopsided()
+    assert "twist" not in vars(m)
+    v1, v2 = queries(20, seed=43)
+    want = reference_twist(m, v1, v2)
+    first = m.twist(float(v1[0]), float(v2[0]))
+    assert "twist" in vars(m) and m.twist.__doc__ == SteadyStateMap.twist.__doc__
+    assert first == pytest.approx(tuple(w[0] for w in want), abs=1e-13)
+
+    def not_here(*a, **k):
+        raise AssertionError("a float query inside the grid left the fast path")
+
+    monkeypatch.setattr(SteadyStateMap, "_twist_scalar", not_here)
+    monkeypatch.setattr(SteadyStateMap, "_twist_kernel", not_here)
+    monkeypatch.setattr(SteadyStateMap, "_cell", not_here)
+    for k in range(20):
+        got = m.twist(float(v1[k]), float(v2[k]))
+        assert got == pytest.approx(tuple(w[k] for w in want), abs=1e-13)
+    # the same on a fresh map whose first query is a call: the fast path answers that too
+    h = holes()
+    far = h(0.3, -0.3)
+    assert "twist" in vars(h)
+    assert far == pytest.approx(tuple(w[0] for w in reference_twist(h, [0.3], [-0.3])),
+                                abs=1e-13)
+
+
+def test_the_fast_path_keeps_strict_and_bounds():
+    # a hole's message from the first float query (the one that builds the fast path) and
+    # from later ones with the default strict=True; bounds="clip" passed on to the checked
+    # path (a query beyond the top of v1 = 0.6 m/s is held at that edge)
+    h = holes()
+    text = "the map has no converged steady state next to v1=-0.15, v2=0.1 m/s"
+    for _ in range(2):
+        with pytest.raises(SolverError) as e:
+            h.twist(-0.15, 0.1)
+        assert str(e.value) == text
+    assert "twist" in vars(h)
+    assert all(np.isnan(g) for g in h.twist(-0.15, 0.1, strict=False))
+    assert h.twist(0.9, -0.3, bounds="clip") == h.twist(0.6, -0.3)
+    with pytest.raises(InputError):
+        h.twist(0.9, -0.3)
+
+
+def test_fast_path_limits(monkeypatch):
+    # _make_fast builds no table for a one-point axis or for more than
+    # FAST_QUERY_MAX_CELLS cells (the method's scalar path answers, the same values);
+    # a 2 x 2 map (one cell) has one. Limit lowered to 20 cells for the test
+    from skidsteer.kinematic import qkmap
+
+    monkeypatch.setattr(qkmap, "FAST_QUERY_MAX_CELLS", 20)
+
+    def grid(n1, n2):
+        a, b = np.linspace(-0.5, 0.5, n1), np.linspace(-0.4, 0.4, n2)
+        A, B = np.meshgrid(a, b, indexing="ij")
+        return SteadyStateMap(a, b, 0.5 * (A + B), 0.1 * A * B, (B - A) / 0.8,
+                              np.ones(A.shape, bool))
+
+    for (n1, n2), fast in (((2, 2), True), ((5, 6), True), ((6, 5), True),   # 20 cells
+                           ((4, 8), False), ((8, 4), False), ((3, 12), False),  # 21, 22
+                           ((5, 1), False), ((1, 5), False)):
+        m = grid(n1, n2)
+        q1 = float(m.v1[0] if n1 == 1 else m.v1[-1] * 0.3)
+        q2 = float(m.v2[0] if n2 == 1 else m.v2[-1] * 0.7)
+        got = m.twist(q1, q2)
+        assert ("twist" in vars(m)) is fast, (n1, n2)
+        assert got == pytest.approx(tuple(w[0] for w in reference_twist(m, [q1], [q2])),
+                                    abs=1e-13)
+
+
+def test_measure_error_where_the_largest_error_is_high_on_both_axes():
+    # on a grid from -0.2 to 0.8 m/s the largest V_S and yaw-rate errors lie at midpoints
+    # in the upper half of both axes (the slip grows with speed): every midpoint counts,
+    # against the independent reference (scipy's interpolator and the steady solver)
+    from helpers import reference_map_error
+
+    a = np.linspace(-0.2, 0.8, 6)
+    m = SteadyStateMap.build("utar", a, a)
+    got = m.measure_error()
+    want = reference_map_error(m, "utar")
+    for name in ("V_F", "V_S", "yaw_rate"):
+        assert got[name] == pytest.approx(want[name], rel=1e-9, abs=1e-15)
+
+
+def test_an_axis_of_micro_steps_uneven_by_rounding_is_a_grid():
+    # the evenly-spaced rule allows 1e-6 of the step plus 1e-12 m/s: with 1 um/s steps the
+    # absolute term dominates, and 2.5e-13 m/s off the mean step is still a grid
+    m = zeros_map([0.0, 1e-6, 2e-6 + 5e-13], [0.0, 1.0])
+    assert m.v1.size == 3
+    with pytest.raises(InputError):
+        zeros_map([0.0, 1e-6, 2e-6 + 5e-12], [0.0, 1.0])
