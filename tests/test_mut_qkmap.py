@@ -591,3 +591,43 @@ def test_an_axis_of_micro_steps_uneven_by_rounding_is_a_grid():
     assert m.v1.size == 3
     with pytest.raises(InputError):
         zeros_map([0.0, 1e-6, 2e-6 + 5e-12], [0.0, 1.0])
+
+
+def _refuse(*a, **k):
+    raise AssertionError("this query took the wrong path")
+
+
+def test_each_query_takes_its_path(monkeypatch, kernel):
+    # twist's dispatch: two Python numbers (ints, or a float with an int) go to the scalar
+    # path; arrays at or above the backend's threshold (set to 1 here) to the compiled
+    # kernel, for bounds="error" and "clip" alike; an array with a float is an array
+    # query. Each answer against the independent interpolator
+    m = lopsided()
+    ref = lambda a, b: tuple(w[0] for w in reference_twist(m, [a], [b]))   # noqa: E731
+    kernel_path = SteadyStateMap._twist_kernel
+    monkeypatch.setattr(SteadyStateMap, "_cell", _refuse)          # the numpy path
+    monkeypatch.setattr(SteadyStateMap, "_make_fast", _refuse)     # floats' fast path
+    monkeypatch.setattr(SteadyStateMap, "_twist_kernel", _refuse)
+    assert m.twist(0, 0) == pytest.approx(ref(0.0, 0.0), abs=1e-13)
+    assert m.twist(0.25, 0) == pytest.approx(ref(0.25, 0.0), abs=1e-13)
+    assert m.twist(0, 0.1, bounds="clip") == pytest.approx(ref(0.0, 0.1), abs=1e-13)
+    monkeypatch.setattr(SteadyStateMap, "_twist_scalar", _refuse)
+    monkeypatch.setattr(SteadyStateMap, "_twist_kernel", kernel_path)
+    q1, q2 = np.array([0.1, -0.2]), np.array([0.3, 0.1])
+    want = reference_twist(m, q1, q2)
+    for kw in ({}, {"bounds": "error"}, {"bounds": "clip"}):
+        for g, w in zip(m.twist(q1, q2, **kw), want):
+            np.testing.assert_allclose(g, w, rtol=0, atol=1e-13)
+    mixed = m.twist(q1, 0.1)
+    for g, w in zip(mixed, reference_twist(m, q1, [0.1, 0.1])):
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-13)
+
+
+def test_small_arrays_take_the_numpy_path(monkeypatch):
+    # below the backend's threshold (the default AUTO_MIN) an array query is answered by
+    # numpy, not the compiled kernel
+    m = lopsided()
+    monkeypatch.setattr(SteadyStateMap, "_twist_kernel", _refuse)
+    q1, q2 = np.array([0.1, -0.2]), np.array([0.3, 0.1])
+    for g, w in zip(m.twist(q1, q2), reference_twist(m, q1, q2)):
+        np.testing.assert_allclose(g, w, rtol=0, atol=1e-13)

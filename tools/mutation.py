@@ -805,6 +805,22 @@ EQUIVALENT.update({
     ("kinematic/inverse.py", "good = np.abs(det) > 1e-300", "good = np.abs(det) >= 1e-300"):
         "differs only for a determinant of exactly 1e-300 (measure zero)",
 })
+_FAST_INSIDE = "and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2:          # False for NaN"
+_AXIS_RULE = "if np.max(np.abs(d - d.mean())) > 1e-6 * max(abs(d.mean()), 1e-300) + 1e-12:"
+EQUIVALENT.update({
+    **{("kinematic/qkmap.py", _FAST_INSIDE, _FAST_INSIDE.replace(a, b, 1)): _FALLBACK
+       for a, b in (("lo1 <= v1", "lo1 < v1"), ("v1 <= hi1", "v1 < hi1"),
+                    ("lo2 <= v2", "lo2 < v2"), ("v2 <= hi2", "v2 < hi2"))},
+    ("kinematic/qkmap.py", 'object.__setattr__(self, "_fast", fast)',
+     'object.__setattr__(self, "_fast", None)'):
+        "the flag only tells twist whether to build the fast path (`is False`): None and "
+        "the function both say no, and the function is reached as the instance's twist",
+    ("kinematic/qkmap.py", _AXIS_RULE, _AXIS_RULE.replace(") > 1e-6", ") >= 1e-6")):
+        "differs only for an axis whose unevenness equals the bound exactly (measure zero)",
+    ("kinematic/qkmap.py", "st = attach_stability(rob.chassis(), st, repair=False)",
+     "st = attach_stability(rob.chassis(), st, repair=None)"):
+        "attach_stability tests `if repair and ...`: None and False are both false",
+})
 _FAST_GUARD = "if not (lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2):     # False for NaN"
 EQUIVALENT.update({
     ("kinematic/qkmap.py", _FAST_GUARD, _FAST_GUARD.replace(a, b, 1)): _FALLBACK
