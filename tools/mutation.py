@@ -52,8 +52,10 @@ MODULES: dict[str, list[str]] = {
     # (the command line, calibration/dynamic.py's fits) or repeat the fits 80 times (the
     # spread over repeats, tests/test_fit_uncertainty.py: in the full suite; single-fit
     # versions of its checks are in test_mut_fits.py)
+    # (and the typed results' tests: FitResult's info keys moved into fields, _Info)
     "calibration/fits.py": ["tests/test_mut_fits.py", "tests/test_fits.py",
                             "tests/test_fit_uncertainty.py", "tests/test_calibrate.py",
+                            "tests/test_typed_results.py",
                             "-k", "not cli and not dynamic and not spread_over_repeats and "
                             "not covariance_of_the_two_centres and not uncertainty_coverage"],
     # solve/ and kinematic/ are being rewritten (issue 23): run them last
