@@ -827,6 +827,17 @@ EQUIVALENT.update({
         "from it (not examined further this session: a fleet of two tracks and its "
         "iteration counts would tell)",
 })
+_PRED = "pred = model_twist(model, params, w.v_left, w.v_right, robot) if prediction is None \\"
+_RESULT_TAIL = "message=message or fit.message, info=inf, robot=robot, at_bound=held)"
+EQUIVALENT.update({
+    # fit_result's robot and prediction are passed only by calibration/dynamic.py
+    **{("calibration/fits.py", _PRED, _PRED.replace(a, b, 1)): _VIA_DYNAMIC
+       for a, b in (("if prediction is None", "if (prediction is None) or True"),
+                    ("w.v_right, robot)", "w.v_right, None)"),
+                    ("w.v_right, robot)", "w.v_right, )"))},
+    **{("calibration/fits.py", _RESULT_TAIL, _RESULT_TAIL.replace(a, b, 1)): _VIA_DYNAMIC
+       for a, b in (("robot=robot, ", "robot=None, "), ("robot=robot, ", ""))},
+})
 _FAST_INSIDE = "and lo1 <= v1 <= hi1 and lo2 <= v2 <= hi2:          # False for NaN"
 _AXIS_RULE = "if np.max(np.abs(d - d.mean())) > 1e-6 * max(abs(d.mean()), 1e-300) + 1e-12:"
 EQUIVALENT.update({
