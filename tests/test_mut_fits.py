@@ -17,7 +17,10 @@ from scipy.optimize import least_squares
 
 from skidsteer import Robot
 from skidsteer.base.errors import InputError
-from skidsteer.calibration.fits import fit_equivalent, fit_icr, fit_linear, model_twist
+from skidsteer.base.kinds import ModelKind
+from skidsteer.calibration.fits import (fit_equivalent, fit_icr, fit_linear, fit_result,
+                                        model_twist)
+from skidsteer.calibration.robust import RobustFit
 from skidsteer.calibration.windows import SteadyWindows
 from test_calibrate import XI, YL, YR, icr_windows
 
@@ -306,3 +309,59 @@ def test_exactly_the_needed_number_of_moving_windows_is_enough():
     assert fit_linear(w, robust=False).n_windows == 3
     assert fit_icr(w, robust=False).n_windows == 3
     assert fit_equivalent(w.subset(np.array([0, 1])), robust=False).n_windows == 2
+
+
+def _robust_fit(at_bound):
+    """A RobustFit of the equivalent drive's two parameters (b_eq 0.8 m, gain 1.0) with
+    variances 1e-4 and 4e-4, the way robust_least_squares returns one."""
+    n = 5
+    return RobustFit(x=np.array([0.8, 1.0]), x_ls=np.array([0.8, 1.0]),
+                     cov=np.diag([1e-4, 4e-4]), sigma=np.ones(2), z=np.zeros((2, n)),
+                     weight=np.ones(n), outlier=np.zeros(n, bool), jac=np.zeros((2 * n, 2)),
+                     success=True, message="ok", nfev=1, at_bound=at_bound)
+
+
+def _windows():
+    vl = np.array([0.1, 0.2, -0.3, 0.4, 0.5])
+    vr = np.array([0.3, -0.1, 0.2, 0.4, 0.1])
+    return SteadyWindows(vl, vr, (vl + vr) / 2, np.zeros(5), (vr - vl) / 0.8)
+
+
+def test_fit_result_merges_a_callers_held_parameters_with_the_fits_own():
+    # a caller (calibration/dynamic.py) passes the parameters it held at a bound in
+    # info["at_bound"]; the fit's own at_bound adds b_eq (at its search bound): both are
+    # reported, b_eq without an uncertainty, and "at_bound" is no longer an info key
+    caller = {"wheelbase": {"value": 0.4, "bound": "upper", "estimate": 0.41}}
+    f = fit_result(ModelKind.EQUIVALENT, _robust_fit(np.array([True, False])),
+                   ["b_eq", "forward_gain"], {"b_eq": "m", "forward_gain": "1"}, _windows(),
+                   info={"at_bound": caller, "note": 1})
+    assert f.at_bound == {"wheelbase": caller["wheelbase"], "b_eq": {"value": 0.8}}
+    assert dict(f.info) == {"note": 1}
+    assert f.uncertainty == {"forward_gain": pytest.approx(0.02, rel=1e-12)}   # sqrt(4e-4)
+    assert f.fixed == {"b_eq": 0.8}
+    assert f.message == "ok; at a bound of the search (held): b_eq"
+
+
+def test_fit_result_with_nothing_at_a_bound_says_nothing_of_bounds():
+    f = fit_result(ModelKind.EQUIVALENT, _robust_fit(np.array([False, False])),
+                   ["b_eq", "forward_gain"], {"b_eq": "m", "forward_gain": "1"}, _windows())
+    assert f.message == "ok" and f.at_bound == {} and f.fixed == {}
+    # sqrt of the covariance's diagonal: 0.01 m and 0.02
+    assert f.uncertainty == pytest.approx({"b_eq": 0.01, "forward_gain": 0.02}, rel=1e-12)
+
+
+def test_info_view_keys_warnings_and_defaults():
+    f = fit_result(ModelKind.EQUIVALENT, _robust_fit(None), ["b_eq", "forward_gain"],
+                   {"b_eq": "m", "forward_gain": "1"}, _windows(),
+                   info={"note": 7, "identifiable": {"b_eq": True}})
+    assert f.identifiable == {"b_eq": True}           # moved from info to the field
+    assert f.info.get("note") == 7 and f.info["note"] == 7
+    with pytest.raises(KeyError) as e:
+        f.info["no such key"]
+    assert e.value.args == ("no such key",)
+    # the moved keys still answer, with a DeprecationWarning that points at the caller
+    for read in (lambda: f.info["identifiable"], lambda: f.info.get("identifiable", "D")):
+        with pytest.warns(DeprecationWarning) as rec:
+            assert read() == {"b_eq": True}
+        assert rec[0].filename == __file__
+    assert f.info.get("absent", "D") == "D"
