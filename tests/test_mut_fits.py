@@ -10,6 +10,7 @@ tests/test_calibrate.py's seeded synthetic windows; through the public results o
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -363,5 +364,7 @@ def test_info_view_keys_warnings_and_defaults():
     for read in (lambda: f.info["identifiable"], lambda: f.info.get("identifiable", "D")):
         with pytest.warns(DeprecationWarning) as rec:
             assert read() == {"b_eq": True}
-        assert rec[0].filename == __file__
+        assert not rec[0].filename.endswith(os.path.join("calibration", "fits.py"))
+        if not os.environ.get("MUTANT_UNDER_TEST"):     # mutmut's trampoline adds a frame
+            assert rec[0].filename == __file__
     assert f.info.get("absent", "D") == "D"

@@ -569,7 +569,7 @@ EQUIVALENT_LINES.update({
                                 "not checked (its values are)",
     ("calibration/fits.py", "return predict(fitted, SteadyWindows(vl, vr, 0 * vl, 0 * vl, "
      "0 * vl), name=model)"):
-        GAP + " the measured columns of these windows are placeholders predict() does not "
+        GAP + " the measured columns of these windows are zeros predict() does not "
         "read for the twist (0/v_l would make them NaN only at a side speed of 0, which no "
         "test passes), and the Prediction's name is not checked",
     ("calibration/fits.py", '", ".join(hit)'):
@@ -798,6 +798,13 @@ EQUIVALENT.update({
      "local stability", "if st.stable is not None:      # every state of a map carries its "
      "local stability"): "attach_stability recomputes the stability the solver attached: "
                          "the same flags",
+})
+EQUIVALENT.update({
+    ("calibration/fits.py", "DeprecationWarning, stacklevel=3)",
+     "DeprecationWarning, stacklevel=4)"):
+        GAP + " the warning's frame: test_info_view_keys_warnings_and_defaults checks that "
+        "it is the caller's (tests/test_mut_fits.py) in a plain run, but under mutmut its "
+        "trampoline adds a frame, so there the test checks only that it is not fits.py's",
 })
 EQUIVALENT.update({
     ("kinematic/inverse.py", "f3 = m.twist(-s, s, strict=False)[2]",
