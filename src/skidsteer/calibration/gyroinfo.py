@@ -12,27 +12,19 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from enum import Enum
+
+from ..base.kinds import TextEnum
 
 __all__ = ["GyroInfo", "GainSource"]
 
 
-class GainSource(str, Enum):
+class GainSource(TextEnum):
     """Where the forward gain of a gyro calibration came from (a ``str`` enum: each member
     equals its text, as written in the fit JSON)."""
 
     POSE = "pose"               # v_x measured by a pose (GNSS, lidar) in the log
     DISTANCE = "distance"       # a measured straight run (``distance``, m)
     HELD = "held at 1"          # no distance known: the gain is held at 1
-
-    def __str__(self) -> str:
-        return str(self.value)
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}.{self.name}"
-
-    def __format__(self, spec: str) -> str:
-        return format(str(self.value), spec)
 
 
 @dataclass(frozen=True)
