@@ -312,6 +312,10 @@ def test_exactly_the_needed_number_of_moving_windows_is_enough():
     assert fit_equivalent(w.subset(np.array([0, 1])), robust=False).n_windows == 2
 
 
+#: the frame mutmut (tools/mutation.py) puts between a test and a mutated function
+TRAMPOLINE = os.path.join("mutmut", "mutation", "trampoline.py")
+
+
 def _robust_fit(at_bound):
     """A RobustFit of the equivalent drive's two parameters (b_eq 0.8 m, gain 1.0) with
     variances 1e-4 and 4e-4, the way robust_least_squares returns one."""
@@ -364,7 +368,7 @@ def test_info_view_keys_warnings_and_defaults():
     for read in (lambda: f.info["identifiable"], lambda: f.info.get("identifiable", "D")):
         with pytest.warns(DeprecationWarning) as rec:
             assert read() == {"b_eq": True}
-        assert not rec[0].filename.endswith(os.path.join("calibration", "fits.py"))
-        if not os.environ.get("MUTANT_UNDER_TEST"):     # mutmut's trampoline adds a frame
-            assert rec[0].filename == __file__
+        # (under mutation testing, mutmut's trampoline is the frame between)
+        assert rec[0].filename in (__file__, TRAMPOLINE) or \
+            rec[0].filename.endswith(TRAMPOLINE), rec[0].filename
     assert f.info.get("absent", "D") == "D"
