@@ -737,6 +737,7 @@ def _sanitizers_work(tmp_path) -> bool:
     return r.returncode == 0 and _run([tmp_path / "probe"]).returncode == 0
 
 
+@pytest.mark.crossbuild
 @needs_cxx
 @pytest.mark.parametrize("real", ["double", "float"])
 def test_vector_programs_with_sanitizers(vector_dirs, tmp_path, real):
@@ -750,6 +751,7 @@ def test_vector_programs_with_sanitizers(vector_dirs, tmp_path, real):
 ARM_TOOLS = ("arm-linux-gnueabihf-gcc", "arm-linux-gnueabihf-g++", "qemu-arm")
 
 
+@pytest.mark.crossbuild
 @pytest.mark.skipif(any(shutil.which(t) is None for t in ARM_TOOLS),
                     reason="32-bit ARM cross toolchain or qemu-arm missing "
                            "(arm-linux-gnueabihf-gcc/g++, qemu-user; .ci/runtime-deps)")
@@ -765,6 +767,7 @@ M4 = ["-Os", "-mcpu=cortex-m4", "-mthumb", "-mfpu=fpv4-sp-d16", "-mfloat-abi=har
       "-ffunction-sections", "-fdata-sections"]
 
 
+@pytest.mark.crossbuild
 @pytest.mark.skipif(shutil.which("arm-none-eabi-gcc") is None,
                     reason="arm-none-eabi-gcc missing (gcc-arm-none-eabi, "
                            "libnewlib-arm-none-eabi; .ci/runtime-deps)")
@@ -794,6 +797,7 @@ def test_cortex_m4f_build(tmp_path):
     assert sorted(u for u in undef if u != "U") == ["cosf", "sinf", "sqrtf"]
 
 
+@pytest.mark.crossbuild
 @needs_cxx
 @pytest.mark.parametrize("real", ["double", "float"])
 def test_operation_counts_of_the_header(vector_dirs, tmp_path, real):
@@ -1016,9 +1020,10 @@ def test_runtime_script_passes(tmp_path):
     """runtime/test.sh, the C-side runner a firmware developer uses without Python's test
     suite, passes as it stands: its steps that no other test here makes (5: the build
     contract, float drift over an hour, the adaptation program; 6: the examples). Its steps
-    2-4, 7 and 8 repeat test_c_and_cpp_vector_programs, test_vector_programs_with_sanitizers,
-    test_operation_counts_of_the_header, test_vector_programs_on_32_bit_arm and
-    test_cortex_m4f_build; CI runs the whole script (.ci/run), with the M4F instruction counts."""
+    2-4, 7 and 8 repeat test_c_and_cpp_vector_programs and the "crossbuild" tests
+    (test_vector_programs_with_sanitizers, test_operation_counts_of_the_header,
+    test_vector_programs_on_32_bit_arm, test_cortex_m4f_build: ``pytest -m crossbuild``);
+    CI runs the whole script (.ci/run), with the M4F instruction counts, and those tests."""
     env = {**os.environ, "BUILD": str(tmp_path / "build"), "STEPS": "1 5 6"}
     r = subprocess.run(["bash", str(RUNTIME / "test.sh")], capture_output=True, text=True,
                        env=env, timeout=600)
