@@ -40,14 +40,24 @@ def steady_jacobian_tyres(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     dF = [fs * ds[j] + fl * dl[j] + fw * dW[j] for j in range(3)]
     dS = [ss_ * ds[j] + sl * dl[j] + sw * dW[j] for j in range(3)]
     m = np.asarray(chassis.mass)
-    R = np.stack(np.broadcast_arrays(c.F.sum(-1) + m * r * vs, c.S.sum(-1) - m * r * vf,
-                                     (x * c.S - y * c.F).sum(-1)), axis=-1)
-    row1 = [dF[0].sum(-1), dF[1].sum(-1) + m * r, dF[2].sum(-1) + m * vs]
-    row2 = [dS[0].sum(-1) - m * r, dS[1].sum(-1), dS[2].sum(-1) - m * vf]
-    row3 = [(x * dS[j] - y * dF[j]).sum(-1) for j in range(3)]
-    shape = R.shape[:-1]
-    J = np.stack([np.stack([np.broadcast_to(e, shape) for e in row], axis=-1)
-                  for row in (row1, row2, row3)], axis=-2)
+    rows = ((c.F.sum(-1) + m * r * vs, c.S.sum(-1) - m * r * vf, (x * c.S - y * c.F).sum(-1)),
+            (dF[0].sum(-1), dF[1].sum(-1) + m * r, dF[2].sum(-1) + m * vs),
+            (dS[0].sum(-1) - m * r, dS[1].sum(-1), dS[2].sum(-1) - m * vf),
+            tuple((x * dS[j] - y * dF[j]).sum(-1) for j in range(3)))
+    return _assemble(rows)
+
+
+def _assemble(rows):
+    """``(R, J)`` from ``rows``: the three residuals, then the Jacobian's three rows, each
+    a triple of arrays that broadcast to one shape (filled in place: no stacking)."""
+    shape = np.broadcast_shapes(*(np.shape(e) for row in rows for e in row))
+    R = np.empty(shape + (3,))
+    J = np.empty(shape + (3, 3))
+    for j, e in enumerate(rows[0]):
+        R[..., j] = e
+    for i, row in enumerate(rows[1:]):
+        for j, e in enumerate(row):
+            J[..., i, j] = e
     return R, J
 
 
@@ -99,14 +109,11 @@ def dynamic_jacobian_tyres(chassis: Chassis, V_F, V_S, yaw_rate, v1, v2):
     dF = [(b11 * pF[j] - b01 * pS[j]) / det for j in range(3)]
     dS = [(-b10 * pF[j] + b00 * pS[j]) / det for j in range(3)]
     dM = [pM[j] + (aM[0] * dF[j] + aM[1] * dS[j]) / m for j in range(3)]
-    R = np.stack(np.broadcast_arrays(c.F.sum(-1) + m * r * vs, c.S.sum(-1) - m * r * vf,
-                                     (x * c.S - y * c.F).sum(-1)), axis=-1)
-    row1 = [dF[0], dF[1] + m * r, dF[2] + m * vs]
-    row2 = [dS[0] - m * r, dS[1], dS[2] - m * vf]
-    shape = R.shape[:-1]
-    J = np.stack([np.stack([np.broadcast_to(e, shape) for e in row], axis=-1)
-                  for row in (row1, row2, dM)], axis=-2)
-    okb = np.broadcast_to(ok, shape)
+    R, J = _assemble(((c.F.sum(-1) + m * r * vs, c.S.sum(-1) - m * r * vf,
+                       (x * c.S - y * c.F).sum(-1)),
+                      (dF[0], dF[1] + m * r, dF[2] + m * vs),
+                      (dS[0] - m * r, dS[1], dS[2] - m * vf), tuple(dM)))
+    okb = np.broadcast_to(ok, R.shape[:-1])
     R = np.where(okb[..., None], R, np.nan)
     J = np.where(okb[..., None, None], J, np.nan)
     return R, J, okb
