@@ -155,10 +155,34 @@ def _scaler(chassis):
     return scaled
 
 
+def _compiled_newton(chassis, q, v1, v2):
+    """The compiled engine's damped Newton (:func:`skidsteer.solve.backend.newton_numba`)
+    from the starts ``q`` (n, 3), for :func:`_warm_newton` to check and finish.
+
+    Returns the engine's roots where it converged to :data:`_WARM_TOL` (in the scales of
+    :func:`_scaler`, which are the engine's), ``q`` itself elsewhere or without numba.
+    Only a faster path to the same roots: :func:`_warm_newton` evaluates every point with
+    the numpy reference afterwards and iterates on those still above its tolerance.
+    """
+    from ..solve.backend import newton_numba, numba_available
+
+    n = q.shape[0]
+    if n == 0 or chassis.batch_shape != () or not numba_available():
+        return q
+    vl = np.array(v1, dtype=float, order="C").reshape(n)
+    vr = np.array(v2, dtype=float, order="C").reshape(n)
+    out, _its, flags, _counts = newton_numba(chassis, (n,), vl, vr,
+                                             np.ascontiguousarray(q), 1, n, _WARM_TOL,
+                                             _WARM_ITER)
+    ok = flags[0] & np.isfinite(out[:3]).all(axis=0)
+    return np.where(ok[:, None], out[:3].T, q)
+
+
 def _warm_newton(chassis, q, v1, v2):
     """Newton on eq. 3.1 from a nearby steady state (the dynamic fit's warm start).
 
-    One robot ``chassis``, ``q`` (n, 3) starts, ``v1, v2`` (n,) m/s. Full Newton steps,
+    One robot ``chassis``, ``q`` (n, 3) starts, ``v1, v2`` (n,) m/s. The compiled engine
+    goes first (:func:`_compiled_newton`); then, on the numpy reference, full Newton steps,
     halved (up to 20 times) where the scaled residual does not fall; each iteration and
     each halving evaluates only the points still working. Returns ``(q, res)`` with the
     scaled residual ``res`` (n,); the caller decides what converged.
@@ -166,7 +190,7 @@ def _warm_newton(chassis, q, v1, v2):
     from ..solve.equations import steady_jacobian
 
     scaled = _scaler(chassis)
-    q = np.array(q, dtype=float)
+    q = _compiled_newton(chassis, np.array(q, dtype=float), v1, v2)
     R, J = steady_jacobian(chassis, q[:, 0], q[:, 1], q[:, 2], v1, v2)
     res = scaled(R)
     alive = np.isfinite(res)
