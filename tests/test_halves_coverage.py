@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from skidsteer.calibration.calibrate import calibrate
 from skidsteer.calibration.logs import load_steady_csv
@@ -20,6 +21,7 @@ SETS = [("warthog_asphalt_2024_8_7_11h30s30_steady.csv", 1.13642),
         ("husky_deflated_tile_2023_12_12_16h16_steady.csv", 0.555)]
 
 
+@pytest.mark.slow
 def test_half_vs_half_coverage():
     z = {"b_eq": [], "forward_gain": [], "icr and linear": []}
     for name, track in SETS:

@@ -98,6 +98,7 @@ CORNERS = list(itertools.product([1.0, 5000.0], [0.05, 0.95], [0.05, 1.5], [1e2,
 AXIS = np.linspace(-3.0, 3.0, 13)
 
 
+@pytest.mark.slow
 def test_sweep_no_unstable_state_unmarked():
     """Over the robustness box: every direct steady state is checked against the
     independent finite-difference eigenvalues; none is unstable and unmarked. Where an

@@ -64,8 +64,10 @@ def test_mirror_symmetry_and_straight_line(law):
     np.testing.assert_allclose(s.V_F, v, atol=1e-12)
 
 
-@pytest.mark.parametrize("law", LAWS)
+@pytest.mark.parametrize("law", [pytest.param(law, marks=pytest.mark.slow)
+                                 if law.endswith("+transfer") else law for law in LAWS])
 def test_direct_and_simulated_steady_states_agree(law):
+    # the load-transfer laws' simulations run on the numpy path (10-25 s): -m slow
     rob = law_robot(law)
     v1 = np.array([-0.12, 0.12, 0.3])      # the paper's experiments 1 and 2, and a turn
     v2 = np.array([0.12, 0.0, 0.5])
@@ -157,6 +159,7 @@ def test_load_transfer_loads_the_outer_side():
     assert Robot.preset("utar").chassis().is_coulomb
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law", ["anisotropic", "janosi-hanamoto", "anisotropic+transfer"])
 def test_solver_converges_over_the_robustness_box(law):
     # doc/guarantees.md, section on robustness: the corners of the box of issue 5
