@@ -13,17 +13,33 @@ innovation squared (NIS, expected value 1 while the model holds). When either av
 exceeds ``nis_threshold`` the calibration "no longer holds" (``holds`` is False): the ground
 has changed (asphalt to ice) or the prior was wrong.
 
+Optionally, from the motor currents (A, per side), a third monitor of the **turning
+resistance**: the current a turn draws beyond straight driving, per unit side-speed
+difference, against the reference of the robot's own calibration run
+(:func:`current_reference`): ``x = (|i_l| + |i_r| - current_base) / (current_per_dv |dv|)``
+clipped to [0, 1] (about 1 on the reference ground, about 0 on ice, whose lateral friction
+resists turning about ten times less), tested by a one-sided CUSUM ``c_i`` (s) over the
+updates that turn steadily (``|dv| >= dv_min``, ``|yaw_rate| >= current_yaw_min``, ``dv``
+within ``steady_tol`` for ``steady_time``). ``current_per_dv = 0`` (the default) turns it off.
+
 Every update, in this order (the specification's steps 0-4)::
 
-    0. refuse non-finite v_l, v_r, yaw_rate, dt, dt <= 0, or an infinite v_x (NaN v_x = none)
+    0. refuse non-finite v_l, v_r, yaw_rate, dt, dt <= 0, or an infinite v_x, i_l or i_r
+       (NaN v_x = none; NaN i_l or i_r = no currents)
     1. P_k += q_k dt;  P_g += q_g dt;  t += dt;  n += 1;  a = min(dt/tau, 1)
-    2. dv = v_r - v_l; if |dv| >= dv_min:
+       dv = v_r - v_l; if |dv - dv_hold| > steady_tol: dv_hold = dv, t_hold = 0
+                       else: t_hold += dt
+    2. if |dv| >= dv_min:
          e = yaw_rate - k dv;  S = dv^2 P_k + sigma_r^2;  K = P_k dv / S
          k += K e;  P_k = (1 - K dv) P_k;  m_r += a (e^2/S - m_r)
+       if currents given and current_per_dv > 0 and |dv| >= dv_min and
+          |yaw_rate| >= current_yaw_min and t_hold >= steady_time:
+         x = (|i_l| + |i_r| - current_base) / (current_per_dv |dv|);  x = min(max(x, 0), 1)
+         c_i = max(0, c_i + dt (current_drift - x))
     3. vm = (v_l + v_r)/2; if v_x given and |vm| >= v_min:
          e = v_x - g vm;  S = vm^2 P_g + sigma_v^2;  K = P_g vm / S
          g += K e;  P_g = (1 - K vm) P_g;  m_v += a (e^2/S - m_v)
-    4. holds = m_r <= nis_threshold and m_v <= nis_threshold
+    4. holds = m_r <= nis_threshold and m_v <= nis_threshold and c_i <= current_threshold
 
 The default configuration values are in one place, :data:`DEFAULT_ONLINE_CONFIG`
 (doc/calibration.md explains each choice); the prior comes from the physics prediction
@@ -42,7 +58,12 @@ import numpy as np
 from ..base.errors import InputError, check_finite
 
 __all__ = ["OnlineConfig", "OnlineState", "OnlineCalibrator", "DEFAULT_ONLINE_CONFIG",
-           "prior_from_fit", "prior_from_robot", "run_online", "residual_sigma"]
+           "prior_from_fit", "prior_from_robot", "run_online", "residual_sigma",
+           "current_reference", "MONITORS"]
+
+#: The monitors' names, in the order of :attr:`OnlineCalibrator.flagged` (and of the C
+#: runtime's ``SS_ADAPT_FLAG_*`` bits 1, 2, 4).
+MONITORS = ("yaw response", "forward speed", "turning resistance")
 
 
 @dataclass(frozen=True)
@@ -62,6 +83,19 @@ class OnlineConfig:
     v_min : m/s (>= 0), updates with ``|(v_l + v_r)/2| < v_min`` carry no gain information
     tau : s (> 0), time constant of the monitor's exponential average
     nis_threshold : 1 (> 0), monitor level above which the calibration no longer holds
+    current_base : A (>= 0), reference ``|i_l| + |i_r|`` driving straight (both sides)
+    current_per_dv : A/(m/s) (>= 0), reference turning current per ``|v_r - v_l|``;
+        0 (the default) turns the turning-resistance monitor off (:func:`current_reference`
+        sets both from a calibration run)
+    current_yaw_min : rad/s (>= 0), the current monitor uses only updates turning at least
+        this fast by the gyro
+    steady_tol : m/s (>= 0), ``v_r - v_l`` counts as steady while within this of its value
+        when it last moved further
+    steady_time : s (>= 0), ... for at least this long (the current monitor's gate)
+    current_drift : 1 (> 0, < 1), CUSUM drift: ``x`` below it counts towards a flag
+    current_threshold : s (> 0), CUSUM level above which the turning resistance no
+        longer holds (at ``x = 0`` it is reached after ``current_threshold/current_drift``
+        s of steady turning)
 
     The defaults (:data:`DEFAULT_ONLINE_CONFIG`) were tuned on simulated 50 Hz protocol
     runs of the Husky (dynamic model, gyro noise 0.02 rad/s at 100 Hz, encoder noise 0.01
@@ -72,6 +106,10 @@ class OnlineConfig:
     away; ``nis_threshold`` 4.5 is 1.25 times the largest monitor level in 10 minutes of
     one terrain. For a slower stream or another robot set ``sigma_r`` near the RMS
     yaw-rate residual of a batch fit at that rate (:func:`residual_sigma`).
+
+    The current monitor's defaults were measured on real Husky logs (doc/calibration.md,
+    tests/test_online.py): the BorealTC asphalt-to-ice splice is flagged 8.3 s after it;
+    52 s of asphalt peak at 0.05 of ``current_threshold``, 646 s of wet grass at 0.72.
     """
 
     b_prior: float = 0.8
@@ -86,15 +124,26 @@ class OnlineConfig:
     v_min: float = 0.05
     tau: float = 5.0
     nis_threshold: float = 4.5
+    current_base: float = 0.0
+    current_per_dv: float = 0.0
+    current_yaw_min: float = 0.05
+    steady_tol: float = 0.03
+    steady_time: float = 0.5
+    current_drift: float = 0.5
+    current_threshold: float = 2.0
 
     def __post_init__(self) -> None:
         for name in ("b_prior", "b_prior_sigma", "gain_prior", "gain_prior_sigma", "sigma_r",
-                     "sigma_v", "tau", "nis_threshold"):
+                     "sigma_v", "tau", "nis_threshold", "current_drift", "current_threshold"):
             object.__setattr__(self, name, check_finite(f"online config {name}",
                                                         getattr(self, name), positive=True))
-        for name in ("q_k", "q_g", "dv_min", "v_min"):
+        for name in ("q_k", "q_g", "dv_min", "v_min", "current_base", "current_per_dv",
+                     "current_yaw_min", "steady_tol", "steady_time"):
             object.__setattr__(self, name, check_finite(f"online config {name}",
                                                         getattr(self, name), nonnegative=True))
+        if not self.current_drift < 1:
+            raise InputError("online config current_drift", "must be < 1 (x is clipped to "
+                             "[0, 1])", self.current_drift)
 
     def replace(self, **changes) -> "OnlineConfig":
         """A copy with ``changes`` (validated)."""
@@ -112,7 +161,9 @@ DEFAULT_ONLINE_CONFIG = OnlineConfig()
 @dataclass
 class OnlineState:
     """The filter state (mutable): ``k`` 1/m, ``P_k`` 1/m^2, ``g`` 1, ``P_g`` 1, monitor
-    levels ``m_r``, ``m_v`` (1), time ``t`` s, update count ``n``."""
+    levels ``m_r``, ``m_v`` (1), time ``t`` s, update count ``n``; the turning-resistance
+    CUSUM ``c_i`` (s), the held side-speed difference ``dv_hold`` (m/s) and how long it
+    has held ``t_hold`` (s)."""
 
     k: float
     P_k: float
@@ -122,6 +173,9 @@ class OnlineState:
     m_v: float
     t: float
     n: int
+    c_i: float = 0.0
+    dv_hold: float = 0.0
+    t_hold: float = 0.0
 
 
 class OnlineCalibrator:
@@ -152,14 +206,17 @@ class OnlineCalibrator:
         sk = c.b_prior_sigma / (c.b_prior * c.b_prior)   # sigma of k = 1/b, first order
         self.state = OnlineState(k=1.0 / c.b_prior, P_k=sk * sk, g=c.gain_prior,
                                  P_g=c.gain_prior_sigma * c.gain_prior_sigma, m_r=1.0, m_v=1.0,
-                                 t=0.0, n=0)
+                                 t=0.0, n=0, c_i=0.0, dv_hold=0.0, t_hold=0.0)
 
     def update(self, v_left: float, v_right: float, yaw_rate: float, dt: float,
-               v_x: float = math.nan) -> bool:
+               v_x: float = math.nan, i_left: float = math.nan,
+               i_right: float = math.nan) -> bool:
         """One update from side speeds ``v_left``, ``v_right`` (m/s), the gyro ``yaw_rate``
         (rad/s, bias and sign corrected) over ``dt`` (s), and optionally the forward speed
-        ``v_x`` (m/s; NaN = none). Returns :attr:`holds`. An InputError (state unchanged)
-        for a non-finite input, ``dt <= 0`` or an infinite ``v_x``."""
+        ``v_x`` (m/s; NaN = none) and the motor currents ``i_left``, ``i_right`` (A per
+        side, their magnitudes are used; NaN = none). Returns :attr:`holds`. An
+        InputError (state unchanged) for a non-finite input, ``dt <= 0`` or an infinite
+        ``v_x``, ``i_left`` or ``i_right``."""
         vals = (float(v_left), float(v_right), float(yaw_rate), float(dt))
         for name, v in zip(("v_left", "v_right", "yaw_rate", "dt"), vals):
             if not math.isfinite(v):
@@ -170,22 +227,39 @@ class OnlineCalibrator:
         vx = float(v_x)
         if math.isinf(vx):
             raise InputError("v_x", "must be finite or NaN (no forward measurement)", vx)
+        il, ir = float(i_left), float(i_right)
+        for name, v in (("i_left", il), ("i_right", ir)):
+            if math.isinf(v):
+                raise InputError(name, "must be finite or NaN (no current)", v)
         c, s = self.config, self.state
         k, P_k, g, P_g, m_r, m_v, t = s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t
+        c_i, dv_hold, t_hold = s.c_i, s.dv_hold, s.t_hold
         # step 1
         P_k = P_k + c.q_k * dt
         P_g = P_g + c.q_g * dt
         t = t + dt
         a = min(dt / c.tau, 1.0)
-        # step 2
         dv = v_r - v_l
-        if abs(dv) >= c.dv_min:
+        if abs(dv - dv_hold) > c.steady_tol:
+            dv_hold = dv
+            t_hold = 0.0
+        else:
+            t_hold = t_hold + dt
+        # step 2
+        adv = abs(dv)
+        if adv >= c.dv_min:
             e = r - k * dv
             S = dv * dv * P_k + c.sigma_r * c.sigma_r
             K = P_k * dv / S
             k = k + K * e
             P_k = (1.0 - K * dv) * P_k
             m_r = m_r + a * (e * e / S - m_r)
+        if (not math.isnan(il) and not math.isnan(ir) and c.current_per_dv > 0
+                and adv >= c.dv_min and abs(r) >= c.current_yaw_min
+                and t_hold >= c.steady_time):
+            x = (abs(il) + abs(ir) - c.current_base) / (c.current_per_dv * adv)
+            x = min(max(x, 0.0), 1.0)
+            c_i = max(0.0, c_i + dt * (c.current_drift - x))
         # step 3
         vm = 0.5 * (v_l + v_r)
         if not math.isnan(vx) and abs(vm) >= c.v_min:
@@ -195,12 +269,12 @@ class OnlineCalibrator:
             g = g + K * e
             P_g = (1.0 - K * vm) * P_g
             m_v = m_v + a * (e * e / S - m_v)
-        new = (k, P_k, g, P_g, m_r, m_v, t)
+        new = (k, P_k, g, P_g, m_r, m_v, t, c_i, dv_hold, t_hold)
         if not all(math.isfinite(x) for x in new):
             # as the C runtime's SS_NOT_FINITE: the update is refused, the state kept
             raise InputError("update", "the new state would not be finite (inputs too large)",
                              (v_l, v_r, r, dt))
-        s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t = new
+        s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t, s.c_i, s.dv_hold, s.t_hold = new
         s.n = s.n + 1
         return self.holds
 
@@ -227,9 +301,24 @@ class OnlineCalibrator:
 
     @property
     def holds(self) -> bool:
-        """False once a monitor level exceeds ``nis_threshold`` (spec step 4)."""
+        """False while a monitor is over its threshold (spec step 4): ``m_r`` or ``m_v``
+        over ``nis_threshold``, or ``c_i`` over ``current_threshold``."""
+        return not self.flagged
+
+    @property
+    def flagged(self) -> tuple:
+        """The monitors over their threshold now, named as in :data:`MONITORS`: "yaw
+        response" (``m_r``), "forward speed" (``m_v``), "turning resistance" (``c_i``);
+        empty while the calibration holds."""
         c, s = self.config, self.state
-        return (s.m_r <= c.nis_threshold) and (s.m_v <= c.nis_threshold)
+        over = (not s.m_r <= c.nis_threshold, not s.m_v <= c.nis_threshold,
+                not s.c_i <= c.current_threshold)
+        return tuple(name for name, o in zip(MONITORS, over) if o)
+
+    @property
+    def c_i(self) -> float:
+        """The turning-resistance CUSUM, s (0 while the currents match the reference)."""
+        return self.state.c_i
 
     @property
     def m_r(self) -> float:
@@ -252,7 +341,8 @@ class OnlineCalibrator:
                 f"{self.gain:.4g} +- {self.sigma_gain:.2g}, holds={self.holds}, t={self.t:g} s)")
 
 
-def run_online(calibrator: OnlineCalibrator, t, v_left, v_right, yaw_rate, v_x=None) -> dict:
+def run_online(calibrator: OnlineCalibrator, t, v_left, v_right, yaw_rate, v_x=None,
+               i_left=None, i_right=None) -> dict:
     """Feed a recorded stream to ``calibrator``, one update per sample after the first.
 
     Parameters
@@ -260,20 +350,25 @@ def run_online(calibrator: OnlineCalibrator, t, v_left, v_right, yaw_rate, v_x=N
     t : array (T,), s, strictly increasing;  v_left, v_right : arrays (T,), m/s
     yaw_rate : array (T,), rad/s (gyro, sign and bias corrected)
     v_x : array (T,), m/s, optional (NaN where unknown)
+    i_left, i_right : arrays (T,), A, optional (motor current per side; NaN where unknown)
 
     Returns a dict of arrays (T-1,) after each update: ``t`` (s), ``b_eq``, ``sigma_b`` (m),
-    ``gain``, ``sigma_gain``, ``m_r``, ``m_v``, ``holds``.
+    ``gain``, ``sigma_gain``, ``m_r``, ``m_v``, ``c_i`` (s), ``holds``, and
+    ``turning`` (bool: the turning-resistance monitor over its threshold).
     """
     t = np.asarray(t, dtype=float)
     cols = [np.asarray(a, dtype=float) for a in (v_left, v_right, yaw_rate)]
     vx = np.full(t.shape, np.nan) if v_x is None else np.asarray(v_x, dtype=float)
+    il = np.full(t.shape, np.nan) if i_left is None else np.asarray(i_left, dtype=float)
+    ir = np.full(t.shape, np.nan) if i_right is None else np.asarray(i_right, dtype=float)
     n = t.size - 1
     out = {k: np.empty(n) for k in ("t", "b_eq", "sigma_b", "gain", "sigma_gain", "m_r",
-                                    "m_v")}
+                                    "m_v", "c_i")}
     out["holds"] = np.empty(n, dtype=bool)
+    out["turning"] = np.empty(n, dtype=bool)
     for i in range(n):
         calibrator.update(cols[0][i + 1], cols[1][i + 1], cols[2][i + 1], t[i + 1] - t[i],
-                          vx[i + 1])
+                          vx[i + 1], il[i + 1], ir[i + 1])
         out["t"][i] = t[i + 1]
         out["b_eq"][i] = calibrator.b_eq
         out["sigma_b"][i] = calibrator.sigma_b
@@ -281,8 +376,55 @@ def run_online(calibrator: OnlineCalibrator, t, v_left, v_right, yaw_rate, v_x=N
         out["sigma_gain"][i] = calibrator.sigma_gain
         out["m_r"][i] = calibrator.m_r
         out["m_v"][i] = calibrator.m_v
+        out["c_i"][i] = calibrator.c_i
         out["holds"][i] = calibrator.holds
+        out["turning"][i] = "turning resistance" in calibrator.flagged
     return out
+
+
+def current_reference(v_left, v_right, yaw_rate, i_left, i_right, *,
+                      config: OnlineConfig | None = None, straight_dv: float = 0.02,
+                      straight_v: float = 0.1, min_samples: int = 10,
+                      min_current: float = 0.5) -> OnlineConfig:
+    """The turning-resistance reference of a calibration run on the ground to monitor.
+
+    ``current_base`` (A) is the median ``|i_l| + |i_r|`` over the straight samples
+    (``|v_r - v_l| < straight_dv`` m/s, ``|v_l + v_r|/2 >= straight_v`` m/s);
+    ``current_per_dv`` (A/(m/s)) the median of ``(|i_l| + |i_r| - current_base) /
+    |v_r - v_l|`` over the turning samples the monitor would use (``|v_r - v_l| >=
+    dv_min``, ``|yaw_rate| >= current_yaw_min``: medians, robust to the spikes of the
+    currents). Arrays (T,): side speeds m/s, yaw rate rad/s, currents A.
+
+    Returns ``config`` (default :data:`DEFAULT_ONLINE_CONFIG`) with both set. An
+    InputError when there are fewer than ``min_samples`` straight or turning samples, or
+    when a turn at ``dv_min`` would draw less than ``min_current`` (A) beyond straight
+    driving: a ground that hardly resists turning (ice: 0 A/(m/s) in the BorealTC run)
+    leaves no turning current whose loss could be detected.
+    """
+    base = DEFAULT_ONLINE_CONFIG if config is None else config
+    vl, vr, y, il, ir = (np.asarray(a, dtype=float) for a in (v_left, v_right, yaw_rate,
+                                                               i_left, i_right))
+    if not (vl.shape == vr.shape == y.shape == il.shape == ir.shape) or vl.ndim != 1:
+        raise InputError("v_left, v_right, yaw_rate, i_left, i_right",
+                         "must be 1-D arrays of one length", [a.shape for a in (vl, y, il)])
+    ok = np.isfinite(vl) & np.isfinite(vr) & np.isfinite(y) & np.isfinite(il) & np.isfinite(ir)
+    dv = vr - vl
+    s = np.abs(il) + np.abs(ir)
+    straight = ok & (np.abs(dv) < straight_dv) & (np.abs(vl + vr) / 2 >= straight_v)
+    turning = ok & (np.abs(dv) >= base.dv_min) & (np.abs(y) >= base.current_yaw_min)
+    if np.count_nonzero(straight) < min_samples:
+        raise InputError("v_left, v_right", f"have fewer than {min_samples} straight samples",
+                         int(straight.sum()))
+    if np.count_nonzero(turning) < min_samples:
+        raise InputError("v_left, v_right, yaw_rate",
+                         f"have fewer than {min_samples} turning samples", int(turning.sum()))
+    i0 = float(np.median(s[straight]))
+    kd = float(np.median((s[turning] - i0) / np.abs(dv[turning])))
+    if not kd * max(base.dv_min, 1e-3) >= min_current:
+        raise InputError("i_left, i_right", "carry no turning current to monitor (the "
+                         "ground hardly resists turning): turning part per |v_r - v_l|",
+                         f"{kd:.3g} A/(m/s)")
+    return base.replace(current_base=i0, current_per_dv=kd)
 
 
 def residual_sigma(v_left, v_right, yaw_rate, b_eq: float, *, dv_min: float | None = None
