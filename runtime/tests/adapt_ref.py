@@ -4,16 +4,20 @@
 
 ``adapt_reference(cfg, rows)`` follows the spec line by line in numpy float64 scalars:
 
-- ``cfg``: a dict of the 12 settings (:data:`FIELDS`; units as in skidsteer.h's
+- ``cfg``: a dict of the 19 settings (:data:`FIELDS`; units as in skidsteer.h's
   ``ss_adapt_config``: b_prior, b_prior_sigma m; gain_prior, gain_prior_sigma 1; q_k
-  1/(m^2 s); q_g 1/s; sigma_r rad/s; sigma_v, dv_min, v_min m/s; tau s; nis_threshold 1);
-- ``rows``: an array ``[n, 5]`` of ``v_l, v_r`` (m/s), ``yaw_rate`` (rad/s), ``dt`` (s),
-  ``v_x`` (m/s; NaN: no forward measurement), or ``[n, 4]`` without the ``v_x`` column
-  (none at all);
-- returns an array ``[n, 10]``: per row the status (0 ok, 2 not finite, 6 bad argument,
+  1/(m^2 s); q_g 1/s; sigma_r rad/s; sigma_v, dv_min, v_min m/s; tau s; nis_threshold 1;
+  current_base A; current_per_dv A/(m/s); current_yaw_min rad/s; steady_tol m/s;
+  steady_time s; current_drift 1; current_threshold s);
+- ``rows``: an array ``[n, 7]`` of ``v_l, v_r`` (m/s), ``yaw_rate`` (rad/s), ``dt`` (s),
+  ``v_x`` (m/s; NaN: no forward measurement), ``i_l, i_r`` (A; NaN: no currents), or
+  ``[n, 5]`` without the currents, or ``[n, 4]`` without ``v_x`` either;
+- returns an array ``[n, 14]``: per row the status (0 ok, 2 not finite, 6 bad argument,
   as ``ss_status``) and the state after the row: ``k`` (1/m), ``P_k`` (1/m^2), ``g``,
-  ``P_g``, ``m_r``, ``m_v``, ``t`` (s), ``n``, ``holds`` (0/1). A refused row leaves the
-  state as it was. A configuration that ``init`` refuses raises ``ValueError``
+  ``P_g``, ``m_r``, ``m_v``, ``t`` (s), ``n``, ``holds`` (0/1), ``c_i`` (s), ``dv_hold``
+  (m/s), ``t_hold`` (s), ``flags`` (bits 1 yaw response, 2 forward speed, 4 turning
+  resistance: the monitors over their thresholds). A refused row leaves the state as it
+  was. A configuration that ``init`` refuses raises ``ValueError``
   (:func:`check_config` says why).
 
 Outputs of the spec (b_eq = 1/k, sigma_b = sqrt(P_k)/k^2, gain = g, sigma_gain =
@@ -35,9 +39,11 @@ import numpy as np
 
 #: The configuration's fields, in ss_adapt_config's order.
 FIELDS = ("b_prior", "b_prior_sigma", "gain_prior", "gain_prior_sigma", "q_k", "q_g",
-          "sigma_r", "sigma_v", "dv_min", "v_min", "tau", "nis_threshold")
+          "sigma_r", "sigma_v", "dv_min", "v_min", "tau", "nis_threshold", "current_base",
+          "current_per_dv", "current_yaw_min", "steady_tol", "steady_time", "current_drift",
+          "current_threshold")
 _POSITIVE = {"b_prior", "b_prior_sigma", "gain_prior", "gain_prior_sigma", "sigma_r",
-             "sigma_v", "tau", "nis_threshold"}
+             "sigma_v", "tau", "nis_threshold", "current_drift", "current_threshold"}
 OK, NOT_FINITE, BAD_ARGUMENT = 0, 2, 6
 
 
@@ -52,6 +58,8 @@ def check_config(cfg: dict) -> str | None:
             return f"{f} must be > 0"
         if f not in _POSITIVE and not x >= 0:
             return f"{f} must be >= 0"
+    if not float(cfg["current_drift"]) < 1:
+        return "current_drift must be < 1"
     return None
 
 
@@ -62,9 +70,9 @@ def adapt_reference(cfg: dict, rows) -> np.ndarray:
         raise ValueError(why)
     c = {f: np.float64(cfg[f]) for f in FIELDS}
     rows = np.asarray(rows, dtype=np.float64)
-    if rows.ndim != 2 or rows.shape[1] not in (4, 5):
-        raise ValueError("rows must be an array [n, 5] (v_l, v_r, yaw_rate, dt, v_x) or "
-                         "[n, 4] (no v_x)")
+    if rows.ndim != 2 or rows.shape[1] not in (4, 5, 7):
+        raise ValueError("rows must be an array [n, 7] (v_l, v_r, yaw_rate, dt, v_x, i_l, "
+                         "i_r), [n, 5] (no currents) or [n, 4] (no v_x)")
     one = np.float64(1.0)
     # init(cfg)
     k = one / c["b_prior"]
@@ -75,22 +83,28 @@ def adapt_reference(cfg: dict, rows) -> np.ndarray:
     m_r = m_v = one
     t = np.float64(0.0)
     n = 0
-    holds = bool(m_r <= c["nis_threshold"] and m_v <= c["nis_threshold"])
-    out = np.empty((rows.shape[0], 10))
+    c_i = dv_hold = t_hold = np.float64(0.0)
+    zero = np.float64(0.0)
+    flags = (0 if m_r <= c["nis_threshold"] else 1) | (0 if m_v <= c["nis_threshold"] else 2)
+    holds = flags == 0
+    out = np.empty((rows.shape[0], 14))
     with np.errstate(all="ignore"):
         for i, row in enumerate(rows):
             v_l, v_r, yaw_rate, dt = (np.float64(x) for x in row[:4])
-            v_x = np.float64(row[4]) if rows.shape[1] == 5 else np.float64(np.nan)
+            v_x = np.float64(row[4]) if rows.shape[1] >= 5 else np.float64(np.nan)
+            i_l, i_r = ((np.float64(row[5]), np.float64(row[6])) if rows.shape[1] == 7 else
+                        (np.float64(np.nan), np.float64(np.nan)))
             status = OK
             # 0. inputs
             if not all(np.isfinite(x) for x in (v_l, v_r, yaw_rate, dt)):
                 status = NOT_FINITE
             elif not dt > 0:
                 status = BAD_ARGUMENT
-            elif np.isinf(v_x):
+            elif np.isinf(v_x) or np.isinf(i_l) or np.isinf(i_r):
                 status = NOT_FINITE
             if status == OK:
                 s_k, s_Pk, s_g, s_Pg, s_mr, s_mv, s_t = k, P_k, g, P_g, m_r, m_v, t
+                s_ci, s_dh, s_th = c_i, dv_hold, t_hold
                 # 1.
                 s_Pk = s_Pk + c["q_k"] * dt
                 s_Pg = s_Pg + c["q_g"] * dt
@@ -98,15 +112,32 @@ def adapt_reference(cfg: dict, rows) -> np.ndarray:
                 a = dt / c["tau"]
                 if a > 1:
                     a = one
-                # 2.
                 dv = v_r - v_l
-                if abs(dv) >= c["dv_min"]:
+                if abs(dv - s_dh) > c["steady_tol"]:
+                    s_dh = dv
+                    s_th = zero
+                else:
+                    s_th = s_th + dt
+                # 2.
+                adv = abs(dv)
+                if adv >= c["dv_min"]:
                     e = yaw_rate - s_k * dv
                     S = dv * dv * s_Pk + c["sigma_r"] * c["sigma_r"]
                     K = s_Pk * dv / S
                     s_k = s_k + K * e
                     s_Pk = (one - K * dv) * s_Pk
                     s_mr = s_mr + a * (e * e / S - s_mr)
+                if (not np.isnan(i_l) and not np.isnan(i_r) and c["current_per_dv"] > 0
+                        and adv >= c["dv_min"] and abs(yaw_rate) >= c["current_yaw_min"]
+                        and s_th >= c["steady_time"]):
+                    x = (abs(i_l) + abs(i_r) - c["current_base"]) / (c["current_per_dv"] * adv)
+                    if x < 0:
+                        x = zero
+                    if x > 1:
+                        x = one
+                    s_ci = s_ci + dt * (c["current_drift"] - x)
+                    if s_ci < 0:
+                        s_ci = zero
                 # 3.
                 vm = np.float64(0.5) * (v_l + v_r)
                 if not np.isnan(v_x) and abs(vm) >= c["v_min"]:
@@ -117,14 +148,20 @@ def adapt_reference(cfg: dict, rows) -> np.ndarray:
                     s_Pg = (one - K * vm) * s_Pg
                     s_mv = s_mv + a * (e * e / S - s_mv)
                 # 4.
-                s_holds = bool(s_mr <= c["nis_threshold"] and s_mv <= c["nis_threshold"])
-                if all(np.isfinite(x) for x in (s_k, s_Pk, s_g, s_Pg, s_mr, s_mv, s_t)):
+                s_flags = ((0 if s_mr <= c["nis_threshold"] else 1)
+                           | (0 if s_mv <= c["nis_threshold"] else 2)
+                           | (0 if s_ci <= c["current_threshold"] else 4))
+                if all(np.isfinite(x) for x in (s_k, s_Pk, s_g, s_Pg, s_mr, s_mv, s_t, s_ci,
+                                                s_dh, s_th)):
                     k, P_k, g, P_g, m_r, m_v, t = s_k, s_Pk, s_g, s_Pg, s_mr, s_mv, s_t
+                    c_i, dv_hold, t_hold = s_ci, s_dh, s_th
                     n += 1
-                    holds = s_holds
+                    flags = s_flags
+                    holds = flags == 0
                 else:
                     status = NOT_FINITE
-            out[i] = (status, k, P_k, g, P_g, m_r, m_v, t, n, holds)
+            out[i] = (status, k, P_k, g, P_g, m_r, m_v, t, n, holds, c_i, dv_hold, t_hold,
+                      flags)
     return out
 
 
@@ -134,20 +171,25 @@ def default_config(**kw) -> dict:
     b_prior 0.8 m, b_prior_sigma 0.1 m."""
     cfg = {"b_prior": 0.8, "b_prior_sigma": 0.1, "gain_prior": 1.0, "gain_prior_sigma": 0.2,
            "q_k": 1e-6, "q_g": 1e-6, "sigma_r": 0.04, "sigma_v": 0.05, "dv_min": 0.05,
-           "v_min": 0.05, "tau": 5.0, "nis_threshold": 4.5}
+           "v_min": 0.05, "tau": 5.0, "nis_threshold": 4.5, "current_base": 0.0,
+           "current_per_dv": 0.0, "current_yaw_min": 0.05, "steady_tol": 0.03,
+           "steady_time": 0.5, "current_drift": 0.5, "current_threshold": 2.0}
     cfg.update(kw)
     return cfg
 
 
 def drive(rng, n, b_true, gain_true, noise_r=0.03, noise_v=0.03, change_at=None,
-          b_after=None, gain_after=None):
+          b_after=None, gain_after=None, turn_after=1.0):
     """Rows of a simulated drive (side speeds of slowly varying commands, the gyro and
-    the forward speed the equivalent drive gives, with noise), with skipped updates
-    (|dv| < dv_min, |vm| < v_min), NaN v_x, and bad inputs sprinkled in."""
+    the forward speed the equivalent drive gives, with noise; motor currents 4 A plus
+    60 A/(m/s) of |v_r - v_l|, times ``turn_after`` after the change, with noise), with
+    skipped updates (|dv| < dv_min, |vm| < v_min), NaN v_x, NaN currents, and bad inputs
+    sprinkled in."""
     rows = []
     for i in range(n):
         b, gn = (b_true, gain_true) if change_at is None or i < change_at else (b_after,
                                                                                  gain_after)
+        turn = 1.0 if change_at is None or i < change_at else turn_after
         vl = 0.6 * math.sin(0.013 * i) + 0.1 * rng.normal()
         vr = 0.6 * math.sin(0.017 * i + 1.0) + 0.1 * rng.normal()
         if i % 37 == 5:
@@ -159,12 +201,19 @@ def drive(rng, n, b_true, gain_true, noise_r=0.03, noise_v=0.03, change_at=None,
         vx = gn * 0.5 * (vl + vr) + noise_v * rng.normal()
         if i % 3 == 1:
             vx = math.nan                            # no forward measurement
-        rows.append([vl, vr, yaw, dt, vx])
-    bad = [[math.nan, 0.1, 0.0, 0.01, 0.0], [0.1, math.inf, 0.0, 0.01, 0.0],
-           [0.1, 0.2, -math.inf, 0.01, 0.0], [0.1, 0.2, 0.1, math.nan, 0.0],
-           [0.1, 0.2, 0.1, 0.0, 0.0], [0.1, 0.2, 0.1, -0.01, 0.0],
-           [0.1, 0.3, 0.1, 0.01, math.inf], [0.1, 0.3, 0.1, 0.01, -math.inf],
-           [1e200, -1e200, 1e200, 1e200, 1e200]]   # overflows: refused, state kept
+        tc = 60.0 * turn * abs(vr - vl)
+        il = 2.0 + 0.5 * tc + 0.5 * rng.normal()
+        ir = -(2.0 + 0.5 * tc + 0.5 * rng.normal())  # a driver that reports signed currents
+        if i % 29 == 3:
+            il = math.nan                            # no current
+        rows.append([vl, vr, yaw, dt, vx, il, ir])
+    bad = [[math.nan, 0.1, 0.0, 0.01, 0.0, 1.0, 1.0], [0.1, math.inf, 0.0, 0.01, 0.0, 1.0, 1.0],
+           [0.1, 0.2, -math.inf, 0.01, 0.0, 1.0, 1.0], [0.1, 0.2, 0.1, math.nan, 0.0, 1.0, 1.0],
+           [0.1, 0.2, 0.1, 0.0, 0.0, 1.0, 1.0], [0.1, 0.2, 0.1, -0.01, 0.0, 1.0, 1.0],
+           [0.1, 0.3, 0.1, 0.01, math.inf, 1.0, 1.0],
+           [0.1, 0.3, 0.1, 0.01, -math.inf, 1.0, 1.0],
+           [1e200, -1e200, 1e200, 1e200, 1e200, 1.0, 1.0],   # overflows: refused, state kept
+           [0.1, 0.3, 0.1, 0.01, 0.2, math.inf, 1.0], [0.1, 0.3, 0.1, 0.01, 0.2, 1.0, -math.inf]]
     for j, r in enumerate(bad):
         rows.insert(10 + 17 * j, r)
     return np.array(rows)
@@ -180,11 +229,23 @@ def cases():
            ("no_process_noise", default_config(q_k=0.0, q_g=0.0, dv_min=0.0, v_min=0.0),
             drive(rng, 800, 0.7, 0.95)),
            ("fast_monitor", default_config(tau=0.01, nis_threshold=1.5, sigma_r=0.02),
-            drive(rng, 800, 0.85, 1.0)),
+            drive(rng, 800, 0.85, 1.0)[:, :5].copy()),
            ("ice", default_config(sigma_r=0.05), drive(rng, 2000, 0.8, 1.0, change_at=1000,
                                            b_after=1.2, gain_after=0.56))]
     out.append(("no_vx_column", default_config(b_prior=1.1, gain_prior=0.9),
                 drive(rng, 300, 0.8, 1.0)[:, :4].copy()))
+    # the turning-resistance monitor on (the drive's reference: 4 A straight, 60 A/(m/s));
+    # its commands jump by about 0.14 m/s a row, so "steady" is 0.5 m/s for 0 s here; the
+    # turning current drops to a tenth at row 1000 (ice) with the yaw response unchanged
+    cur = dict(sigma_r=0.05, current_base=4.0, current_per_dv=60.0, steady_tol=0.5,
+               steady_time=0.0)
+    out.append(("turning", default_config(**cur), drive(rng, 2000, 0.8, 1.0, change_at=1000,
+                                                        b_after=0.8, gain_after=1.0,
+                                                        turn_after=0.1)))
+    out.append(("turning_gated", default_config(**dict(cur, steady_tol=0.2, steady_time=0.02,
+                                                       current_yaw_min=0.3)),
+                drive(rng, 1200, 0.8, 1.0, change_at=600, b_after=0.8, gain_after=1.0,
+                      turn_after=0.3)))
     return out
 
 
@@ -195,7 +256,11 @@ BAD_CONFIGS = [("b_prior nan", default_config(b_prior=math.nan)),
                ("tau 0", default_config(tau=0.0)),
                ("sigma_v inf", default_config(sigma_v=math.inf)),
                ("dv_min -0.1", default_config(dv_min=-0.1)),
-               ("nis_threshold 0", default_config(nis_threshold=0.0))]
+               ("nis_threshold 0", default_config(nis_threshold=0.0)),
+               ("current_per_dv -1", default_config(current_per_dv=-1.0)),
+               ("current_drift 1", default_config(current_drift=1.0)),
+               ("current_threshold 0", default_config(current_threshold=0.0)),
+               ("steady_time nan", default_config(steady_time=math.nan))]
 
 
 def _g(x) -> str:
@@ -204,9 +269,9 @@ def _g(x) -> str:
 
 
 def write(out_dir) -> int:
-    """Write adapt.txt: ``CFG NAME <12 settings> STATUS`` then ``ROW v_l v_r yaw_rate dt
-    v_x STATUS k P_k g P_g m_r m_v t n holds`` (v_x ``nan`` when the case has no v_x
-    column). Returns the number of rows."""
+    """Write adapt.txt: ``CFG NAME <19 settings> STATUS`` then ``ROW v_l v_r yaw_rate dt
+    v_x i_l i_r STATUS k P_k g P_g m_r m_v t n holds c_i dv_hold t_hold flags`` (v_x,
+    i_l, i_r ``nan`` when the case has no such column). Returns the number of rows."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     lines, n = [], 0
@@ -217,10 +282,12 @@ def write(out_dir) -> int:
         ref = adapt_reference(cfg, rows)
         lines.append(" ".join(["CFG", name] + [_g(cfg[f]) for f in FIELDS] + [str(OK)]))
         for r, s in zip(rows, ref):
-            vx = r[4] if rows.shape[1] == 5 else math.nan
-            lines.append(" ".join(["ROW", *(_g(x) for x in r[:4]), _g(vx), str(int(s[0])),
-                                   *(_g(x) for x in s[1:8]), str(int(s[8])),
-                                   str(int(s[9]))]))
+            vx = r[4] if rows.shape[1] >= 5 else math.nan
+            cur = (r[5], r[6]) if rows.shape[1] == 7 else (math.nan, math.nan)
+            lines.append(" ".join(["ROW", *(_g(x) for x in r[:4]), _g(vx), *(_g(x) for x in cur),
+                                   str(int(s[0])), *(_g(x) for x in s[1:8]), str(int(s[8])),
+                                   str(int(s[9])), *(_g(x) for x in s[10:13]),
+                                   str(int(s[13]))]))
             n += 1
     (out / "adapt.txt").write_text("\n".join(lines) + "\n")
     return n

@@ -120,7 +120,8 @@ constexpr long kInverseFabsWorst = 6 + kFloatFabs + 50 * (1 + 40 * 2);
 // a budget of E evaluations: at most 102 E + 28 flops (skidsteer.h)
 constexpr long budget_bound(long E) { return 102 * E + 28 + kFloatExtra; }
 constexpr long kPoseTrig = 4, kPoseFabs = 2, kEquivalent = 19;
-constexpr long kAdaptInit = 49, kAdaptUpdate = 112, kAdaptBeq = 11, kAdaptGain = 5;
+constexpr long kAdaptInit = 71, kAdaptUpdate = 147, kAdaptBeq = 11, kAdaptGain = 5;
+constexpr long kAdaptUpdateCurrents = 166;
 
 long passed = 0, failed = 0;
 void check(bool ok, const char *what, long got, long claim) {
@@ -343,7 +344,7 @@ int main(int argc, char **argv) {
     long claim = 33 + 3 * utar_map.v1.n * utar_map.v2.n;
     check(counting::flops == claim, "ss_map_check", counting::flops, claim);
   }
-  long ad_init = 0, ad_upd = 0, ad_b = 0, ad_g = 0;
+  long ad_init = 0, ad_upd = 0, ad_cur = 0, ad_b = 0, ad_g = 0;
   {
     Rng rng{99ULL};
     ss_adapt_config cfg = ss_adapt_config_default();
@@ -359,8 +360,20 @@ int main(int argc, char **argv) {
       reset();
       s = ss_adapt_update(&st, &cfg, vl, vr, (vr - vl) / 0.9, 0.01, vx);
       ad_upd = std::max(ad_upd, counting::flops);
-      check(counting::flops <= kAdaptUpdate && counting::fabs_calls <= 2, "ss_adapt_update",
+      check(counting::flops <= kAdaptUpdate && counting::fabs_calls <= 3, "ss_adapt_update",
             counting::flops, kAdaptUpdate);
+    }
+    // with currents and the turning-resistance monitor on (every gate open or shut)
+    cfg.current_base = 4, cfg.current_per_dv = 60, cfg.steady_tol = 0.3, cfg.steady_time = 0;
+    for (int k = 0; k < 5000; ++k) {
+      double vl = rng.uniform(-1, 1), vr = rng.uniform(-1, 1);
+      double vx = k % 3 == 0 ? std::nan("") : 0.5 * (vl + vr);
+      double il = k % 7 == 0 ? std::nan("") : rng.uniform(0, 40), ir = rng.uniform(-40, 40);
+      reset();
+      s = ss_adapt_update_currents(&st, &cfg, vl, vr, (vr - vl) / 0.9, 0.01, vx, il, ir);
+      ad_cur = std::max(ad_cur, counting::flops);
+      check(counting::flops <= kAdaptUpdateCurrents && counting::fabs_calls <= 6,
+            "ss_adapt_update_currents", counting::flops, kAdaptUpdateCurrents);
     }
     ss_real b, sb, g, sg;
     reset();
@@ -401,9 +414,9 @@ int main(int argc, char **argv) {
               kPose);
   std::printf("ss_equivalent_* at most %ld flops (stated %ld)\n", eq_max, kEquivalent);
   std::printf("ss_map_check    %ld flops on the 11 x 11 map (stated 33 + 3 n1 n2)\n", check_count);
-  std::printf("ss_adapt_*      init %ld, update at most %ld, b_eq %ld, gain %ld flops (stated %ld, "
-              "%ld, %ld, %ld)\n", ad_init, ad_upd, ad_b, ad_g, kAdaptInit, kAdaptUpdate, kAdaptBeq,
-              kAdaptGain);
+  std::printf("ss_adapt_*      init %ld, update at most %ld (with currents %ld), b_eq %ld, gain "
+              "%ld flops (stated %ld, %ld, %ld, %ld, %ld)\n", ad_init, ad_upd, ad_cur, ad_b, ad_g,
+              kAdaptInit, kAdaptUpdate, kAdaptUpdateCurrents, kAdaptBeq, kAdaptGain);
   std::printf("%ld passed, %ld failed\n", passed, failed);
   return failed == 0 ? 0 : 1;
 }

@@ -1,12 +1,14 @@
 /* test_adapt.c - ss_adapt_* against the Python reference of the ONLINE spec
  * (runtime/tests/adapt_ref.py, numpy float64, the spec line by line): seeded drives with
- * skipped updates, NaN v_x, a change of ground, bad inputs and bad configurations.
+ * skipped updates, NaN v_x, NaN currents, a change of ground (of the yaw response, and of
+ * the turning resistance: ss_adapt_update_currents), bad inputs and bad configurations.
  * Usage: test_adapt DIR (DIR/adapt.txt from adapt_ref.py). Closing line "N passed, N failed".
  *
  * Tolerances: double |C - Python| <= 1e-15 |Python| (the same operations in the same
  * order: in practice 0); float |C - Python| <= 1e-3 max(|Python|, the state's scale: 1/b_prior
- * for k, the prior variances for P_k and P_g, 1 for g and the monitors, 1e-3 t for t),
- * holds compared where both monitors are at least 1e-2 away from the threshold. */
+ * for k, the prior variances for P_k and P_g, 1 for g and the monitors, 1e-3 t for t and
+ * the hold time, current_threshold for c_i, 1 m/s for dv_hold), holds and flags compared
+ * where every monitor is at least 1e-2 (relative) away from its threshold. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -45,7 +47,7 @@ static int close_rel(double c, double p, double scale)
 
 int main(int argc, char **argv)
 {
-    char path[1024], buf[4096], copy[4096], *f[32];
+    char path[1024], buf[4096], copy[4096], *f[40];
     FILE *in;
     ss_adapt_config cfg = ss_adapt_config_default();
     ss_adapt_state st;
@@ -69,21 +71,25 @@ int main(int argc, char **argv)
         int n = 0, k;
         char *tok;
         memcpy(copy, buf, sizeof buf);
-        for (tok = strtok(buf, " \n"); tok != NULL && n < 32; tok = strtok(NULL, " \n"))
+        for (tok = strtok(buf, " \n"); tok != NULL && n < 40; tok = strtok(NULL, " \n"))
             f[n++] = tok;
-        if (n == 15 && strcmp(f[0], "CFG") == 0) {
-            ss_real *fields[12];
+        if (n == 22 && strcmp(f[0], "CFG") == 0) {
+            ss_real *fields[19];
             ss_status s;
             fields[0] = &cfg.b_prior, fields[1] = &cfg.b_prior_sigma;
             fields[2] = &cfg.gain_prior, fields[3] = &cfg.gain_prior_sigma;
             fields[4] = &cfg.q_k, fields[5] = &cfg.q_g, fields[6] = &cfg.sigma_r;
             fields[7] = &cfg.sigma_v, fields[8] = &cfg.dv_min, fields[9] = &cfg.v_min;
             fields[10] = &cfg.tau, fields[11] = &cfg.nis_threshold;
-            for (k = 0; k < 12; k++)
+            fields[12] = &cfg.current_base, fields[13] = &cfg.current_per_dv;
+            fields[14] = &cfg.current_yaw_min, fields[15] = &cfg.steady_tol;
+            fields[16] = &cfg.steady_time, fields[17] = &cfg.current_drift;
+            fields[18] = &cfg.current_threshold;
+            for (k = 0; k < 19; k++)
                 *fields[k] = (ss_real)strtod(f[2 + k], NULL);
             memset(&st, 0x5a, sizeof st);
             s = ss_adapt_init(&st, &cfg);
-            check((int)s == atoi(f[14]), "init status", copy);
+            check((int)s == atoi(f[21]), "init status", copy);
             have = s == SS_OK;
             if (have) {
                 ss_real b, sb;
@@ -108,17 +114,28 @@ int main(int argc, char **argv)
             cfgs++;
             continue;
         }
-        if (n == 16 && strcmp(f[0], "ROW") == 0 && have) {
+        if (n == 22 && strcmp(f[0], "ROW") == 0 && have) {
             ss_adapt_state before = st;
-            ss_status s = ss_adapt_update(&st, &cfg, (ss_real)strtod(f[1], NULL),
-                                          (ss_real)strtod(f[2], NULL),
-                                          (ss_real)strtod(f[3], NULL),
-                                          (ss_real)strtod(f[4], NULL),
-                                          (ss_real)strtod(f[5], NULL));
-            double p[8];
-            int want = atoi(f[6]);
+            double il = strtod(f[6], NULL), ir = strtod(f[7], NULL);
+            ss_status s;
+            double p[11];
+            int want = atoi(f[8]);
+            /* rows without currents go through ss_adapt_update (its NaN currents) */
+            if (il != il && ir != ir)
+                s = ss_adapt_update(&st, &cfg, (ss_real)strtod(f[1], NULL),
+                                    (ss_real)strtod(f[2], NULL), (ss_real)strtod(f[3], NULL),
+                                    (ss_real)strtod(f[4], NULL), (ss_real)strtod(f[5], NULL));
+            else
+                s = ss_adapt_update_currents(&st, &cfg, (ss_real)strtod(f[1], NULL),
+                                             (ss_real)strtod(f[2], NULL),
+                                             (ss_real)strtod(f[3], NULL),
+                                             (ss_real)strtod(f[4], NULL),
+                                             (ss_real)strtod(f[5], NULL), (ss_real)il,
+                                             (ss_real)ir);
             for (k = 0; k < 7; k++)
-                p[k] = strtod(f[7 + k], NULL);
+                p[k] = strtod(f[9 + k], NULL);
+            for (k = 0; k < 3; k++)
+                p[8 + k] = strtod(f[18 + k], NULL);
             rows++;
             check((int)s == want, "update status", copy);
             if (s != SS_OK) {
@@ -126,17 +143,25 @@ int main(int argc, char **argv)
                 check(memcmp(&before, &st, sizeof st) == 0, "refused update keeps the state",
                       copy);
             }
-            check(st.n == atol(f[14]), "n", copy);
+            check(st.n == atol(f[16]), "n", copy);
             check(close_rel(st.k, p[0], scale_k) && close_rel(st.P_k, p[1], scale_Pk)
                       && close_rel(st.g, p[2], 1) && close_rel(st.P_g, p[3], scale_Pg)
                       && close_rel(st.m_r, p[4], 1) && close_rel(st.m_v, p[5], 1)
-                      && close_rel(st.t, p[6], 0),
+                      && close_rel(st.t, p[6], 0)
+                      && close_rel(st.c_i, p[8], (double)cfg.current_threshold)
+                      && close_rel(st.dv_hold, p[9], 1)
+                      && close_rel(st.t_hold, p[10], 1e-3 * p[6]),
                   "state", copy);
 #ifdef SS_REAL_FLOAT
             if (fabs(p[4] - (double)cfg.nis_threshold) > 1e-2
-                && fabs(p[5] - (double)cfg.nis_threshold) > 1e-2)
+                && fabs(p[5] - (double)cfg.nis_threshold) > 1e-2
+                && fabs(p[8] - (double)cfg.current_threshold)
+                       > 1e-2 * (double)cfg.current_threshold)
 #endif
-                check(st.holds == atoi(f[15]), "holds", copy);
+            {
+                check(st.holds == atoi(f[17]), "holds", copy);
+                check(st.flags == atoi(f[21]), "flags", copy);
+            }
             continue;
         }
         if (n > 0)

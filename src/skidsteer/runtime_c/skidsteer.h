@@ -28,6 +28,10 @@
  * NAME_MAP_IMPLEMENTATION switch), or a struct ss_map of your own.
  *
  * ==== Changelog =========================================================================
+ * next   Online adaptation: an optional turning-resistance monitor from the motor currents
+ *        (ss_adapt_update_currents; seven new ss_adapt_config fields, off by default;
+ *        ss_adapt_state gains c_i, dv_hold, t_hold and flags, which names the monitors
+ *        over their thresholds: SS_ADAPT_FLAG_YAW, _FORWARD, _TURNING).
  * 0.2.0  Online adaptation (ss_adapt_*: recursive b_eq and forward gain from encoders and
  *        a gyro, with a consistency monitor). One header with SKIDSTEER_IMPLEMENTATION
  *        (skidsteer.c is now those two lines); SSDEF / SKIDSTEER_STATIC, SKIDSTEER_PREFIX,
@@ -174,6 +178,7 @@ typedef double ss_real;
 #define ss_adapt_config_default SS__NAME(ss_adapt_config_default)
 #define ss_adapt_init SS__NAME(ss_adapt_init)
 #define ss_adapt_update SS__NAME(ss_adapt_update)
+#define ss_adapt_update_currents SS__NAME(ss_adapt_update_currents)
 #define ss_adapt_b_eq SS__NAME(ss_adapt_b_eq)
 #define ss_adapt_gain SS__NAME(ss_adapt_gain)
 #endif
@@ -392,7 +397,20 @@ typedef struct ss_adapt_config {
     ss_real v_min;            /* m/s (>= 0): |(v_l + v_r)/2| below it: no gain update */
     ss_real tau;              /* s (> 0): time constant of the monitor's average */
     ss_real nis_threshold;    /* 1 (> 0): monitor level above which calibration fails */
+    /* the turning-resistance monitor (motor currents; ss_adapt_update_currents) */
+    ss_real current_base;     /* A (>= 0): reference |i_l| + |i_r| driving straight */
+    ss_real current_per_dv;   /* A/(m/s) (>= 0): reference turning current per |v_r - v_l|;
+                                 0: the monitor is off */
+    ss_real current_yaw_min;  /* rad/s (>= 0): only updates turning at least this fast */
+    ss_real steady_tol;       /* m/s (>= 0): v_r - v_l steady while within this ... */
+    ss_real steady_time;      /* s (>= 0): ... for at least this long */
+    ss_real current_drift;    /* 1 (> 0, < 1): CUSUM drift */
+    ss_real current_threshold; /* s (> 0): CUSUM level above which the ground changed */
 } ss_adapt_config;
+
+#define SS_ADAPT_FLAG_YAW 1     /* m_r > nis_threshold: the yaw response */
+#define SS_ADAPT_FLAG_FORWARD 2 /* m_v > nis_threshold: the forward speed */
+#define SS_ADAPT_FLAG_TURNING 4 /* c_i > current_threshold: the turning resistance */
 
 typedef struct ss_adapt_state {
     ss_real k, P_k;  /* 1/m, 1/m^2: estimate of 1/b_eq and its variance */
@@ -401,21 +419,28 @@ typedef struct ss_adapt_state {
     ss_real m_v;     /* 1: the forward-speed monitor */
     ss_real t;       /* s: time adapted (sum of dt) */
     long n;          /* updates accepted */
-    int holds;       /* 1 while both monitors are <= nis_threshold */
+    int holds;       /* 1 while no monitor is over its threshold (flags == 0) */
+    ss_real c_i;     /* s: the turning-resistance CUSUM */
+    ss_real dv_hold; /* m/s: v_r - v_l when it last moved by more than steady_tol */
+    ss_real t_hold;  /* s: how long it has stayed within steady_tol of dv_hold */
+    int flags;       /* SS_ADAPT_FLAG_* of the monitors over their thresholds */
 } ss_adapt_state;
 
 /* Default settings. b_prior and b_prior_sigma are NaN: set them (from the robot's
  * equivalent drive, NAME_B_EQ, or a fit) before ss_adapt_init, which refuses NaN. The
  * others: gain_prior 1, gain_prior_sigma 0.1, q_k 1e-4 1/(m^2 s), q_g 1e-5 1/s,
  * sigma_r 0.05 rad/s, sigma_v 0.05 m/s, dv_min 0.05 m/s, v_min 0.05 m/s, tau 5 s,
- * nis_threshold 3. No flops. */
+ * nis_threshold 3; current_base 0 A, current_per_dv 0 (the current monitor off),
+ * current_yaw_min 0.05 rad/s, steady_tol 0.03 m/s, steady_time 0.5 s, current_drift 0.5,
+ * current_threshold 2 s. No flops. */
 SSDEF ss_adapt_config ss_adapt_config_default(void);
 
 /* Validate cfg (every field finite; > 0 or >= 0 as marked) and start the state from the
  * priors: k = 1/b_prior, P_k = (b_prior_sigma / b_prior^2)^2, g = gain_prior,
- * P_g = gain_prior_sigma^2, m_r = m_v = 1, t = 0, n = 0, holds = (1 <= nis_threshold).
+ * P_g = gain_prior_sigma^2, m_r = m_v = 1, t = 0, n = 0, c_i = dv_hold = t_hold = 0,
+ * flags = YAW | FORWARD if nis_threshold < 1 else 0, holds = (flags == 0).
  * Statuses: SS_OK, SS_BAD_ARGUMENT (NULL, a bad setting; state untouched).
- * Worst case: 49 flops. */
+ * Worst case: 71 flops. */
 SS_NODISCARD SSDEF ss_status ss_adapt_init(ss_adapt_state *state, const ss_adapt_config *cfg);
 
 /* One update from side speeds v_left, v_right (m/s), the measured yaw rate (rad/s) over
@@ -425,11 +450,27 @@ SS_NODISCARD SSDEF ss_status ss_adapt_init(ss_adapt_state *state, const ss_adapt
  * a = min(dt/tau, 1)) and holds.
  * Statuses: SS_OK, SS_BAD_ARGUMENT (NULL, a bad setting in cfg, dt <= 0), SS_NOT_FINITE
  * (v_left, v_right, yaw_rate or dt not finite, v_x +-inf, or a state that would not be
- * finite); the state is untouched unless SS_OK. Worst case: 112 flops, 2 fabs; no loop. */
+ * finite); the state is untouched unless SS_OK. It is ss_adapt_update_currents with
+ * i_left = i_right = NaN. Worst case: 147 flops, 3 fabs; no loop. */
 SS_NODISCARD SSDEF ss_status ss_adapt_update(ss_adapt_state *state,
                                              const ss_adapt_config *cfg, ss_real v_left,
                                              ss_real v_right, ss_real yaw_rate, ss_real dt,
                                              ss_real v_x);
+
+/* ss_adapt_update plus the motor currents i_left, i_right (A per side; their magnitudes
+ * are used; NaN: none) for the turning-resistance monitor (spec steps 1 and 2): dv_hold and
+ * t_hold follow v_r - v_l; where currents are given, current_per_dv > 0, |v_r - v_l| >=
+ * dv_min, |yaw_rate| >= current_yaw_min and t_hold >= steady_time:
+ * x = clip((|i_l| + |i_r| - current_base) / (current_per_dv |v_r - v_l|), 0, 1),
+ * c_i = max(0, c_i + dt (current_drift - x)). flags and holds then count c_i >
+ * current_threshold too. Statuses as ss_adapt_update, and SS_NOT_FINITE for i_left or
+ * i_right +-inf. Worst case: 166 flops, 6 fabs; no loop. */
+SS_NODISCARD SSDEF ss_status ss_adapt_update_currents(ss_adapt_state *state,
+                                                      const ss_adapt_config *cfg,
+                                                      ss_real v_left, ss_real v_right,
+                                                      ss_real yaw_rate, ss_real dt,
+                                                      ss_real v_x, ss_real i_left,
+                                                      ss_real i_right);
 
 /* The equivalent track b_eq = 1/k (m) and its 1-sigma sqrt(P_k)/k^2 (m); either output
  * may be NULL. Statuses: SS_OK, SS_BAD_ARGUMENT (NULL state), SS_NOT_FINITE (k = 0 or a
@@ -1019,6 +1060,13 @@ SSDEF ss_adapt_config ss_adapt_config_default(void)
     c.v_min = SS__R(0.05);
     c.tau = 5;
     c.nis_threshold = SS__R(4.5);
+    c.current_base = 0;
+    c.current_per_dv = 0;
+    c.current_yaw_min = SS__R(0.05);
+    c.steady_tol = SS__R(0.03);
+    c.steady_time = SS__R(0.5);
+    c.current_drift = SS__R(0.5);
+    c.current_threshold = 2;
     return c;
 }
 
@@ -1031,7 +1079,11 @@ static int ss__adapt_config_ok(const ss_adapt_config *c)
            && ss__pos(c->gain_prior) && ss__pos(c->gain_prior_sigma) && ss__nonneg(c->q_k)
            && ss__nonneg(c->q_g) && ss__pos(c->sigma_r) && ss__pos(c->sigma_v)
            && ss__nonneg(c->dv_min) && ss__nonneg(c->v_min) && ss__pos(c->tau)
-           && ss__pos(c->nis_threshold);
+           && ss__pos(c->nis_threshold) && ss__nonneg(c->current_base)
+           && ss__nonneg(c->current_per_dv) && ss__nonneg(c->current_yaw_min)
+           && ss__nonneg(c->steady_tol) && ss__nonneg(c->steady_time)
+           && ss__pos(c->current_drift) && c->current_drift < 1
+           && ss__pos(c->current_threshold);
 }
 
 SSDEF ss_status ss_adapt_init(ss_adapt_state *state, const ss_adapt_config *cfg)
@@ -1049,7 +1101,12 @@ SSDEF ss_status ss_adapt_init(ss_adapt_state *state, const ss_adapt_config *cfg)
     s.m_v = 1;
     s.t = 0;
     s.n = 0;
-    s.holds = (s.m_r <= cfg->nis_threshold) && (s.m_v <= cfg->nis_threshold);
+    s.c_i = 0;
+    s.dv_hold = 0;
+    s.t_hold = 0;
+    s.flags = ((s.m_r <= cfg->nis_threshold) ? 0 : SS_ADAPT_FLAG_YAW)
+              | ((s.m_v <= cfg->nis_threshold) ? 0 : SS_ADAPT_FLAG_FORWARD);
+    s.holds = s.flags == 0;
     if (!ss__finite(s.k) || !ss__finite(s.P_k) || !ss__finite(s.P_g))
         return SS_BAD_ARGUMENT; /* a prior whose k or variance is not representable */
     *state = s;
@@ -1060,9 +1117,18 @@ SSDEF ss_status ss_adapt_update(ss_adapt_state *state, const ss_adapt_config *cf
                                 ss_real v_left, ss_real v_right, ss_real yaw_rate, ss_real dt,
                                 ss_real v_x)
 {
+    return ss_adapt_update_currents(state, cfg, v_left, v_right, yaw_rate, dt, v_x,
+                                    (ss_real)NAN, (ss_real)NAN);
+}
+
+SSDEF ss_status ss_adapt_update_currents(ss_adapt_state *state, const ss_adapt_config *cfg,
+                                         ss_real v_left, ss_real v_right, ss_real yaw_rate,
+                                         ss_real dt, ss_real v_x, ss_real i_left,
+                                         ss_real i_right)
+{
     ss_adapt_state s;
-    ss_real a, dv, vm, e, S, K;
-    int has_vx;
+    ss_real a, dv, adv, vm, e, S, K, x;
+    int has_vx, has_i;
     if (state == NULL || !ss__adapt_config_ok(cfg))
         return SS_BAD_ARGUMENT;
     /* 0. inputs */
@@ -1074,6 +1140,9 @@ SSDEF ss_status ss_adapt_update(ss_adapt_state *state, const ss_adapt_config *cf
     has_vx = v_x == v_x; /* NaN: no forward measurement */
     if (has_vx && !ss__finite(v_x))
         return SS_NOT_FINITE;
+    has_i = i_left == i_left && i_right == i_right; /* NaN: no currents */
+    if ((i_left == i_left && !ss__finite(i_left)) || (i_right == i_right && !ss__finite(i_right)))
+        return SS_NOT_FINITE;
     s = *state;
     /* 1. random walk, time, count, averaging weight */
     s.P_k = s.P_k + cfg->q_k * dt;
@@ -1083,15 +1152,35 @@ SSDEF ss_status ss_adapt_update(ss_adapt_state *state, const ss_adapt_config *cf
     a = dt / cfg->tau;
     if (a > 1)
         a = 1;
-    /* 2. yaw rate: k */
     dv = v_right - v_left;
-    if (SS__FABS(dv) >= cfg->dv_min) {
+    if (SS__FABS(dv - s.dv_hold) > cfg->steady_tol) {
+        s.dv_hold = dv;
+        s.t_hold = 0;
+    } else {
+        s.t_hold = s.t_hold + dt;
+    }
+    /* 2. yaw rate: k */
+    adv = SS__FABS(dv);
+    if (adv >= cfg->dv_min) {
         e = yaw_rate - s.k * dv;
         S = dv * dv * s.P_k + cfg->sigma_r * cfg->sigma_r;
         K = s.P_k * dv / S;
         s.k = s.k + K * e;
         s.P_k = (1 - K * dv) * s.P_k;
         s.m_r = s.m_r + a * (e * e / S - s.m_r);
+    }
+    /* 2b. turning resistance: the CUSUM c_i */
+    if (has_i && cfg->current_per_dv > 0 && adv >= cfg->dv_min
+        && SS__FABS(yaw_rate) >= cfg->current_yaw_min && s.t_hold >= cfg->steady_time) {
+        x = (SS__FABS(i_left) + SS__FABS(i_right) - cfg->current_base)
+            / (cfg->current_per_dv * adv);
+        if (x < 0)
+            x = 0;
+        if (x > 1)
+            x = 1;
+        s.c_i = s.c_i + dt * (cfg->current_drift - x);
+        if (s.c_i < 0)
+            s.c_i = 0;
     }
     /* 3. forward speed: g */
     vm = SS__R(0.5) * (v_left + v_right);
@@ -1103,10 +1192,14 @@ SSDEF ss_status ss_adapt_update(ss_adapt_state *state, const ss_adapt_config *cf
         s.P_g = (1 - K * vm) * s.P_g;
         s.m_v = s.m_v + a * (e * e / S - s.m_v);
     }
-    /* 4. the monitor's verdict */
-    s.holds = (s.m_r <= cfg->nis_threshold) && (s.m_v <= cfg->nis_threshold);
+    /* 4. the monitors' verdict */
+    s.flags = ((s.m_r <= cfg->nis_threshold) ? 0 : SS_ADAPT_FLAG_YAW)
+              | ((s.m_v <= cfg->nis_threshold) ? 0 : SS_ADAPT_FLAG_FORWARD)
+              | ((s.c_i <= cfg->current_threshold) ? 0 : SS_ADAPT_FLAG_TURNING);
+    s.holds = s.flags == 0;
     if (!ss__finite(s.k) || !ss__finite(s.P_k) || !ss__finite(s.g) || !ss__finite(s.P_g)
-        || !ss__finite(s.m_r) || !ss__finite(s.m_v) || !ss__finite(s.t))
+        || !ss__finite(s.m_r) || !ss__finite(s.m_v) || !ss__finite(s.t)
+        || !ss__finite(s.c_i) || !ss__finite(s.dv_hold) || !ss__finite(s.t_hold))
         return SS_NOT_FINITE;
     *state = s;
     return SS_OK;

@@ -209,6 +209,14 @@ class Adapter {
     return static_cast<Status>(
         ss_adapt_update(&state_, &cfg_, v_left, v_right, yaw_rate, dt, v_x));
   }
+  // The same with the motor currents i_left, i_right (A per side; NaN: none) for the
+  // turning-resistance monitor: ss_adapt_update_currents.
+  Status update(real v_left, real v_right, real yaw_rate, real dt, real v_x, real i_left,
+                real i_right) noexcept {
+    if (status_ != Status::ok) return status_;
+    return static_cast<Status>(ss_adapt_update_currents(&state_, &cfg_, v_left, v_right,
+                                                        yaw_rate, dt, v_x, i_left, i_right));
+  }
   Result<real> b_eq() const noexcept {  // m
     real b = 0;
     Status s = static_cast<Status>(ss_adapt_b_eq(&state_, &b, nullptr));
@@ -230,6 +238,8 @@ class Adapter {
     return {s, sg};
   }
   bool holds() const noexcept { return state_.holds != 0; }  // false: recalibrate
+  // SS_ADAPT_FLAG_YAW | _FORWARD | _TURNING: the monitors over their thresholds
+  int flags() const noexcept { return state_.flags; }
   const State &state() const noexcept { return state_; }
   const Config &config() const noexcept { return cfg_; }
 
