@@ -13,8 +13,8 @@ import pytest
 
 from skidsteer.base.errors import InputError
 from skidsteer.calibration.online import (DEFAULT_ONLINE_CONFIG, OnlineCalibrator,
-                                          OnlineConfig, prior_from_fit, prior_from_robot,
-                                          residual_sigma, run_online)
+                                          OnlineConfig, current_reference, prior_from_fit,
+                                          prior_from_robot, residual_sigma, run_online)
 
 DATA = Path(__file__).parent / "data" / "drive"
 
@@ -175,20 +175,201 @@ def test_python_calibrator_equals_the_c_runtimes_reference():
     for name, cfg, rows in ref.cases():
         expect = ref.adapt_reference(cfg, rows)
         cal = OnlineCalibrator(OnlineConfig(**cfg))
+        nan = float("nan")
         for row, want in zip(rows, expect):
-            v_x = row[4] if rows.shape[1] == 5 else float("nan")
+            v_x = row[4] if rows.shape[1] >= 5 else nan
+            il, ir = (row[5], row[6]) if rows.shape[1] == 7 else (nan, nan)
             if want[0] != 0:
                 before = dataclasses.astuple(cal.state)
                 with pytest.raises(InputError):
-                    cal.update(*row[:4], v_x=v_x)
+                    cal.update(*row[:4], v_x=v_x, i_left=il, i_right=ir)
                 assert dataclasses.astuple(cal.state) == before
                 refused += 1
             else:
-                cal.update(*row[:4], v_x=v_x)
+                cal.update(*row[:4], v_x=v_x, i_left=il, i_right=ir)
             s = cal.state
-            got = (s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t, s.n, cal.holds)
-            assert got == tuple(float(x) if i < 8 else bool(x)
+            flags = sum(1 << i for i, m in enumerate(("yaw response", "forward speed",
+                                                      "turning resistance"))
+                        if m in cal.flagged)
+            got = (s.k, s.P_k, s.g, s.P_g, s.m_r, s.m_v, s.t, s.n, cal.holds, s.c_i,
+                   s.dv_hold, s.t_hold, flags)
+            assert got == tuple(bool(x) if i == 8 else int(x) if i == 12 else float(x)
                                 for i, x in enumerate(want[1:])), (name, row)
-    # every bad row refused: 9 in each of four cases, 7 where there is no v_x column (its two
-    # rows with an infinite v_x are then ordinary rows)
-    assert refused == 9 * 4 + 7
+    # every bad row refused: 11 in each of the five cases with currents (two of them an
+    # infinite current), 9 in the one without currents, 7 in the one without v_x either
+    # (their rows with an infinite v_x or current are then ordinary rows)
+    assert refused == 11 * 5 + 9 + 7
+
+
+# ----- the turning-resistance monitor (motor currents) -------------------------------------
+def test_current_monitor_follows_the_specification():
+    # spec steps 1 and 2 (module docstring), evaluated by hand over three updates
+    cfg = DEFAULT_ONLINE_CONFIG.replace(current_base=4.0, current_per_dv=50.0,
+                                        steady_tol=0.05, steady_time=0.2)
+    cal = OnlineCalibrator(cfg)
+    assert cal.state.dv_hold == 0.0 and cal.state.t_hold == 0.0 and cal.c_i == 0.0
+    cal.update(0.1, 0.3, 0.25, 0.15, i_left=3.0, i_right=-4.0)   # dv 0.2 moved: t_hold 0
+    assert cal.state.dv_hold == pytest.approx(0.2) and cal.state.t_hold == 0.0
+    assert cal.c_i == 0.0                                      # not steady long enough yet
+    cal.update(0.1, 0.32, 0.25, 0.15, i_left=3.0, i_right=-4.0)  # within 0.05: t_hold 0.15
+    assert cal.state.t_hold == pytest.approx(0.15) and cal.c_i == 0.0
+    cal.update(0.1, 0.32, 0.25, 0.15, i_left=3.0, i_right=-4.0)  # t_hold 0.3 >= 0.2: gated
+    x = (3.0 + 4.0 - 4.0) / (50.0 * 0.22)                      # magnitudes of the currents
+    assert cal.c_i == pytest.approx(0.15 * (0.5 - x), rel=1e-12)
+    assert cal.holds and cal.flagged == ()
+    # a gyro turning slower than current_yaw_min, or no currents: c_i unchanged
+    c0 = cal.c_i
+    cal.update(0.1, 0.32, 0.01, 0.15, i_left=0.0, i_right=0.0)
+    cal.update(0.1, 0.32, 0.25, 0.15)
+    assert cal.c_i == c0
+    # x clipped at 0 (no turning current at all): c_i grows by drift * dt
+    cal.update(0.1, 0.32, 0.25, 0.15, i_left=1.0, i_right=1.0)
+    assert cal.c_i == pytest.approx(c0 + 0.15 * 0.5, rel=1e-12)
+    for _ in range(30):
+        cal.update(0.1, 0.32, 0.25, 0.15, i_left=1.0, i_right=1.0)
+    assert not cal.holds and cal.flagged == ("turning resistance",)
+
+
+def test_current_inputs_and_settings_refused():
+    cal = OnlineCalibrator(current_base=4.0, current_per_dv=50.0)
+    before = dataclasses.astuple(cal.state)
+    for kw in ({"i_left": math.inf}, {"i_right": -math.inf}):
+        with pytest.raises(InputError, match="i_"):
+            cal.update(0.1, 0.3, 0.2, 0.01, **kw)
+    assert dataclasses.astuple(cal.state) == before
+    for kw, field in (({"current_per_dv": -1.0}, "current_per_dv"),
+                      ({"current_drift": 1.0}, "current_drift"),
+                      ({"current_threshold": 0.0}, "current_threshold"),
+                      ({"steady_time": math.nan}, "steady_time")):
+        with pytest.raises(InputError, match=field):
+            OnlineConfig(**kw)
+    with pytest.raises(InputError, match="straight"):
+        current_reference(np.full(50, 0.1), np.full(50, 0.3), np.full(50, 0.3),
+                          np.full(50, 5.0), np.full(50, 5.0))
+
+
+def _borealtc_currents(terrain):
+    import csv
+
+    t, vl, vr, y = _borealtc_stream(terrain)
+    with open(DATA / f"borealtc_{terrain}_wheels.csv") as f:
+        rows = list(csv.DictReader(f))
+    tw = np.array([float(r["t"]) for r in rows])
+    idx = np.searchsorted(tw, t)
+    assert np.allclose(tw[idx], t)                       # the encoder rows aligned_stream kept
+    il = np.array([float(rows[i]["current_left_A"]) for i in idx])
+    ir = np.array([float(rows[i]["current_right_A"]) for i in idx])
+    return t, vl, vr, y, il, ir
+
+
+def test_real_splice_flagged_by_the_turning_resistance():
+    # BorealTC (Husky, 6.5 Hz): asphalt then ice. The yaw response hardly changes (b_eq 0.836
+    # against 0.844 m), the turning current about tenfold: the reference of the asphalt run
+    # (all of it, or its first 25 s) flags the ice within 10 s (issue 20's goal) through the
+    # turning-resistance monitor, and nothing on the asphalt
+    a, b = _borealtc_currents("asphalt_00"), _borealtc_currents("ice_02")
+    ta = a[0][-1] + (a[0][-1] - a[0][-2])
+    t = np.r_[a[0], b[0] - b[0][0] + ta]
+    vl, vr, y, il, ir = (np.r_[a[i], b[i]] for i in range(1, 6))
+    m = t < ta
+    b_eq = float(np.sum((vr - vl)[m] ** 2) / np.sum((vr - vl)[m] * y[m]))
+    sr = residual_sigma(vl[m], vr[m], y[m], b_eq)   # the full residual: the gyro monitor is quiet
+    base = DEFAULT_ONLINE_CONFIG.replace(b_prior=b_eq, b_prior_sigma=0.02 * b_eq, sigma_r=sr)
+    for ref in (m, t < 25.0):
+        cfg = current_reference(vl[ref], vr[ref], y[ref], il[ref], ir[ref], config=base)
+        assert 80 < cfg.current_per_dv < 130 and 5 < cfg.current_base < 6   # A/(m/s), A
+        out = run_online(OnlineCalibrator(cfg), t, vl, vr, y, i_left=il, i_right=ir)
+        after = out["t"] >= ta
+        assert out["holds"][~after].all()
+        assert out["c_i"][~after].max() < 0.25 * cfg.current_threshold
+        flagged = out["t"][after & out["turning"]]
+        assert flagged.size and flagged[0] - ta < 10.0
+        assert not out["holds"][np.searchsorted(out["t"], flagged[0])]
+    # the ice run's own reference: ice draws no turning current (median 0 A/(m/s)), so
+    # there is none to lose; the reference says so instead of arming a monitor
+    with pytest.raises(InputError, match="no turning current"):
+        current_reference(*b[1:])
+    # the current monitor alone keeps quiet on the ice run with the asphalt reference off
+    out = run_online(OnlineCalibrator(base), t, vl, vr, y, i_left=il, i_right=ir)
+    assert out["c_i"].max() == 0.0
+
+
+def test_real_wet_grass_646_s_no_turning_flag():
+    # Husky on wet grass (doughnut_calib raw log, 646 s, one terrain): currents at each of
+    # their changes (6.7 Hz), wheel speeds held between their slow updates. No gyro: the
+    # yaw rate fed is (v_r - v_l)/b with the run's own b (0.53846 m, its config). Fed as
+    # recorded (held speeds) and at the fresh wheel updates only; reference from the whole
+    # run and from its first half: never flagged
+    d = np.genfromtxt(DATA / "husky_wetgrass_currents.csv", delimiter=",", names=True)
+    r = 0.15875                                   # m, the run's wheel radius (its config)
+    vl_all, vr_all = d["wheel_left_rad_s"] * r, d["wheel_right_rad_s"] * r
+    fresh = np.r_[0, np.flatnonzero((np.diff(vl_all) != 0) | (np.diff(vr_all) != 0)) + 1]
+    for idx in (np.arange(d.size), fresh):
+        t, vl, vr = d["t"][idx], vl_all[idx], vr_all[idx]
+        il, ir = d["current_left_A"][idx], d["current_right_A"][idx]
+        y = (vr - vl) / 0.53846
+        assert t[-1] - t[0] > 600
+        for ref in (t >= 0, t < t[-1] / 2):
+            cfg = current_reference(vl[ref], vr[ref], y[ref], il[ref], ir[ref])
+            out = run_online(OnlineCalibrator(cfg), t, vl, vr, y, i_left=il, i_right=ir)
+            assert not out["turning"].any()
+            assert out["c_i"].max() < 0.9 * cfg.current_threshold
+
+
+def _simulated_currents(terrain, duration, seed):
+    """A protocol on the dynamic model (MODEL.md section 2) on ``terrain``, with seeded
+    encoder (0.01 m/s) and gyro (0.02 rad/s) noise, and a current proxy per side: the
+    motoring part of the side's longitudinal contact force times the wheel radius over a
+    torque constant (3.5 N m/A, so that a turn on asphalt draws about 10 A), plus 2 A of
+    electronics and 0.5 A of noise; braking reads 0 A, as the Husky's drivers do."""
+    from skidsteer.calibration.protocol import make_protocol
+    from skidsteer.model.chassis import LEFT, RIGHT
+    from skidsteer.model.dynamics import contact_state
+    from skidsteer.model.inputs import Schedule
+    from skidsteer.model.robot import Robot
+    from skidsteer.model.terrain import apply_terrain
+    from skidsteer.solve.simulate import simulate_batch
+
+    rob = apply_terrain(Robot.load("husky"), terrain)
+    p = make_protocol("husky", duration=duration, seed=5)
+    tt = np.arange(0.0, p.total, 0.02)
+    cl, cr = p.command_at(tt)
+    a = 1.0 - math.exp(-0.02 / 0.15)                   # motor lag 0.15 s
+    sl, sr = np.empty_like(cl), np.empty_like(cr)
+    xl = xr = 0.0
+    for i in range(tt.size):
+        xl += a * (cl[i] - xl)
+        xr += a * (cr[i] - xr)
+        sl[i], sr[i] = xl, xr
+    tr = simulate_batch(rob, Schedule(tt, sl, sr), float(tt[-1]), sample_dt=0.05,
+                        method="rk4")
+    assert tr.success
+    ch = rob.chassis()
+    F = contact_state(ch, tr.V_F, tr.V_S, tr.yaw_rate, tr.v1, tr.v2).F
+    side = np.asarray(ch.side)
+    rng = np.random.default_rng(seed)
+    n = tr.t.size
+    cur = [np.maximum(0.0, F[:, side == s].sum(axis=1) * np.sign(v)) * 0.165 / 3.5 + 2.0
+           + 0.5 * rng.standard_normal(n) for s, v in ((LEFT, tr.v1), (RIGHT, tr.v2))]
+    return (tr.t, tr.v1 + 0.01 * rng.standard_normal(n), tr.v2 + 0.01 * rng.standard_normal(n),
+            tr.yaw_rate + 0.02 * rng.standard_normal(n), cur[0], cur[1])
+
+
+def test_simulated_10_minutes_quiet_and_a_friction_change_flagged():
+    # the Husky on asphalt for 10 minutes (reference: its first 2 minutes) never flags; the
+    # same run continued on ice (friction 1.02/1.28 -> 0.07, the shipped terrains) from
+    # 400 s is flagged within 10 s of the change
+    A = _simulated_currents("asphalt", 600, 1)
+    I = _simulated_currents("ice", 600, 2)
+    assert A[0][-1] >= 590
+    m = A[0] <= 120
+    cfg = current_reference(*(x[m] for x in A[1:]))
+    out = run_online(OnlineCalibrator(cfg), A[0], A[1], A[2], A[3], i_left=A[4], i_right=A[5])
+    assert not out["turning"].any() and out["c_i"].max() < 0.5 * cfg.current_threshold
+    sp = A[0] >= 400
+    S = [np.where(sp, I[i], A[i]) for i in range(6)]
+    out = run_online(OnlineCalibrator(cfg), S[0], S[1], S[2], S[3], i_left=S[4], i_right=S[5])
+    after = out["t"] >= 400
+    assert not out["turning"][~after].any()
+    flagged = out["t"][after & out["turning"]]
+    assert flagged.size and flagged[0] - 400 < 10.0

@@ -172,7 +172,7 @@ def default_config(**kw) -> dict:
     cfg = {"b_prior": 0.8, "b_prior_sigma": 0.1, "gain_prior": 1.0, "gain_prior_sigma": 0.2,
            "q_k": 1e-6, "q_g": 1e-6, "sigma_r": 0.04, "sigma_v": 0.05, "dv_min": 0.05,
            "v_min": 0.05, "tau": 5.0, "nis_threshold": 4.5, "current_base": 0.0,
-           "current_per_dv": 0.0, "current_yaw_min": 0.05, "steady_tol": 0.03,
+           "current_per_dv": 0.0, "current_yaw_min": 0.05, "steady_tol": 0.05,
            "steady_time": 0.5, "current_drift": 0.5, "current_threshold": 2.0}
     cfg.update(kw)
     return cfg

@@ -76,6 +76,7 @@ _EXPORTS = {
     "OnlineCalibrator": "calibration.online", "OnlineConfig": "calibration.online",
     "DEFAULT_ONLINE_CONFIG": "calibration.online", "run_online": "calibration.online",
     "prior_from_fit": "calibration.online", "prior_from_robot": "calibration.online",
+    "current_reference": "calibration.online",
     "Protocol": "calibration.protocol", "make_protocol": "calibration.protocol",
     "simulate_protocol": "calibration.protocol",
     "TwistCovariance": "calibration.covariance", "twist_covariance": "calibration.covariance",

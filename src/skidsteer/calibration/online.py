@@ -127,7 +127,7 @@ class OnlineConfig:
     current_base: float = 0.0
     current_per_dv: float = 0.0
     current_yaw_min: float = 0.05
-    steady_tol: float = 0.03
+    steady_tol: float = 0.05
     steady_time: float = 0.5
     current_drift: float = 0.5
     current_threshold: float = 2.0

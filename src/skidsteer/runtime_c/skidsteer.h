@@ -431,7 +431,7 @@ typedef struct ss_adapt_state {
  * others: gain_prior 1, gain_prior_sigma 0.1, q_k 1e-4 1/(m^2 s), q_g 1e-5 1/s,
  * sigma_r 0.05 rad/s, sigma_v 0.05 m/s, dv_min 0.05 m/s, v_min 0.05 m/s, tau 5 s,
  * nis_threshold 3; current_base 0 A, current_per_dv 0 (the current monitor off),
- * current_yaw_min 0.05 rad/s, steady_tol 0.03 m/s, steady_time 0.5 s, current_drift 0.5,
+ * current_yaw_min 0.05 rad/s, steady_tol 0.05 m/s, steady_time 0.5 s, current_drift 0.5,
  * current_threshold 2 s. No flops. */
 SSDEF ss_adapt_config ss_adapt_config_default(void);
 
@@ -1063,7 +1063,7 @@ SSDEF ss_adapt_config ss_adapt_config_default(void)
     c.current_base = 0;
     c.current_per_dv = 0;
     c.current_yaw_min = SS__R(0.05);
-    c.steady_tol = SS__R(0.03);
+    c.steady_tol = SS__R(0.05);
     c.steady_time = SS__R(0.5);
     c.current_drift = SS__R(0.5);
     c.current_threshold = 2;
