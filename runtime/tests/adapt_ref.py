@@ -63,6 +63,23 @@ def check_config(cfg: dict) -> str | None:
     return None
 
 
+def _turning_step(c, c_i, i_l, i_r, adv, yaw_rate, t_hold, dt):
+    """Step 2's turning-resistance CUSUM: the new c_i (s)."""
+    if (np.isnan(i_l) or np.isnan(i_r) or not c["current_per_dv"] > 0
+            or not adv >= c["dv_min"] or not abs(yaw_rate) >= c["current_yaw_min"]
+            or not t_hold >= c["steady_time"]):
+        return c_i
+    x = (abs(i_l) + abs(i_r) - c["current_base"]) / (c["current_per_dv"] * adv)
+    if x < 0:
+        x = np.float64(0.0)
+    if x > 1:
+        x = np.float64(1.0)
+    c_i = c_i + dt * (c["current_drift"] - x)
+    if c_i < 0:
+        c_i = np.float64(0.0)
+    return c_i
+
+
 def adapt_reference(cfg: dict, rows) -> np.ndarray:
     """The spec's init then update per row; see the module docstring."""
     why = check_config(cfg)
@@ -127,17 +144,7 @@ def adapt_reference(cfg: dict, rows) -> np.ndarray:
                     s_k = s_k + K * e
                     s_Pk = (one - K * dv) * s_Pk
                     s_mr = s_mr + a * (e * e / S - s_mr)
-                if (not np.isnan(i_l) and not np.isnan(i_r) and c["current_per_dv"] > 0
-                        and adv >= c["dv_min"] and abs(yaw_rate) >= c["current_yaw_min"]
-                        and s_th >= c["steady_time"]):
-                    x = (abs(i_l) + abs(i_r) - c["current_base"]) / (c["current_per_dv"] * adv)
-                    if x < 0:
-                        x = zero
-                    if x > 1:
-                        x = one
-                    s_ci = s_ci + dt * (c["current_drift"] - x)
-                    if s_ci < 0:
-                        s_ci = zero
+                s_ci = _turning_step(c, s_ci, i_l, i_r, adv, yaw_rate, s_th, dt)
                 # 3.
                 vm = np.float64(0.5) * (v_l + v_r)
                 if not np.isnan(v_x) and abs(vm) >= c["v_min"]:
