@@ -3,6 +3,7 @@
 // equivalent.txt and the odometry runs through skidsteer::Odometry.
 // Usage: test_wrapper DIR. Closing line "N passed, N failed"; exit 0 only if none failed.
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -329,6 +330,21 @@ void contract() {
   auto b = ad.b_eq();
   check(b.ok() && std::fabs(b.value - 1) < 0.02, "Adapter: b_eq converges to 1 m", "(sim)");
   check(ad.update(0, 1, 1, -1) == Status::bad_argument, "Adapter: dt < 0", "(dt -1)");
+  // the turning-resistance monitor: a reference of 4 A straight and 60 A/(m/s) turning;
+  // a steady turn that draws only the straight current (ice) flags it within 5 s
+  cfg.current_base = 4, cfg.current_per_dv = 60;
+  skidsteer::Adapter ice(cfg);
+  int flagged_at = -1;
+  for (int k = 0; k < 1000 && flagged_at < 0; ++k) {
+    check(ice.update(static_cast<ss_real>(0.1), static_cast<ss_real>(0.4),
+                     static_cast<ss_real>(0.375), static_cast<ss_real>(0.01),
+                     std::numeric_limits<ss_real>::quiet_NaN(), 2, -2) == Status::ok,
+          "Adapter: update with currents", "(ice)");
+    if (!ice.holds()) flagged_at = k;
+  }
+  // steady after 0.5 s, then 2 s / (0.5 - 0) = 4 s of CUSUM: flagged at 4.5 s
+  check(flagged_at >= 440 && flagged_at <= 460 && ice.flags() == SS_ADAPT_FLAG_TURNING,
+        "Adapter: the turning resistance flags ice", "(ice)");
   constexpr skidsteer::EquivalentDrive d(static_cast<ss_real>(0.8), 1);
   static_assert(d.forward_gain() == 1, "constexpr wrapper");
 }
