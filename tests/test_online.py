@@ -373,3 +373,27 @@ def test_simulated_10_minutes_quiet_and_a_friction_change_flagged():
     assert not out["turning"][~after].any()
     flagged = out["t"][after & out["turning"]]
     assert flagged.size and flagged[0] - 400 < 10.0
+
+
+def test_c_defaults_and_their_comment_are_python_s():
+    # reference: ss.DEFAULT_ONLINE_CONFIG (doc/calibration.md's table of defaults); the
+    # header's ss_adapt_config_default() and the comment above its declaration say the same
+    import re
+
+    header = (Path(__file__).resolve().parents[1] / "src" / "skidsteer" / "runtime_c" /
+              "skidsteer.h").read_text()
+    body = header[header.index("SSDEF ss_adapt_config ss_adapt_config_default(void)\n{"):]
+    body = body[:body.index("return c;")]
+    code = {k: float(v) for k, v in
+            re.findall(r"c\.(\w+) = (?:SS__R\()?([-+0-9.e]+)\)?;", body)}
+    decl = header.index("SSDEF ss_adapt_config ss_adapt_config_default(void);")
+    comment = header[header.rindex("/*", 0, decl):decl]
+    said = {k: float(v) for k, v in re.findall(r"\b([a-z_]+) ([-+0-9.]+(?:e-?\d+)?)\b",
+                                                   comment)}
+    fields = {f.name for f in dataclasses.fields(DEFAULT_ONLINE_CONFIG)} - {
+        "b_prior", "b_prior_sigma"}          # NaN in C: the caller must set them
+    assert fields <= set(code), fields - set(code)
+    for name in fields:
+        want = float(getattr(DEFAULT_ONLINE_CONFIG, name))
+        assert code[name] == pytest.approx(want, rel=1e-12), name
+        assert said.get(name) == pytest.approx(want, rel=1e-12), (name, said.get(name))

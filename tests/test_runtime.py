@@ -181,7 +181,7 @@ def test_skidsteer_c_is_the_two_line_translation_unit():
             if ln.strip() and not ln.startswith("/*")]
     assert code == ["#define SKIDSTEER_IMPLEMENTATION", '#include "skidsteer.h"']
     header = (SRC / "skidsteer.h").read_text()
-    assert "==== Changelog" in header and "SS_VERSION \"0.2.0\"" in header
+    assert "==== Changelog" in header and "SS_VERSION \"0.3.0\"" in header
     for macro in ("SSDEF", "SKIDSTEER_STATIC", "SKIDSTEER_PREFIX", "SS_NODISCARD"):
         assert f"#ifndef {macro}" in header or f"#ifdef {macro}" in header, macro
     # every function that returns a status carries SS_NODISCARD

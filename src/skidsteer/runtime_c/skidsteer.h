@@ -28,10 +28,12 @@
  * NAME_MAP_IMPLEMENTATION switch), or a struct ss_map of your own.
  *
  * ==== Changelog =========================================================================
- * next   Online adaptation: an optional turning-resistance monitor from the motor currents
+ * 0.3.0  Online adaptation: an optional turning-resistance monitor from the motor currents
  *        (ss_adapt_update_currents; seven new ss_adapt_config fields, off by default;
  *        ss_adapt_state gains c_i, dv_hold, t_hold and flags, which names the monitors
- *        over their thresholds: SS_ADAPT_FLAG_YAW, _FORWARD, _TURNING).
+ *        over their thresholds: SS_ADAPT_FLAG_YAW, _FORWARD, _TURNING). The two structs'
+ *        layout changes (fields appended): rebuild everything that includes this header,
+ *        and set the new config fields with ss_adapt_init's defaults first.
  * 0.2.0  Online adaptation (ss_adapt_*: recursive b_eq and forward gain from encoders and
  *        a gyro, with a consistency monitor). One header with SKIDSTEER_IMPLEMENTATION
  *        (skidsteer.c is now those two lines); SSDEF / SKIDSTEER_STATIC, SKIDSTEER_PREFIX,
@@ -123,9 +125,9 @@
 
 #include <stddef.h> /* NULL, for the optional pointers of the API */
 
-#define SS_VERSION "0.2.0"
+#define SS_VERSION "0.3.0"
 #define SS_VERSION_MAJOR 0
-#define SS_VERSION_MINOR 2
+#define SS_VERSION_MINOR 3
 #define SS_VERSION_PATCH 0
 
 #if defined(SS_REAL_TYPE) /* for tools only: runtime/tests/count_ops.cpp compiles the runtime
@@ -428,9 +430,9 @@ typedef struct ss_adapt_state {
 
 /* Default settings. b_prior and b_prior_sigma are NaN: set them (from the robot's
  * equivalent drive, NAME_B_EQ, or a fit) before ss_adapt_init, which refuses NaN. The
- * others: gain_prior 1, gain_prior_sigma 0.1, q_k 1e-4 1/(m^2 s), q_g 1e-5 1/s,
- * sigma_r 0.05 rad/s, sigma_v 0.05 m/s, dv_min 0.05 m/s, v_min 0.05 m/s, tau 5 s,
- * nis_threshold 3; current_base 0 A, current_per_dv 0 (the current monitor off),
+ * others as Python's ss.DEFAULT_ONLINE_CONFIG: gain_prior 1, gain_prior_sigma 0.2,
+ * q_k 1e-6 1/(m^2 s), q_g 1e-6 1/s, sigma_r 0.04 rad/s, sigma_v 0.05 m/s, dv_min 0.05 m/s,
+ * v_min 0.05 m/s, tau 5 s, nis_threshold 4.5; current_base 0 A, current_per_dv 0 (the current monitor off),
  * current_yaw_min 0.05 rad/s, steady_tol 0.05 m/s, steady_time 0.5 s, current_drift 0.5,
  * current_threshold 2 s. No flops. */
 SSDEF ss_adapt_config ss_adapt_config_default(void);
