@@ -184,10 +184,11 @@ def test_skidsteer_c_is_the_two_line_translation_unit():
     assert "==== Changelog" in header and "SS_VERSION \"0.3.0\"" in header
     for macro in ("SSDEF", "SKIDSTEER_STATIC", "SKIDSTEER_PREFIX", "SS_NODISCARD"):
         assert f"#ifndef {macro}" in header or f"#ifdef {macro}" in header, macro
-    # every function that returns a status carries SS_NODISCARD
+    # every function that returns a status carries SS_NODISCARD (13 with 0.3.0's
+    # ss_adapt_update_currents)
     api = header[:header.index("#if defined(SKIDSTEER_IMPLEMENTATION)")]
     decls = re.findall(r"^(.*)SSDEF ss_status (ss_\w+)\(", api, flags=re.M)
-    assert len(decls) == 12 and all("SS_NODISCARD" in pre for pre, _ in decls), decls
+    assert len(decls) == 13 and all("SS_NODISCARD" in pre for pre, _ in decls), decls
 
 
 def test_runtime_uses_only_allowed_libm_and_no_allocation():
