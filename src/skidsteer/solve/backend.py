@@ -47,7 +47,7 @@ from .internal import held_inputs as _held_inputs
 
 __all__ = ["BACKENDS", "AUTO_MIN", "PARALLEL_MIN", "numba_available", "resolve_backend",
            "choose_backend", "engine", "pack", "rk4_numba", "rosenbrock_numba",
-           "bilinear_numba"]
+           "bilinear_numba", "settle_numba"]
 
 #: Accepted values of the ``backend`` argument.
 BACKENDS = ("auto", "numba", "numpy")
@@ -298,3 +298,62 @@ def rosenbrock_numba(chassis, inp, s, t_out, method, rtol, atol, h0, batch):
     vin[0, :-1], vin[1, :-1] = V1, V2
     vin[:, -1] = vin[:, -2] if T > 1 else 0.0
     return out.reshape((T, 6) + batch), vin, (int(stats[0].sum()), int(stats[1].sum()))
+
+
+def settle_numba(chassis, shape, v1, v2, h, n_max, tol, band):
+    """The paper's method on the compiled engine (:mod:`skidsteer.solve._settle`): every
+    point of the batch ``shape`` (side speeds ``v1, v2`` m/s, broadcast to ``shape``)
+    simulated from rest with RK4 steps of ``h`` s, at most ``n_max`` of them, until its
+    accelerations are below ``tol`` (scaled by ``g`` and ``g / L``), then the settling
+    time in the band ``band`` of the final value, as the numpy reference
+    :func:`skidsteer.solve.by_simulation._settle_batch` does.
+
+    Returns ``(q, ok, steps, t_settle)``: ``q`` (*shape, 3) the final V_F, V_S, yaw_rate
+    (m/s, m/s, rad/s), ``ok`` bool (*shape) settled, ``steps`` int (*shape) the settle
+    step (0 where not settled), ``t_settle`` (*shape) s. Raises
+    :class:`~skidsteer.base.errors.SolverError` where a load-transfer loop did not
+    converge (as :func:`skidsteer.model.dynamics.generalized_forces` does).
+    """
+    engine()                         # the thread policy, the compile notice
+    from . import _settle as ks
+
+    law, P, RB = pack(chassis, shape)
+    one = chassis.batch_shape == ()
+    lead = () if one else tuple(shape)
+    K = P.shape[0]
+    g = chassis.load.sum(-1) / chassis.mass
+    radius = np.sqrt(np.mean(chassis.x ** 2 + chassis.y ** 2, axis=-1))
+    scale = np.maximum(np.abs(np.asarray(chassis.load).sum(-1)) / chassis.mass, 1e-300)
+    G = np.empty((K, 3))
+    for c, a in enumerate((g, radius, scale)):
+        G[:, c] = np.broadcast_to(a, lead).reshape(K)
+    N = int(np.prod(shape, dtype=np.int64))
+    a1, a2 = _plain(np.broadcast_to(v1, shape)).reshape(N), _plain(
+        np.broadcast_to(v2, shape)).reshape(N)
+    lt = bool(chassis.has_load_transfer)
+    ser = N < PARALLEL_MIN
+    first = ks.settle_serial if ser else ks.settle
+    finish = ks.settle_finish_serial if ser else ks.settle_finish
+    state = np.empty((3, N))
+    steps = np.empty(N, dtype=np.int64)
+    bad = np.empty(N, dtype=np.bool_)
+    h, n_max, tol, band = float(h), int(n_max), float(tol), float(band)
+    first(law, lt, P, RB, G, a1, a2, h, n_max, tol, state, steps, bad)
+    ok = steps > 0
+    # as the numpy loop: the final values at the slowest point's settle step (n_max if
+    # some point did not settle), the second pass to the slowest settle step
+    k_final = int(steps.max()) if ok.all() else n_max
+    k_from = np.where(ok, steps, n_max).astype(np.int64)
+    t_stop = float(steps.max()) * h
+    final = np.empty((3, N))
+    last_out = np.empty(N)
+    finish(law, lt, P, RB, G, a1, a2, h, n_max, state, k_from, k_final, t_stop, band, final,
+           last_out, bad)
+    if bad.any():
+        from ..base.errors import SolverError
+
+        raise SolverError("load transfer: the body accelerations did not converge at "
+                          f"{int(np.count_nonzero(bad))} points (loads depend on the "
+                          "accelerations they produce)")
+    q = np.moveaxis(final.reshape((3,) + tuple(shape)), 0, -1)
+    return (q, ok.reshape(shape), steps.reshape(shape), last_out.reshape(shape))

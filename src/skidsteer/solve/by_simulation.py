@@ -20,7 +20,7 @@ __all__ = ["steady_state_by_simulation"]
 
 def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: float = 1e-11,
                                t_max: float = 60.0, settle_band: float = 0.02,
-                               dt: float | None = None) -> SteadyState:
+                               dt: float | None = None, backend: str = "auto") -> SteadyState:
     """Steady states by the paper's method: simulate from rest until settled.
 
     Parameters
@@ -41,6 +41,11 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
         quantity that settles at zero has a finite band.
     dt : float, s, optional
         RK4 step for ``"batch"``; default :func:`~skidsteer.solve.simulate.default_step`.
+    backend : ``"auto"``, ``"numba"`` or ``"numpy"``
+        For ``"batch"``: the compiled engine (the same steps, tests and stage arithmetic;
+        numbers equal to the last bits) or the numpy reference; ``"auto"`` takes numba
+        where installed and the batch would run at least
+        ``backend.AUTO_MIN["rk4_steps"]`` point-steps.
     """
     from ..model.robot import as_chassis
 
@@ -57,7 +62,8 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
     shape = np.broadcast_shapes(a1.shape, chassis.batch_shape)
     a1, a2 = np.broadcast_to(a1, shape), np.broadcast_to(a2, shape)
     if method == "batch":
-        q, ok, steps, t_settle = _settle_batch(chassis, a1, a2, tol, t_max, settle_band, dt)
+        q, ok, steps, t_settle = _settle_batch(chassis, a1, a2, tol, t_max, settle_band, dt,
+                                               backend)
     else:
         if chassis.batch_shape != ():
             raise InputError("method", "'solve_ivp' takes one robot, not a fleet",
@@ -89,12 +95,16 @@ def _band(q):
     return np.stack([speed, speed, np.maximum(np.abs(q[2]), 5e-3)])
 
 
-def _settle_batch(chassis, v1, v2, tol, t_max, band, dt):
+def _settle_batch(chassis, v1, v2, tol, t_max, band, dt, backend="auto"):
+    from .backend import choose_backend, settle_numba
     from .simulate import default_step
 
     h = default_step(chassis) if dt is None else check_finite("dt", dt, positive=True)
     n_max = int(np.ceil(t_max / h))
     shape = v1.shape
+    use = choose_backend(backend, float(v1.size) * n_max, "rk4_steps")
+    if use == "numba" and chassis.compiled and v1.size:
+        return settle_numba(chassis, shape, v1, v2, h, n_max, tol, band)
 
     def run(final=None):
         s = np.zeros((6,) + shape)
