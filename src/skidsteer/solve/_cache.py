@@ -2,7 +2,7 @@
 
 numba keys a cached kernel on its own file's contents only, but the engine's kernels
 inline functions of other files (:mod:`._laws`, :mod:`._arith`, and
-:mod:`._kernels_implicit` inlines :mod:`._engine`): an edit there alone would leave a
+:mod:`._kernels_implicit` and :mod:`._settle` inline :mod:`._engine`): an edit there alone would leave a
 stale kernel in the cache. Importing this module (the kernel modules do, before they
 define a kernel) makes every kernel of these files depend on the contents of all of
 them. Imports numba and nothing of the package; without numba's cache internals (another
@@ -18,7 +18,8 @@ from numba.core import caching
 
 _HERE = Path(__file__).resolve().parent
 #: The files whose kernels share one source stamp.
-FILES = ("_arith.py", "_cache.py", "_engine.py", "_kernels_implicit.py", "_laws.py")
+FILES = ("_arith.py", "_cache.py", "_engine.py", "_kernels_implicit.py", "_laws.py",
+         "_settle.py")
 
 
 def _stamp() -> bytes:

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..base.errors import InputError, check_finite, check_speed_pair
 from ..model.dynamics import body_accelerations
+from .backend import resolve_backend
 from .equations import steady_residual
 from .internal import body_rhs, scaled, scales
 from .steady import SteadyState
@@ -52,6 +53,7 @@ def steady_state_by_simulation(robot, v1, v2, *, method: str = "batch", tol: flo
     chassis = as_chassis(robot)
     if method not in ("batch", "solve_ivp"):
         raise InputError("method", "must be 'batch' or 'solve_ivp'", method)
+    resolve_backend(backend)                      # checks the value
     tol = check_finite("tol", tol, positive=True)
     t_max = check_finite("t_max", t_max, positive=True)
     settle_band = check_finite("settle_band", settle_band, nonnegative=True)
