@@ -65,9 +65,11 @@ def test_mirror_symmetry_and_straight_line(law):
 
 
 @pytest.mark.parametrize("law", [pytest.param(law, marks=pytest.mark.slow)
-                                 if law.endswith("+transfer") else law for law in LAWS])
+                                 if law.endswith("+transfer") and not NUMBA else law
+                                 for law in LAWS])
 def test_direct_and_simulated_steady_states_agree(law):
-    # the load-transfer laws' simulations run on the numpy path (10-25 s): -m slow
+    # the simulations run on the compiled engine where numba is installed (solve/_settle.py,
+    # load transfer included); the numpy path takes 10-25 s with load transfer: -m slow
     rob = law_robot(law)
     v1 = np.array([-0.12, 0.12, 0.3])      # the paper's experiments 1 and 2, and a turn
     v2 = np.array([0.12, 0.0, 0.5])

@@ -331,7 +331,8 @@ def settle_numba(chassis, shape, v1, v2, h, n_max, tol, band):
     a1, a2 = _plain(np.broadcast_to(v1, shape)).reshape(N), _plain(
         np.broadcast_to(v2, shape)).reshape(N)
     lt = bool(chassis.has_load_transfer)
-    ser = N < PARALLEL_MIN
+    # parallel where the work pays for the thread team (as rk4_numba: points x steps)
+    ser = N < 2 or N * n_max < 10 * PARALLEL_MIN
     first = ks.settle_serial if ser else ks.settle
     finish = ks.settle_finish_serial if ser else ks.settle_finish
     state = np.empty((3, N))
