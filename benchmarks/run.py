@@ -207,6 +207,16 @@ def bench_paper_grid(robot, quick: bool) -> dict:
     out["paper_grid_paper_method"] = {k: (v * scale if isinstance(v, float) else v)
                                       for k, v in t.items()}
     out["paper_grid_paper_method_points"] = int(S1.size)
+    # the paper's method with the batch RK4 on the same points (not scaled: the batch's
+    # cost is its slowest point's steps): the numpy reference and the compiled engine
+    # (solve/_settle.py, the same steps), and their ratio
+    for key, b in (("paper_grid_paper_method_batch_numpy", "numpy"),
+                   ("paper_grid_paper_method_batch", be)):
+        steady_state_by_simulation(robot, S1, S2, backend=b)
+        out[key] = timed(lambda b=b: steady_state_by_simulation(robot, S1, S2, backend=b), 5)
+    out["paper_grid_paper_method_batch_speedup"] = (
+        out["paper_grid_paper_method_batch_numpy"]["median"]
+        / out["paper_grid_paper_method_batch"]["median"])
     out["paper_grid_max_diff"] = max(float(np.max(np.abs(
         getattr(sim, k) - np.ravel(getattr(direct, k))[rows]))) for k in
         ("V_F", "V_S", "yaw_rate"))
