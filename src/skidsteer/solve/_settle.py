@@ -20,6 +20,7 @@ and ``G`` float64 (K, 3): per robot ``g = sum W0 / M`` (m/s^2), the radius
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
@@ -30,7 +31,7 @@ from ._laws import P_ROLLING, forces, rolling
 
 __all__ = ["settle", "settle_serial", "settle_finish", "settle_finish_serial"]
 
-_fast = {"cache": True, "error_model": "numpy"}
+_fast: dict[str, Any] = {"cache": True, "error_model": "numpy"}
 
 
 @njit(**_fast)
