@@ -184,10 +184,22 @@ def _start(P, k, which, a1, a2):
     return 0.0, 0.0, 0.0
 
 
-# Rows of the lanes' work arrays of :func:`_lanes`: floats ``S`` and integers ``I``.
+# Rows of the lanes' work arrays of :func:`_lanes`: floats ``S`` (flat, row ``r`` of lane
+# ``b`` at :func:`_at`) and integers ``I`` (rows, lanes).
+# (``_T`` .. ``_DN``: the last evaluation of :func:`_evaluate`, trial twist, scaled
+# residual, Jacobian, Newton direction)
 _Q, _D, _ALPHA, _R, _J, _BQ, _BR, _BJ, _A1, _A2 = 0, 3, 6, 7, 8, 17, 20, 21, 30, 31
+_T, _RT, _JN, _DN = 32, 35, 36, 45
 _LS, _ITS, _ST, _NXT, _WARM, _PT, _TOT, _NE, _ROW, _WOK, _WOK2 = range(11)
-S_ROWS, I_ROWS = 32, 11
+S_ROWS, I_ROWS = 48, 11
+
+
+@njit(inline="always", **_fast)
+def _at(row, b):
+    """Index of row ``row`` of lane ``b`` in the flat float work array ``S``: rows of
+    :data:`BLOCK` lanes, a compile-time stride, so that the compiler sees that the rows
+    do not overlap and runs :func:`_evaluate`'s loop on several lanes at once."""
+    return row * BLOCK + b
 
 
 @njit(inline="always", **_fast)
@@ -198,7 +210,7 @@ def _load(P, K, v1, v2, q0, use_q0, near_max, S, I, W, b, p):
     ``near_max``; else the least-slip twist), no best answer yet."""
     k = p if K > 1 else 0
     u1, u2 = v1[p], v2[p]
-    S[_A1, b], S[_A2, b] = u1, u2
+    S[_at(_A1, b)], S[_at(_A2, b)] = u1, u2
     d1_, d2_ = u1 - W[3, b], u2 - W[4, b]
     wk = I[_WOK, b] == 1 and max(abs(d1_), abs(d2_)) <= near_max
     lin = wk and I[_WOK2, b] == 1 and (
@@ -207,21 +219,21 @@ def _load(P, K, v1, v2, q0, use_q0, near_max, S, I, W, b, p):
     I[_WOK, b] = 1 if wk else 0
     I[_WARM, b] = 1 if wk else 0
     if use_q0:
-        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = q0[p, 0], q0[p, 1], q0[p, 2]
+        S[_at(_Q, b)], S[_at(_Q + 1, b)], S[_at(_Q + 2, b)] = q0[p, 0], q0[p, 1], q0[p, 2]
         I[_NXT, b] = 1
     elif lin:
-        S[_Q, b] = 2.0 * W[0, b] - W[5, b]
-        S[_Q + 1, b] = 2.0 * W[1, b] - W[6, b]
-        S[_Q + 2, b] = 2.0 * W[2, b] - W[7, b]
+        S[_at(_Q, b)] = 2.0 * W[0, b] - W[5, b]
+        S[_at(_Q + 1, b)] = 2.0 * W[1, b] - W[6, b]
+        S[_at(_Q + 2, b)] = 2.0 * W[2, b] - W[7, b]
         I[_NXT, b] = 1
     elif wk:
-        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = W[0, b], W[1, b], W[2, b]
+        S[_at(_Q, b)], S[_at(_Q + 1, b)], S[_at(_Q + 2, b)] = W[0, b], W[1, b], W[2, b]
         I[_NXT, b] = 1
     else:
-        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = _start(P, k, 1, u1, u2)
+        S[_at(_Q, b)], S[_at(_Q + 1, b)], S[_at(_Q + 2, b)] = _start(P, k, 1, u1, u2)
         I[_NXT, b] = 2
-    S[_BQ, b] = S[_BQ + 1, b] = S[_BQ + 2, b] = np.nan
-    S[_BR, b] = np.inf
+    S[_at(_BQ, b)] = S[_at(_BQ + 1, b)] = S[_at(_BQ + 2, b)] = np.nan
+    S[_at(_BR, b)] = np.inf
     I[_TOT, b] = 0
     I[_PT, b] = p
 
@@ -229,7 +241,7 @@ def _load(P, K, v1, v2, q0, use_q0, near_max, S, I, W, b, p):
 @njit(inline="always", **_fast)
 def _restart(S, I, b):
     """Lane ``b`` begins the Newton iteration from the start in its ``q`` rows."""
-    S[_D, b] = S[_D + 1, b] = S[_D + 2, b] = S[_ALPHA, b] = 0.0
+    S[_at(_D, b)] = S[_at(_D + 1, b)] = S[_at(_D + 2, b)] = S[_at(_ALPHA, b)] = 0.0
     I[_LS, b] = -1
     I[_ITS, b] = 0
     I[_ST, b] = 0
@@ -237,24 +249,25 @@ def _restart(S, I, b):
 
 
 @njit(inline="always", **_fast)
-def _trial(law, P, n, k, m, RB, tol, max_iter, S, I, b):
-    """One trial of lane ``b``'s damped Newton iteration (:func:`_lanes`): evaluate eq.
-    3.1 at ``q + alpha d``, accept or halve ``alpha``, update the lane's status (0
-    working, 3 polishing, 1 converged, 2 stopped). Returns ``(status, residual,
-    iterations, trials)`` of the lane's current start."""
-    s_ = I[_ST, b]
-    alpha = S[_ALPHA, b]
-    t0 = S[_Q, b] + alpha * S[_D, b]
-    t1 = S[_Q + 1, b] + alpha * S[_D + 1, b]
-    t2 = S[_Q + 2, b] + alpha * S[_D + 2, b]
-    R0, R1, R2, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _eval_n(
-        law, P, k, n, S[_A1, b], S[_A2, b], t0, t1, t2, m)
-    rt = max(max(abs(R0), abs(R1)) * RB[k, 2], abs(R2) * RB[k, 3])
-    init = I[_LS, b] < 0
-    r = S[_R, b]
-    acc = init or (rt <= r if s_ == 3 else rt <= (1 - 1e-4 * alpha) * r)
-    its = I[_ITS, b]
-    if acc:
+def _evaluate(law, P, n, K, RB, S, I, nl):
+    """The evaluation half of one pass of :func:`_lanes`, for every lane ``b < nl`` at
+    once: eq. 3.1 at the trial twist ``q + alpha d`` (rows ``_T``), its scaled residual
+    (``_RT``), its Jacobian (``_JN``) and the Newton direction there (``_DN``, by Cramer's
+    rule with one reciprocal of the determinant; zero where the Jacobian is singular).
+    A loop without branches on a lane's state, so that the compiler runs it on several
+    lanes per instruction (SIMD); an idle lane (no point) evaluates its stale state, never
+    read. :func:`_update` then decides per lane."""
+    for b in range(nl):
+        p = I[_PT, b]
+        k = (p if p > 0 else 0) if K > 1 else 0
+        alpha = S[_at(_ALPHA, b)]
+        t0 = S[_at(_Q, b)] + alpha * S[_at(_D, b)]
+        t1 = S[_at(_Q + 1, b)] + alpha * S[_at(_D + 1, b)]
+        t2 = S[_at(_Q + 2, b)] + alpha * S[_at(_D + 2, b)]
+        R0, R1, R2, a00, a01, a02, a10, a11, a12, a20, a21, a22 = _eval_n(
+            law, P, k, n, S[_at(_A1, b)], S[_at(_A2, b)], t0, t1, t2, RB[k, 0])
+        S[_at(_T, b)], S[_at(_T + 1, b)], S[_at(_T + 2, b)] = t0, t1, t2
+        S[_at(_RT, b)] = max(max(abs(R0), abs(R1)) * RB[k, 2], abs(R2) * RB[k, 3])
         c00 = a11 * a22 - a12 * a21
         c01 = a12 * a20 - a10 * a22
         c02 = a10 * a21 - a11 * a20
@@ -262,26 +275,48 @@ def _trial(law, P, n, k, m, RB, tol, max_iter, S, I, b):
         big = max(max(max(abs(a00), abs(a01)), max(abs(a02), abs(a10))),
                   max(max(abs(a11), abs(a12)), max(max(abs(a20), abs(a21)),
                                                    abs(a22))))
-        f = -1.0 / det if abs(det) > 1e-14 * big * big * big else 0.0
+        f = -1.0 / det
+        f = f if abs(det) > 1e-14 * big * big * big else 0.0
         b0, b1, b2 = R0 * f, R1 * f, R2 * f
-        S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = t0, t1, t2
-        S[_D, b] = (c00 * b0 + (a02 * a21 - a01 * a22) * b1
-                    + (a01 * a12 - a02 * a11) * b2)
-        S[_D + 1, b] = (c01 * b0 + (a00 * a22 - a02 * a20) * b1
-                        + (a02 * a10 - a00 * a12) * b2)
-        S[_D + 2, b] = (c02 * b0 + (a01 * a20 - a00 * a21) * b1
-                        + (a00 * a11 - a01 * a10) * b2)
-        S[_R, b] = rt
+        S[_at(_DN, b)] = (c00 * b0 + (a02 * a21 - a01 * a22) * b1
+                     + (a01 * a12 - a02 * a11) * b2)
+        S[_at(_DN + 1, b)] = (c01 * b0 + (a00 * a22 - a02 * a20) * b1
+                         + (a02 * a10 - a00 * a12) * b2)
+        S[_at(_DN + 2, b)] = (c02 * b0 + (a01 * a20 - a00 * a21) * b1
+                         + (a00 * a11 - a01 * a10) * b2)
+        S[_at(_JN, b)], S[_at(_JN + 1, b)], S[_at(_JN + 2, b)] = a00, a01, a02
+        S[_at(_JN + 3, b)], S[_at(_JN + 4, b)], S[_at(_JN + 5, b)] = a10, a11, a12
+        S[_at(_JN + 6, b)], S[_at(_JN + 7, b)], S[_at(_JN + 8, b)] = a20, a21, a22
+
+
+@njit(inline="always", **_fast)
+def _update(tol, max_iter, S, I, b):
+    """The decision half of one trial of lane ``b``'s damped Newton iteration
+    (:func:`_lanes`), on the evaluation :func:`_evaluate` left in its rows: accept the
+    trial or halve ``alpha``, update the lane's status (0 working, 3 polishing, 1
+    converged, 2 stopped). Returns ``(status, residual, iterations, trials)`` of the
+    lane's current start."""
+    s_ = I[_ST, b]
+    alpha = S[_at(_ALPHA, b)]
+    rt = S[_at(_RT, b)]
+    init = I[_LS, b] < 0
+    r = S[_at(_R, b)]
+    acc = init or (rt <= r if s_ == 3 else rt <= (1 - 1e-4 * alpha) * r)
+    its = I[_ITS, b]
+    if acc:
+        for c in range(3):
+            S[_at(_Q + c, b)] = S[_at(_T + c, b)]
+            S[_at(_D + c, b)] = S[_at(_DN + c, b)]
+        S[_at(_R, b)] = rt
         r = rt
-        S[_ALPHA, b] = 1.0
+        S[_at(_ALPHA, b)] = 1.0
         I[_LS, b] = 0
-        S[_J, b], S[_J + 1, b], S[_J + 2, b] = a00, a01, a02
-        S[_J + 3, b], S[_J + 4, b], S[_J + 5, b] = a10, a11, a12
-        S[_J + 6, b], S[_J + 7, b], S[_J + 8, b] = a20, a21, a22
+        for c in range(9):
+            S[_at(_J + c, b)] = S[_at(_JN + c, b)]
         if not init:
             its += 1
     else:
-        S[_ALPHA, b] = 0.5 * alpha
+        S[_at(_ALPHA, b)] = 0.5 * alpha
         I[_LS, b] += 1
     ne = I[_NE, b] + 1
     I[_NE, b] = ne
@@ -304,9 +339,11 @@ def _trial(law, P, n, k, m, RB, tol, max_iter, S, I, b):
 def _lanes(law, P, n, K, RB, v1, v2, q0, use_q0, rows, cols, lo, hi, near_max, tol,
            max_iter, vmax, fc, fd, out, its_out, flags, S, I, W):
     """Damped Newton with Armijo backtracking on eq. 3.1, the Newton loop of the engine,
-    written once: several points side by side in lanes, one trial of each per pass (the
-    processor overlaps their independent arithmetic), a lane taking its next point as
-    soon as its point is done. ``law``, ``n`` (contact points) and ``K`` (robots) are
+    written once: several points side by side in lanes, one trial of each per pass, a
+    lane taking its next point as soon as its point is done. A pass evaluates every
+    lane's trial in one loop without branches on the lanes' states (:func:`_evaluate`,
+    which the compiler turns into SIMD instructions, four lanes an instruction with AVX2),
+    then decides lane by lane (:func:`_update`, scalar). ``law``, ``n`` (contact points) and ``K`` (robots) are
     compile-time constants where the caller passes constants, so that the contact
     points' loop is unrolled.
 
@@ -339,44 +376,45 @@ def _lanes(law, P, n, K, RB, v1, v2, q0, use_q0, rows, cols, lo, hi, near_max, t
     live = nl
     cap = 31 * max_iter + 2
     while live > 0:
+        _evaluate(law, P, n, K, RB, S, I, nl)
         for b in range(nl):
             p = I[_PT, b]
             if p < 0:
                 continue
             k = p if K > 1 else 0
             m = RB[k, 0]
-            s_, r, its, ne = _trial(law, P, n, k, m, RB, tol, max_iter, S, I, b)
+            s_, r, its, ne = _update(tol, max_iter, S, I, b)
             if (s_ == 0 or s_ == 3) and ne < cap:
                 continue
             # this start is done: keep its answer if converged or better
             I[_TOT, b] += its
             conv = s_ == 1
-            if conv or r < S[_BR, b]:
-                S[_BQ, b], S[_BQ + 1, b], S[_BQ + 2, b] = S[_Q, b], S[_Q + 1, b], S[_Q + 2, b]
-                S[_BR, b] = r
+            if conv or r < S[_at(_BR, b)]:
+                S[_at(_BQ, b)], S[_at(_BQ + 1, b)], S[_at(_BQ + 2, b)] = S[_at(_Q, b)], S[_at(_Q + 1, b)], S[_at(_Q + 2, b)]
+                S[_at(_BR, b)] = r
                 for c in range(9):
-                    S[_BJ + c, b] = S[_J + c, b]
+                    S[_at(_BJ + c, b)] = S[_at(_J + c, b)]
             if not conv and I[_NXT, b] <= 3:
-                S[_Q, b], S[_Q + 1, b], S[_Q + 2, b] = _start(P, k, I[_NXT, b], S[_A1, b],
-                                                              S[_A2, b])
+                S[_at(_Q, b)], S[_at(_Q + 1, b)], S[_at(_Q + 2, b)] = _start(P, k, I[_NXT, b], S[_at(_A1, b)],
+                                                              S[_at(_A2, b)])
                 I[_NXT, b] += 1
                 I[_WARM, b] = 0
                 _restart(S, I, b)
                 continue
             # the point is done
-            u1, u2 = S[_A1, b], S[_A2, b]
+            u1, u2 = S[_at(_A1, b)], S[_at(_A2, b)]
             if not (abs(u1) <= vmax and abs(u2) <= vmax):
                 n_speed += 1
-            x0, x1, x2 = S[_BQ, b], S[_BQ + 1, b], S[_BQ + 2, b]
-            out[0, p], out[1, p], out[2, p], out[3, p] = x0, x1, x2, S[_BR, b]
+            x0, x1, x2 = S[_at(_BQ, b)], S[_at(_BQ + 1, b)], S[_at(_BQ + 2, b)]
+            out[0, p], out[1, p], out[2, p], out[3, p] = x0, x1, x2, S[_at(_BR, b)]
             out[4, p] = fc * max(max(abs(u1), abs(u2)), 1e-3) / fd    # the rounding floor
             out[5, p], out[6, p] = u1, u2
             its_out[p] = I[_TOT, b]
             flags[0, p] = conv
             if conv:
-                stab = _stable(S[_BJ, b], S[_BJ + 1, b], S[_BJ + 2, b], S[_BJ + 3, b],
-                               S[_BJ + 4, b], S[_BJ + 5, b], S[_BJ + 6, b], S[_BJ + 7, b],
-                               S[_BJ + 8, b], m, RB[k, 1])
+                stab = _stable(S[_at(_BJ, b)], S[_at(_BJ + 1, b)], S[_at(_BJ + 2, b)], S[_at(_BJ + 3, b)],
+                               S[_at(_BJ + 4, b)], S[_at(_BJ + 5, b)], S[_at(_BJ + 6, b)], S[_at(_BJ + 7, b)],
+                               S[_at(_BJ + 8, b)], m, RB[k, 1])
                 flags[1, p] = stab
                 n_unst += 0 if stab else 1
             else:
@@ -457,7 +495,7 @@ def newton(law, P, RB, v1, v2, q0, use_q0, rows, cols, tol, max_iter, vmax, fc, 
     n_chunks = min(n_work, 64)               # work arrays are allocated once per chunk
     n_bad = n_unst = n_speed = 0
     for c in prange(n_chunks):
-        S = np.empty((S_ROWS, BLOCK))
+        S = np.empty(S_ROWS * BLOCK)
         I = np.zeros((I_ROWS, BLOCK), dtype=np.int64)
         # the two answers above a column's point: solutions (0-2, 5-7), speeds (3-4, 8-9)
         W = np.zeros((10, BLOCK))
