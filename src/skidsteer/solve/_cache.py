@@ -2,8 +2,8 @@
 
 numba keys a cached kernel on its own file's contents only, but the engine's kernels
 inline functions of other files (:mod:`._laws`, :mod:`._arith`, and
-:mod:`._kernels_implicit` inlines :mod:`._engine`): an edit there alone would leave a
-stale kernel in the cache. Importing this module (the kernel modules do, before they
+:mod:`._kernels_implicit` inlines :mod:`._engine`) and compile in constants of
+:mod:`skidsteer.model.tyres`: an edit there alone would leave a stale kernel in the cache. Importing this module (the kernel modules do, before they
 define a kernel) makes every kernel of these files depend on the contents of all of
 them. Imports numba and nothing of the package; without numba's cache internals (another
 numba version) it changes nothing.
@@ -19,12 +19,17 @@ from numba.core import caching
 _HERE = Path(__file__).resolve().parent
 #: The files whose kernels share one source stamp.
 FILES = ("_arith.py", "_cache.py", "_engine.py", "_kernels_implicit.py", "_laws.py")
+#: Other files of the package the kernels take constants from (``_laws.ROLLING_EPS`` is
+#: :data:`skidsteer.model.tyres.ROLLING_EPS`), in the stamp too.
+CONSTANT_FILES = (_HERE.parent / "model" / "tyres.py",)
 
 
 def _stamp() -> bytes:
     h = hashlib.sha256()
     for name in FILES:
         h.update((_HERE / name).read_bytes())
+    for path in CONSTANT_FILES:
+        h.update(path.read_bytes())
     return h.digest()
 
 

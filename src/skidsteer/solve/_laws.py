@@ -1,9 +1,11 @@
 """Tyre laws of the compiled engine (:mod:`skidsteer.solve._engine`): one small force
 function per law, and :func:`forces`, which the engine calls at every contact point.
 
-Imports numba at its top and nothing of the package. Each law transcribes its numpy
-reference in :mod:`skidsteer.model.tyres` / :mod:`skidsteer.model.dynamics` and agrees with
-it to rounding.
+Imports numba at its top and, of the package, only the rolling resistance's
+regularisation speed ``ROLLING_EPS`` (m/s) of :mod:`skidsteer.model.tyres` (the kernels
+compile it in as a constant; :mod:`._cache` keys them on that file too). Each law
+transcribes its numpy reference in :mod:`skidsteer.model.tyres` /
+:mod:`skidsteer.model.dynamics` and agrees with it to rounding.
 
 A law is a function ``law(s, lat, w, prm)`` of one contact point:
 
@@ -27,6 +29,8 @@ import math
 
 from numba import njit
 
+from ..model.tyres import ROLLING_EPS  # m/s, the numpy reference's (a kernel constant)
+
 __all__ = ["LAWS", "COLUMNS", "P_MU", "P_ROLLING", "ROLLING_EPS", "forces", "paper_coulomb",
            "coulomb_limit", "janosi_hanamoto", "friction_ellipse", "rolling"]
 
@@ -45,9 +49,6 @@ COLUMNS = ("x", "y", "side", "load", "transfer_x", "transfer_y",
 P_MU = 6
 #: Column of the rolling-resistance coefficient ``c_rr`` (dimensionless).
 P_ROLLING = 14
-#: Regularisation speed of the rolling resistance, m/s (``model.tyres.ROLLING_EPS``; a
-#: test checks that they are equal).
-ROLLING_EPS = 0.05
 
 #: Engine law codes: name -> code (the branch of :func:`forces`).
 LAWS = {"paper": 0, "coulomb-limit": 1, "janosi-hanamoto": 2, "friction-ellipse": 3}
