@@ -275,8 +275,9 @@ def _evaluate(law, P, n, K, RB, S, I, nl):
         big = max(max(max(abs(a00), abs(a01)), max(abs(a02), abs(a10))),
                   max(max(abs(a11), abs(a12)), max(max(abs(a20), abs(a21)),
                                                    abs(a22))))
-        f = -1.0 / det
-        f = f if abs(det) > 1e-14 * big * big * big else 0.0
+        ok = abs(det) > 1e-14 * big * big * big
+        f = -1.0 / (det if ok else 1.0)            # selects, no branch (and no 1/0)
+        f = f if ok else 0.0
         b0, b1, b2 = R0 * f, R1 * f, R2 * f
         S[_at(_DN, b)] = (c00 * b0 + (a02 * a21 - a01 * a22) * b1
                      + (a01 * a12 - a02 * a11) * b2)
