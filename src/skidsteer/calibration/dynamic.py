@@ -160,14 +160,17 @@ def _compiled_newton(chassis, q, v1, v2):
     from the starts ``q`` (n, 3), for :func:`_warm_newton` to check and finish.
 
     Returns the engine's roots where it converged to :data:`_WARM_TOL` (in the scales of
-    :func:`_scaler`, which are the engine's), ``q`` itself elsewhere or without numba.
-    Only a faster path to the same roots: :func:`_warm_newton` evaluates every point with
-    the numpy reference afterwards and iterates on those still above its tolerance.
+    :func:`_scaler`, which are the engine's), ``q`` itself elsewhere, without numba, and
+    for the paper's law: there the numpy Jacobian is cheap and loading the engine (about
+    1 s of CPU in a fresh process) would cost a small fit more than it saves; the tyre
+    laws' numpy Jacobian costs about 0.4 ms a call. Only a faster path to the same roots:
+    :func:`_warm_newton` evaluates every point with the numpy reference afterwards and
+    iterates on those still above its tolerance.
     """
     from ..solve.backend import newton_numba, numba_available
 
     n = q.shape[0]
-    if n == 0 or chassis.batch_shape != () or not numba_available():
+    if n == 0 or chassis.is_coulomb or chassis.batch_shape != () or not numba_available():
         return q
     vl = np.array(v1, dtype=float, order="C").reshape(n)
     vr = np.array(v2, dtype=float, order="C").reshape(n)
