@@ -535,6 +535,10 @@ def _accel(law, P, k, m, jz, vf, vs, r, a1, a2):
     return sF / m + r * vs, sS / m - r * vf, sM / jz   # eq. 2.7
 
 
+#: :func:`_accel` for the kernels of the other modules (:mod:`._settle`).
+body_accel = _accel
+
+
 @njit(parallel=True, **_fast)
 def rk4(law, P, RB, s0, v1, v2, nsub, hsub, out):
     """Classical RK4 for N robots, in parallel over robots, as

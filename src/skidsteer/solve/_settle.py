@@ -6,7 +6,7 @@ Imported only through :mod:`skidsteer.solve.backend` (it imports numba at its to
 body velocities ``(V_F, V_S, yaw_rate)`` do not depend on the pose, so only they are
 integrated, with the velocity rows of the numpy ``run()``'s RK4 stages (state order
 ``[x, y, yaw, V_F, V_S, yaw_rate]``, the same stage arithmetic). The accelerations are
-those of eq. 2.7 with the engine's contact forces (:func:`._engine._accel`); with load
+those of eq. 2.7 with the engine's contact forces (:func:`._engine.body_accel`); with load
 transfer the loads follow the body's actual accelerations, solved by the Newton loop of
 :func:`skidsteer.model.dynamics.transient_accelerations` (:func:`_accel_transient`; the
 engine's ``_accel`` would take the steady-motion ones, which only agree in a steady state).
@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import _cache  # noqa: F401  (the cache keyed on all kernel files)
-from ._engine import _accel, serial_twin
+from ._engine import body_accel, serial_twin
 from ._laws import P_ROLLING, forces, rolling
 
 __all__ = ["settle", "settle_serial", "settle_finish", "settle_finish_serial"]
@@ -96,7 +96,7 @@ def _rates(law, lt, P, k, m, jz, scale, vf, vs, r, a1, a2):
     :func:`_accel_transient` and its convergence."""
     if lt:
         return _accel_transient(law, P, k, m, jz, scale, vf, vs, r, a1, a2)
-    f, s, rr = _accel(law, P, k, m, jz, vf, vs, r, a1, a2)
+    f, s, rr = body_accel(law, P, k, m, jz, vf, vs, r, a1, a2)
     return f, s, rr, True
 
 
