@@ -322,7 +322,7 @@ def _simulated_currents(terrain, duration, seed):
     motoring part of the side's longitudinal contact force times the wheel radius over a
     torque constant (3.5 N m/A, so that a turn on asphalt draws about 10 A), plus 2 A of
     electronics and 0.5 A of noise; braking reads 0 A, as the Husky's drivers do."""
-    from skidsteer.calibration.protocol import make_protocol
+    from skidsteer.calibration.protocol import make_protocol, motor_lag
     from skidsteer.model.chassis import LEFT, RIGHT
     from skidsteer.model.dynamics import contact_state
     from skidsteer.model.inputs import Schedule
@@ -334,13 +334,7 @@ def _simulated_currents(terrain, duration, seed):
     p = make_protocol("husky", duration=duration, seed=5)
     tt = np.arange(0.0, p.total, 0.02)
     cl, cr = p.command_at(tt)
-    a = 1.0 - math.exp(-0.02 / 0.15)                   # motor lag 0.15 s
-    sl, sr = np.empty_like(cl), np.empty_like(cr)
-    xl = xr = 0.0
-    for i in range(tt.size):
-        xl += a * (cl[i] - xl)
-        xr += a * (cr[i] - xr)
-        sl[i], sr[i] = xl, xr
+    sl, sr = motor_lag(cl, cr, 0.02, 0.15)             # motor lag 0.15 s
     tr = simulate_batch(rob, Schedule(tt, sl, sr), float(tt[-1]), sample_dt=0.05,
                         method="rk4")
     assert tr.success

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..base.errors import InputError, check_finite
 
-__all__ = ["Protocol", "make_protocol", "simulate_protocol", "write_recording_bag", "RECORD_HINT",
+__all__ = ["Protocol", "make_protocol", "motor_lag", "simulate_protocol", "write_recording_bag", "RECORD_HINT",
            "PROTOCOL_DEFAULTS", "PRESET_SPEED_LIMITS"]
 
 #: Defaults: step length s, total duration s, Twist rate Hz, standstill s, default speed
@@ -234,6 +234,21 @@ def make_protocol(robot, *, duration: float = PROTOCOL_DEFAULTS["duration"],
     return Protocol(t0, dur, v, om, vl, vr, float(b), rob.name, float(v_max))
 
 
+def motor_lag(cmd_left, cmd_right, dt: float, tau: float):
+    """Side speeds (m/s) that follow the commanded ones ``cmd_left``, ``cmd_right`` (m/s,
+    arrays (T,) sampled every ``dt`` s) through a first-order lag of time constant ``tau``
+    (s; 0: no lag), from rest: ``x_i = x_{i-1} + a (c_i - x_{i-1})``,
+    ``a = 1 - exp(-dt / tau)``. Returns ``(left, right)``, arrays (T,)."""
+    a = 1.0 - math.exp(-dt / tau) if tau > 0 else 1.0
+    sl, sr = np.empty_like(cmd_left), np.empty_like(cmd_right)
+    xl = xr = 0.0
+    for i in range(sl.size):
+        xl += a * (cmd_left[i] - xl)
+        xr += a * (cmd_right[i] - xr)
+        sl[i], sr[i] = xl, xr
+    return sl, sr
+
+
 def simulate_protocol(robot, protocol: Protocol, *, seed: int = 0, wheel_rate: float = 50.0,
                       gyro_rate: float = 100.0, wheel_noise: float = 0.01,
                       gyro_noise: float = 0.02, gyro_bias: float = 0.0, gyro_sign: int = 1,
@@ -260,13 +275,7 @@ def simulate_protocol(robot, protocol: Protocol, *, seed: int = 0, wheel_rate: f
     dt_in = 0.02
     tt = np.arange(0.0, protocol.total + 2.0, dt_in)
     cl, cr = protocol.command_at(tt)
-    a = 1.0 - math.exp(-dt_in / motor_tau) if motor_tau > 0 else 1.0
-    sl, sr = np.empty_like(cl), np.empty_like(cr)
-    xl = xr = 0.0
-    for i in range(tt.size):
-        xl += a * (cl[i] - xl)
-        xr += a * (cr[i] - xr)
-        sl[i], sr[i] = xl, xr
+    sl, sr = motor_lag(cl, cr, dt_in, motor_tau)
     # RK4: inputs that change every 0.02 s (each change restarts an adaptive step), and
     # the recordings stay those the calibration tests and documents were measured on
     traj = simulate_batch(rob, Schedule(tt, sl, sr), float(tt[-1]), sample_dt=0.005,
